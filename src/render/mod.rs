@@ -1,0 +1,1 @@
+//! Scene renderer (placeholder until the renderer lands).
