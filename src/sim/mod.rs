@@ -1,1 +1,2 @@
-//! Simulation core.
+//! Simulation core: pure Rust on nalgebra, no rendering or UI imports.
+pub mod trace;
