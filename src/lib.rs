@@ -1,4 +1,17 @@
-//! safe-lirl: a visual simulator of safe lifelong integral reinforcement learning.
+//! safe-lirl: a visual simulator of safe lifelong integral reinforcement learning for optimal
+//! trajectory tracking (a wheeled robot inside shrinking constraint tubes).
+//!
+//! Data flows one way: scenario → simulation → trace → (scene, plots, CSV, UI).
+//! - [`scenario`]: the TOML schema, `--set` overrides, validation.
+//! - [`sim`]: the pure simulation core (plant, references, barrier, networks, identifier,
+//!   controllers, lifelong learning, metrics, trace).
+//! - [`output`]: trace CSV, summary JSON and comparison tables.
+//! - [`render`], [`figures`]: the wgpu scene and the paper's figures (views only read).
+// Numeric kernels index several arrays with one loop variable; iterator chains would hide that.
+#![allow(clippy::needless_range_loop)]
+
 pub mod figures;
+pub mod output;
 pub mod render;
+pub mod scenario;
 pub mod sim;

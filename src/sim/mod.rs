@@ -1,2 +1,409 @@
-//! Simulation core: pure Rust on nalgebra, no rendering or UI imports.
+//! Simulation core: pure Rust on nalgebra and rand, no rendering or UI imports.
+//!
+//! `Simulation::new(scenario, controller)` builds the plant, the task schedule, the tubes, the
+//! identifier and the controller from one seeded RNG; `step()` advances one `dt`; the `trace`
+//! (decimated samples) and `metrics` are what views read. A run is a pure function of the
+//! scenario, the controller and the live edits applied between steps.
+//!
+//! Rooms: `plant` (eq. 1, 32), `reference` (r_d and the schedule), `barrier` (eq. 3),
+//! `network` + `svd` (two-layer nets, Lemma 1's Ā), `bellman` (IRL window, eq. 14/25),
+//! `critic` / `actor` (Lemma 1, Theorem 1), `identifier` (eq. 26-28), `lifelong` (eq. 30-31),
+//! `controller` (nominal, proposed, lit), `metrics`, `trace`.
+//!
+//! Integration: RK4 for the plant with τ held over the step; explicit Euler at the same `dt`
+//! for every weight ODE and the identifier.
+
+pub mod actor;
+pub mod barrier;
+pub mod bellman;
+pub mod controller;
+pub mod critic;
+pub mod identifier;
+pub mod lifelong;
+pub mod metrics;
+pub mod network;
+pub mod plant;
+pub mod reference;
+pub mod svd;
 pub mod trace;
+
+use crate::scenario::{ControllerKind, OnViolation, Scenario};
+use barrier::TubeGenerator;
+use controller::{Command, Controller, StepInput};
+use identifier::Identifier;
+use metrics::{Metrics, SegmentMetrics, StepMetrics};
+use nalgebra::{Vector2, Vector3};
+use plant::{MobileRobot, RobotParams, StrictFeedbackPlant};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use reference::{RefPose, TaskSchedule};
+use sha2::{Digest, Sha256};
+use trace::{Sample, Trace};
+
+/// A command or Bellman error beyond this magnitude (m/s, N·m) is numerical divergence, not
+/// control: the run is stopped there and reported as diverged.
+pub const DIVERGENCE_BOUND: f64 = 1e6;
+
+/// Where a run stands.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Status {
+    Running,
+    /// Reached `duration`.
+    Finished,
+    /// Left a tube with `on_violation = "stop"`.
+    Stopped {
+        step: usize,
+        t: f64,
+    },
+    /// A state, command or weight became non-finite.
+    Diverged {
+        step: usize,
+        t: f64,
+        reason: String,
+    },
+}
+
+/// The last step's command and reference, for views.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Snapshot {
+    pub t: f64,
+    pub reference: RefPose,
+    pub command: Command,
+    pub kappa1: f64,
+    pub kappa2: f64,
+}
+
+/// The scenario with a controller's ablation applied (ablations are settings, SPEC 2.2).
+pub fn effective_scenario(scenario: &Scenario, kind: ControllerKind) -> Scenario {
+    let mut s = scenario.clone();
+    s.controller = kind;
+    match kind {
+        ControllerKind::NoBarrier => {
+            s.step1.lambda = 0.0;
+            s.step2.lambda = 0.0;
+        }
+        ControllerKind::NoLl => {
+            s.lifelong.lambda_w = 0.0;
+            s.lifelong.lambda_v = 0.0;
+        }
+        ControllerKind::NoSvd => s.svd.delta0 = 0.0,
+        ControllerKind::Proposed | ControllerKind::Lit | ControllerKind::Nominal => {}
+    }
+    s
+}
+
+pub struct Simulation {
+    /// The scenario as it runs (ablation applied).
+    pub scenario: Scenario,
+    pub kind: ControllerKind,
+    pub step_index: usize,
+    pub robot: MobileRobot,
+    pub schedule: TaskSchedule,
+    pub tube1: TubeGenerator,
+    pub tube2: TubeGenerator,
+    pub controller: Controller,
+    pub identifier: Identifier,
+    pub metrics: Metrics,
+    pub trace: Trace,
+    pub status: Status,
+    pub last: Snapshot,
+    rng: ChaCha8Rng,
+    digest: Sha256,
+    first_task: usize,
+    total_steps: usize,
+}
+
+impl Simulation {
+    /// A run of `kind` on `scenario` (validated), seeded by `scenario.seed`.
+    pub fn new(scenario: &Scenario, kind: ControllerKind) -> Simulation {
+        let s = effective_scenario(scenario, kind);
+        let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
+        let schedule = TaskSchedule::new(
+            s.tasks.iter().map(|t| t.reference.clone()).collect(),
+            &s.schedule,
+        );
+        let first_task = schedule.current_task();
+        let q = Vector3::new(s.initial_pose[0], s.initial_pose[1], s.initial_pose[2]);
+        let params = RobotParams::with_change(&s.plant, s.tasks[first_task].plant.as_ref());
+        // The identifier first, so every controller sees the same identifier features.
+        let mut identifier = Identifier::new(&s.identifier, Vector2::zeros(), &mut rng);
+        let mut controller = match kind {
+            ControllerKind::Lit => {
+                Controller::Lit(Box::new(controller::lit::Lit::new(&s, &mut rng)))
+            }
+            _ => Controller::Proposed(Box::new(controller::proposed::Proposed::new(
+                &s, kind, &mut rng,
+            ))),
+        };
+        let tube1 = TubeGenerator::from(&s.constraints.tube1);
+        let tube2 = TubeGenerator::from(&s.constraints.tube2);
+        // ν(0) = α̂(0) unless given (SPEC 1.9).
+        let nu0 = match s.initial_velocity {
+            Some(nu) => Vector2::new(nu[0], nu[1]),
+            None => {
+                let r = schedule.pose(0.0);
+                controller.virtual_control(&q, &r, tube1.kappa(0.0))
+            }
+        };
+        identifier.nu_hat = nu0;
+        let mut metrics = Metrics::default();
+        metrics.segments.push(SegmentMetrics::new(
+            first_task,
+            &s.tasks[first_task].name,
+            0.0,
+        ));
+        let total_steps = s.steps();
+        Simulation {
+            robot: MobileRobot { params, q, nu: nu0 },
+            trace: Trace {
+                label: kind.name().to_string(),
+                samples: Vec::with_capacity(total_steps / s.record_every + 1),
+                task_switches: Vec::new(),
+            },
+            scenario: s,
+            kind,
+            step_index: 0,
+            schedule,
+            tube1,
+            tube2,
+            controller,
+            identifier,
+            metrics,
+            status: Status::Running,
+            last: Snapshot::default(),
+            rng,
+            digest: Sha256::new(),
+            first_task,
+            total_steps,
+        }
+    }
+
+    /// Simulated time now.
+    pub fn time(&self) -> f64 {
+        self.step_index as f64 * self.scenario.dt
+    }
+
+    pub fn total_steps(&self) -> usize {
+        self.total_steps
+    }
+
+    /// Run to the end (or until stopped or diverged).
+    pub fn run(&mut self) -> &Status {
+        while self.step() {}
+        &self.status
+    }
+
+    /// Switch to task `k` now (a live edit at a step boundary): the reference blends into it,
+    /// the plant takes the task's changes and the finished segment stores its LL anchor.
+    pub fn switch_task(&mut self, k: usize) -> bool {
+        let t = self.time();
+        if self.status != Status::Running || !self.schedule.switch_now(k, t) {
+            return false;
+        }
+        self.begin_segment(k, t);
+        true
+    }
+
+    fn begin_segment(&mut self, task: usize, t: f64) {
+        if let Some(seg) = self.metrics.segments.last_mut() {
+            self.controller.end_segment(seg.task);
+            seg.critic_distance_to_first_task_anchor =
+                self.controller.anchor_distance(self.first_task);
+        }
+        self.metrics.segments.push(SegmentMetrics::new(
+            task,
+            &self.scenario.tasks[task].name,
+            t,
+        ));
+        self.robot.params = RobotParams::with_change(
+            &self.scenario.plant,
+            self.scenario.tasks[task].plant.as_ref(),
+        );
+        self.trace.task_switches.push(t);
+    }
+
+    /// Advance one step; false once the run is over.
+    pub fn step(&mut self) -> bool {
+        if self.status != Status::Running {
+            return false;
+        }
+        let dt = self.scenario.dt;
+        let k = self.step_index;
+        let t = self.time();
+        if let Some(task) = self.schedule.advance(t) {
+            self.begin_segment(task, t);
+        }
+        let reference = self.schedule.pose(t);
+        let (q, nu) = (self.robot.q, self.robot.nu);
+        let input = StepInput {
+            t,
+            dt,
+            q,
+            nu,
+            reference: &reference,
+            kappa1: self.tube1.kappa(t),
+            kappa1_rate: self.tube1.kappa_rate(t),
+            kappa2: self.tube2.kappa(t),
+            kappa2_rate: self.tube2.kappa_rate(t),
+            estimate: self.identifier.estimate(&nu),
+        };
+        let cmd = self.controller.step(&input, &mut self.rng);
+        let sane = cmd
+            .alpha
+            .iter()
+            .chain(cmd.tau.iter())
+            .chain(cmd.bellman.iter())
+            .all(|x| x.is_finite() && x.abs() < DIVERGENCE_BOUND);
+        if !sane {
+            return self.diverge(k, t, "command or Bellman error non-finite or beyond 1e6");
+        }
+
+        let z1_norm = cmd.step1.z().iter().map(|x| x * x).sum::<f64>().sqrt();
+        let z2_norm = cmd.z2.norm();
+        let (ratio1, ratio2) = (z1_norm / input.kappa1, z2_norm / input.kappa2);
+        let violated = ratio1 >= 1.0 || ratio2 >= 1.0;
+        let m1 = &self.scenario.step1;
+        let m2 = &self.scenario.step2;
+        let tau_ref = self.robot.params.reference_torque(
+            &Vector2::new(reference.v, reference.omega),
+            &Vector2::new(reference.dv, reference.domega),
+        );
+        let states = m1.q * z1_norm * z1_norm + m2.q * z2_norm * z2_norm;
+        let step = StepMetrics {
+            t,
+            dt,
+            z1_norm,
+            z2_norm,
+            ratio1,
+            ratio2,
+            violated,
+            cost: states + m1.r * cmd.alpha.norm_squared() + m2.r * cmd.tau.norm_squared(),
+            cost_feedback: states
+                + m1.r * (cmd.alpha - cmd.step1.alpha_ff).norm_squared()
+                + m2.r * (cmd.tau - tau_ref).norm_squared(),
+            tau: [cmd.tau.x, cmd.tau.y],
+        };
+        self.metrics.add(&step);
+        self.last = Snapshot {
+            t,
+            reference,
+            command: cmd,
+            kappa1: input.kappa1,
+            kappa2: input.kappa2,
+        };
+        if k.is_multiple_of(self.scenario.record_every) {
+            if !self.controller.is_finite() || !self.identifier.is_finite() {
+                return self.diverge(k, t, "non-finite network weights");
+            }
+            self.record(z1_norm, z2_norm);
+        }
+        for x in [t, q.x, q.y, q.z, nu.x, nu.y, cmd.tau.x, cmd.tau.y] {
+            self.digest.update(x.to_le_bytes());
+        }
+        if violated && self.scenario.on_violation == OnViolation::Stop {
+            self.status = Status::Stopped { step: k, t };
+            self.finish_segments();
+            return false;
+        }
+
+        self.identifier.update(&nu, &cmd.tau, dt);
+        self.robot.step(&cmd.tau, t, dt);
+        if !self
+            .robot
+            .q
+            .iter()
+            .chain(self.robot.nu.iter())
+            .all(|x| x.is_finite() && x.abs() < DIVERGENCE_BOUND)
+        {
+            return self.diverge(k, t, "robot state non-finite or beyond 1e6");
+        }
+        self.step_index += 1;
+        if self.step_index >= self.total_steps {
+            self.status = Status::Finished;
+            self.finish_segments();
+            return false;
+        }
+        true
+    }
+
+    fn finish_segments(&mut self) {
+        let d = self.controller.anchor_distance(self.first_task);
+        if let Some(seg) = self.metrics.segments.last_mut() {
+            seg.critic_distance_to_first_task_anchor = d;
+        }
+    }
+
+    fn diverge(&mut self, step: usize, t: f64, reason: &str) -> bool {
+        self.status = Status::Diverged {
+            step,
+            t,
+            reason: reason.to_string(),
+        };
+        self.finish_segments();
+        false
+    }
+
+    fn record(&mut self, z1_norm: f64, z2_norm: f64) {
+        let s = &self.last;
+        let c = &s.command;
+        let q = self.robot.q;
+        let nu = self.robot.nu;
+        let w = self.controller.weight_norms();
+        let m = &self.metrics.whole;
+        self.trace.samples.push(Sample {
+            t: s.t,
+            task: self.schedule.current_task(),
+            x: q.x,
+            y: q.y,
+            psi: q.z,
+            x_ref: s.reference.jet.p.x,
+            y_ref: s.reference.jet.p.y,
+            psi_ref: q.z + c.step1.e.z,
+            e1: c.step1.e.x,
+            e2: c.step1.e.y,
+            e3: c.step1.e.z,
+            z1_norm,
+            kappa1: s.kappa1,
+            z2_v: c.z2.x,
+            z2_omega: c.z2.y,
+            z2_norm,
+            kappa2: s.kappa2,
+            v: nu.x,
+            omega: nu.y,
+            v_cmd: c.alpha.x,
+            omega_cmd: c.alpha.y,
+            v_nominal: c.alpha_nominal.x,
+            omega_nominal: c.alpha_nominal.y,
+            v_learned: c.alpha_learned.x,
+            omega_learned: c.alpha_learned.y,
+            v_safety: c.alpha_safety.x,
+            omega_safety: c.alpha_safety.y,
+            tau_r: c.tau.x,
+            tau_l: c.tau.y,
+            tau_safety_r: c.tau_safety.x,
+            tau_safety_l: c.tau_safety.y,
+            alpha_safety_norm: c.alpha_safety.norm(),
+            bellman_error_1: c.bellman[0],
+            bellman_error_2: c.bellman[1],
+            critic1_norm: w[0],
+            actor1_norm: w[1],
+            critic2_norm: w[2],
+            actor2_norm: w[3],
+            iae: m.iae,
+            iae_velocity: m.iae_velocity,
+            cumulative_cost: m.cumulative_cost,
+            cumulative_cost_feedback: m.cumulative_cost_feedback,
+        });
+    }
+
+    /// SHA-256 of the full-resolution trajectory (t, q, ν, τ of every step), hex.
+    pub fn trace_digest(&self) -> String {
+        let d = self.digest.clone().finalize();
+        d.iter().map(|b| format!("{b:02x}")).collect()
+    }
+
+    /// The true g2 = M⁻¹B in force (for showing ĝ against g; the controller never reads it).
+    pub fn true_g2(&self) -> nalgebra::Matrix2<f64> {
+        self.robot.g2()
+    }
+}

@@ -1,0 +1,287 @@
+//! What a headless run writes: `trace.csv` (one row per recorded sample), `summary.json`
+//! (whole-run and per-segment metrics, divergence, digest) and the comparison tables.
+
+use crate::scenario::ControllerKind;
+use crate::sim::metrics::SegmentMetrics;
+use crate::sim::{Simulation, Status};
+use serde::Serialize;
+use std::io::Write;
+use std::path::Path;
+
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Divergence {
+    pub step: usize,
+    pub time_s: f64,
+    pub reason: String,
+}
+
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct StopPoint {
+    pub step: usize,
+    pub time_s: f64,
+}
+
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct WeightNorms {
+    pub critic1: f64,
+    pub actor1: f64,
+    pub critic2: f64,
+    pub actor2: f64,
+}
+
+/// `summary.json`.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Summary {
+    pub scenario: String,
+    pub controller: String,
+    pub seed: u64,
+    pub steps: usize,
+    pub sim_time_s: f64,
+    pub wall_time_s: f64,
+    pub iae: f64,
+    pub iae_velocity: f64,
+    pub cumulative_cost: f64,
+    pub cumulative_cost_feedback: f64,
+    pub max_tube_ratio_1: f64,
+    pub max_tube_ratio_2: f64,
+    pub violations: usize,
+    pub first_violation_time_s: Option<f64>,
+    pub max_abs_torque: f64,
+    pub rms_torque: f64,
+    pub diverged: bool,
+    pub divergence: Option<Divergence>,
+    pub stopped_on_violation: Option<StopPoint>,
+    pub trace_digest: String,
+    pub final_weight_norms: WeightNorms,
+    pub tasks: Vec<SegmentMetrics>,
+}
+
+impl Summary {
+    pub fn of(sim: &Simulation, wall_time_s: f64) -> Summary {
+        let m = &sim.metrics.whole;
+        let w = sim.controller.weight_norms();
+        let (divergence, stopped) = match &sim.status {
+            Status::Diverged { step, t, reason } => (
+                Some(Divergence {
+                    step: *step,
+                    time_s: *t,
+                    reason: reason.clone(),
+                }),
+                None,
+            ),
+            Status::Stopped { step, t } => (
+                None,
+                Some(StopPoint {
+                    step: *step,
+                    time_s: *t,
+                }),
+            ),
+            _ => (None, None),
+        };
+        Summary {
+            scenario: sim.scenario.name.clone(),
+            controller: sim.kind.name().to_string(),
+            seed: sim.scenario.seed,
+            steps: m.steps,
+            sim_time_s: m.steps as f64 * sim.scenario.dt,
+            wall_time_s,
+            iae: m.iae,
+            iae_velocity: m.iae_velocity,
+            cumulative_cost: m.cumulative_cost,
+            cumulative_cost_feedback: m.cumulative_cost_feedback,
+            max_tube_ratio_1: m.max_tube_ratio_1,
+            max_tube_ratio_2: m.max_tube_ratio_2,
+            violations: m.violations,
+            first_violation_time_s: m.first_violation_time_s,
+            max_abs_torque: m.max_abs_torque,
+            rms_torque: m.rms_torque,
+            diverged: divergence.is_some(),
+            divergence,
+            stopped_on_violation: stopped,
+            trace_digest: sim.trace_digest(),
+            final_weight_norms: WeightNorms {
+                critic1: w[0],
+                actor1: w[1],
+                critic2: w[2],
+                actor2: w[3],
+            },
+            tasks: sim.metrics.segments.clone(),
+        }
+    }
+
+    /// A short human table of the run.
+    pub fn table(&self) -> String {
+        let mut s = format!(
+            "{} on `{}` (seed {}): {} steps, {:.1} s simulated in {:.3} s ({:.0}× real time)\n",
+            self.controller,
+            self.scenario,
+            self.seed,
+            self.steps,
+            self.sim_time_s,
+            self.wall_time_s,
+            self.sim_time_s / self.wall_time_s.max(1e-9)
+        );
+        s += "segment            task      IAE ζ1   IAE ζ2   cost(fb)  cost(all)  max‖ζ1‖/κ1 max‖ζ2‖/κ2 viol\n";
+        let row = |name: &str, m: &SegmentMetrics| {
+            format!(
+                "{:<18} {:<8} {:>8.4} {:>8.4} {:>9.4} {:>10.4} {:>10.3} {:>10.3} {:>5}\n",
+                name,
+                m.task_name,
+                m.iae,
+                m.iae_velocity,
+                m.cumulative_cost_feedback,
+                m.cumulative_cost,
+                m.max_tube_ratio_1,
+                m.max_tube_ratio_2,
+                m.violations
+            )
+        };
+        for t in &self.tasks {
+            s += &row(&format!("[{:.1}, {:.1}) s", t.start, t.end), t);
+        }
+        s += &format!(
+            "{:<18} {:<8} {:>8.4} {:>8.4} {:>9.4} {:>10.4} {:>10.3} {:>10.3} {:>5}\n",
+            "whole run",
+            "",
+            self.iae,
+            self.iae_velocity,
+            self.cumulative_cost_feedback,
+            self.cumulative_cost,
+            self.max_tube_ratio_1,
+            self.max_tube_ratio_2,
+            self.violations
+        );
+        if let Some(t) = self.first_violation_time_s {
+            s += &format!("first violation at t = {t:.3} s\n");
+        }
+        if let Some(d) = &self.divergence {
+            s += &format!(
+                "DIVERGED at step {} (t = {:.3} s): {}\n",
+                d.step, d.time_s, d.reason
+            );
+        }
+        s
+    }
+}
+
+/// Write `trace.csv`: a header row, one row per recorded sample.
+pub fn write_trace_csv(sim: &Simulation, path: &Path) -> anyhow::Result<()> {
+    let mut w = csv::Writer::from_path(path)?;
+    for s in &sim.trace.samples {
+        w.serialize(s)?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+/// Write `trace.csv` and `summary.json` into `dir`.
+pub fn write_run(sim: &Simulation, summary: &Summary, dir: &Path) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    write_trace_csv(sim, &dir.join("trace.csv"))?;
+    let mut f = std::fs::File::create(dir.join("summary.json"))?;
+    serde_json::to_writer_pretty(&mut f, summary)?;
+    writeln!(f)?;
+    Ok(())
+}
+
+/// One row of the comparison of all controllers on one scenario and seed.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct ComparisonRow {
+    pub controller: String,
+    pub iae: f64,
+    pub iae_velocity: f64,
+    pub cumulative_cost_feedback: f64,
+    pub cumulative_cost: f64,
+    /// cost_feedback / lit's cost_feedback.
+    pub cost_feedback_vs_lit: f64,
+    /// cost / lit's cost.
+    pub cost_vs_lit: f64,
+    pub iae_vs_lit: f64,
+    pub max_tube_ratio_1: f64,
+    pub max_tube_ratio_2: f64,
+    pub violations: usize,
+    pub first_violation_time_s: Option<f64>,
+    /// IAE of the last segment (the task-1 revisit in the paper's schedule).
+    pub last_segment_iae: f64,
+    pub last_segment_critic_distance_to_anchor: Option<f64>,
+    pub max_abs_torque: f64,
+    pub rms_torque: f64,
+    pub diverged: bool,
+}
+
+/// Rows for `summaries` (one per controller, `lit` among them for the ratios).
+pub fn comparison(summaries: &[Summary]) -> Vec<ComparisonRow> {
+    let lit = summaries
+        .iter()
+        .find(|s| s.controller == ControllerKind::Lit.name());
+    let ratio = |x: f64, f: fn(&Summary) -> f64| lit.map_or(f64::NAN, |l| x / f(l));
+    summaries
+        .iter()
+        .map(|s| {
+            let last = s.tasks.last();
+            ComparisonRow {
+                controller: s.controller.clone(),
+                iae: s.iae,
+                iae_velocity: s.iae_velocity,
+                cumulative_cost_feedback: s.cumulative_cost_feedback,
+                cumulative_cost: s.cumulative_cost,
+                cost_feedback_vs_lit: ratio(s.cumulative_cost_feedback, |l| {
+                    l.cumulative_cost_feedback
+                }),
+                cost_vs_lit: ratio(s.cumulative_cost, |l| l.cumulative_cost),
+                iae_vs_lit: ratio(s.iae, |l| l.iae),
+                max_tube_ratio_1: s.max_tube_ratio_1,
+                max_tube_ratio_2: s.max_tube_ratio_2,
+                violations: s.violations,
+                first_violation_time_s: s.first_violation_time_s,
+                last_segment_iae: last.map_or(f64::NAN, |t| t.iae),
+                last_segment_critic_distance_to_anchor: last
+                    .and_then(|t| t.critic_distance_to_first_task_anchor),
+                max_abs_torque: s.max_abs_torque,
+                rms_torque: s.rms_torque,
+                diverged: s.diverged,
+            }
+        })
+        .collect()
+}
+
+/// The comparison as a Markdown table.
+pub fn comparison_markdown(rows: &[ComparisonRow], title: &str) -> String {
+    let mut s = format!(
+        "## {title}\n\n| controller | IAE ζ1 | IAE ζ2 | cost (feedback) | vs lit | cost (whole) | vs lit | IAE vs lit | max ‖ζ1‖/κ1 | max ‖ζ2‖/κ2 | violations | first violation (s) | last-segment IAE | critic ↔ anchor |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+    );
+    for r in rows {
+        s += &format!(
+            "| {} | {:.4} | {:.4} | {:.4} | {:.3} | {:.4} | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} | {:.4} | {} |\n",
+            r.controller,
+            r.iae,
+            r.iae_velocity,
+            r.cumulative_cost_feedback,
+            r.cost_feedback_vs_lit,
+            r.cumulative_cost,
+            r.cost_vs_lit,
+            r.iae_vs_lit,
+            r.max_tube_ratio_1,
+            r.max_tube_ratio_2,
+            r.violations,
+            r.first_violation_time_s
+                .map_or("–".to_string(), |t| format!("{t:.3}")),
+            r.last_segment_iae,
+            r.last_segment_critic_distance_to_anchor
+                .map_or("–".to_string(), |d| format!("{d:.3}")),
+        );
+    }
+    s
+}
+
+/// Write `comparison.csv` and `comparison.md` into `dir`.
+pub fn write_comparison(rows: &[ComparisonRow], title: &str, dir: &Path) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let mut w = csv::Writer::from_path(dir.join("comparison.csv"))?;
+    for r in rows {
+        w.serialize(r)?;
+    }
+    w.flush()?;
+    std::fs::write(dir.join("comparison.md"), comparison_markdown(rows, title))?;
+    Ok(())
+}

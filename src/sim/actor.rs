@@ -1,0 +1,92 @@
+//! The actor of one backstepping step: the learned part Ŵaᵀσ(V̂aᵀφ(ζ̄)) of eq. 13 / 24 (a residual
+//! on top of the nominal law, output layer zero at t = 0, SPEC 1.9) and its SVD-based tuning laws
+//! (Lemma 1) on E_a = ½‖u_e‖².
+
+use crate::scenario::NetSpec;
+use crate::sim::network::{Hidden, TwoLayerNet};
+use crate::sim::svd::SvdNoise;
+use rand::Rng;
+
+#[derive(Clone, Debug)]
+pub struct Actor {
+    pub net: TwoLayerNet,
+    spec: NetSpec,
+    hidden: Hidden,
+    /// The learned command at the last φ.
+    pub output: Vec<f64>,
+    abar: Vec<f64>,
+    back: Vec<f64>,
+}
+
+impl Actor {
+    pub fn new(n_in: usize, n_out: usize, spec: &NetSpec, rng: &mut impl Rng) -> Actor {
+        let n = spec.neurons;
+        Actor {
+            net: TwoLayerNet::random(n_in, n, n_out, spec.init_range, 0.0, rng),
+            spec: spec.clone(),
+            hidden: Hidden::new(n),
+            output: vec![0.0; n_out],
+            abar: vec![0.0; n],
+            back: vec![0.0; n],
+        }
+    }
+
+    /// The learned command Ŵaᵀσ(V̂aᵀφ).
+    pub fn command(&mut self, phi: &[f64]) -> &[f64] {
+        self.net.hidden(phi, &mut self.hidden);
+        self.net.output(&self.hidden, &mut self.output);
+        &self.output
+    }
+
+    /// One Euler step of the actor laws at the φ of the last `command`, with the control error
+    /// u_e = learned output − target:
+    /// Ŵa' = −β_w s/(1 + sᵀs) u_eᵀ − γ_w Ŵa,  V̂a' = −β_v k̄/(1 + ‖k̄‖²) − γ_v V̂a,
+    /// k̄ = ∂E_a/∂V̂a = φ (Ā Ŵa u_e)ᵀ.
+    pub fn learn(
+        &mut self,
+        phi: &[f64],
+        u_e: &[f64],
+        noise: &SvdNoise,
+        dt: f64,
+        rng: &mut impl Rng,
+    ) {
+        let n = self.net.n_hidden();
+        let m = self.net.n_out();
+        let n_in = self.net.n_in();
+        // Backward pass through the output layer (before it changes): Ŵa u_e.
+        {
+            let w = self.net.w.as_slice();
+            for k in 0..n {
+                self.back[k] = (0..m).map(|j| w[j * n + k] * u_e[j]).sum();
+            }
+        }
+        noise.apply(&self.hidden.ds, rng, &mut self.abar);
+        let s = &self.hidden.s;
+        let ss: f64 = s.iter().map(|x| x * x).sum();
+        let (bw, bv, gw, gv) = (
+            self.spec.beta_w,
+            self.spec.beta_v,
+            self.spec.leak_w,
+            self.spec.leak_v,
+        );
+        let w = self.net.w.as_mut_slice();
+        for j in 0..m {
+            let g = bw * u_e[j] / (1.0 + ss);
+            for k in 0..n {
+                let x = &mut w[j * n + k];
+                *x += dt * (-g * s[k] - gw * *x);
+            }
+        }
+        let phi2: f64 = phi.iter().map(|x| x * x).sum();
+        let c2: f64 = (0..n).map(|k| (self.abar[k] * self.back[k]).powi(2)).sum();
+        let norm = 1.0 + phi2 * c2;
+        let v = self.net.v.as_mut_slice();
+        for k in 0..n {
+            let c = bv * self.abar[k] * self.back[k] / norm;
+            for i in 0..n_in {
+                let x = &mut v[k * n_in + i];
+                *x += dt * (-c * phi[i] - gv * *x);
+            }
+        }
+    }
+}

@@ -1,0 +1,99 @@
+//! The IRL window (eq. 10-11): a ring buffer of the last T/dt + 1 samples of φ(ζ̄) and the
+//! instantaneous cost h, the discounted integral reward p (eq. 14, 25) by the trapezoid rule.
+
+/// Ring buffer over [t − T, t].
+#[derive(Clone, Debug, PartialEq)]
+pub struct IrlWindow {
+    n_in: usize,
+    capacity: usize,
+    phi: Vec<f64>,
+    h: Vec<f64>,
+    /// Index of the oldest sample.
+    head: usize,
+    len: usize,
+    /// Trapezoid weights of the samples, oldest first: e^(−γ(τ − t + T)) dt (halved at the ends).
+    weights: Vec<f64>,
+    /// e^(−γT).
+    pub discount: f64,
+}
+
+impl IrlWindow {
+    /// A window of `steps` = T/dt steps (so `steps + 1` samples).
+    pub fn new(n_in: usize, steps: usize, dt: f64, gamma: f64) -> IrlWindow {
+        let capacity = steps + 1;
+        let weights = (0..capacity)
+            .map(|i| {
+                let end = i == 0 || i == steps;
+                (-gamma * i as f64 * dt).exp() * dt * if end { 0.5 } else { 1.0 }
+            })
+            .collect();
+        IrlWindow {
+            n_in,
+            capacity,
+            phi: vec![0.0; capacity * n_in],
+            h: vec![0.0; capacity],
+            head: 0,
+            len: 0,
+            weights,
+            discount: (-gamma * steps as f64 * dt).exp(),
+        }
+    }
+
+    /// Append the sample at t (dropping the one older than t − T).
+    pub fn push(&mut self, phi: &[f64], h: f64) {
+        let slot = if self.len < self.capacity {
+            self.len += 1;
+            (self.head + self.len - 1) % self.capacity
+        } else {
+            let s = self.head;
+            self.head = (self.head + 1) % self.capacity;
+            s
+        };
+        self.phi[slot * self.n_in..(slot + 1) * self.n_in].copy_from_slice(phi);
+        self.h[slot] = h;
+    }
+
+    /// The window spans a whole T.
+    pub fn is_full(&self) -> bool {
+        self.len == self.capacity
+    }
+
+    /// φ(ζ̄(t − T)).
+    pub fn oldest_phi(&self) -> &[f64] {
+        &self.phi[self.head * self.n_in..(self.head + 1) * self.n_in]
+    }
+
+    /// p = ∫_{t−T}^{t} e^(−γ(τ − t + T)) h(τ) dτ.
+    pub fn integral_reward(&self) -> f64 {
+        (0..self.len)
+            .map(|i| self.weights[i] * self.h[(self.head + i) % self.capacity])
+            .sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn integral_reward_is_the_discounted_trapezoid() {
+        let (dt, steps, gamma) = (0.01, 5, 0.95);
+        let mut w = IrlWindow::new(1, steps, dt, gamma);
+        for k in 0..20 {
+            w.push(&[k as f64], (k as f64 * dt).sin());
+        }
+        assert!(w.is_full());
+        assert_eq!(w.oldest_phi(), &[14.0]);
+        // Against a fine quadrature of ∫ e^(−γ s) sin(t0 + s) ds over [0, T].
+        let t0 = 14.0 * dt;
+        let n = 10_000;
+        let tt = steps as f64 * dt;
+        let exact: f64 = (0..n)
+            .map(|i| {
+                let s = (i as f64 + 0.5) * tt / n as f64;
+                (-gamma * s).exp() * (t0 + s).sin() * tt / n as f64
+            })
+            .sum();
+        assert!((w.integral_reward() - exact).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,369 @@
+//! The critic of one backstepping step: V̂ = Ŵcᵀσ(V̂cᵀφ(ζ̄)) (eq. 12, 23), its integral Bellman
+//! error ε̂_B = p + Ŵcᵀ Δσ̂ (eq. 14, 25) over the IRL window, and the SVD-based tuning laws of
+//! Lemma 1 with the lifelong-learning pull (Theorem 1).
+
+use crate::scenario::{BellmanScaling, NetSpec};
+use crate::sim::bellman::IrlWindow;
+use crate::sim::lifelong::Memory;
+use crate::sim::network::{Features, Hidden, TwoLayerNet};
+use crate::sim::svd::SvdNoise;
+use nalgebra::DMatrix;
+use rand::Rng;
+
+#[derive(Clone, Debug)]
+pub struct Critic {
+    pub net: TwoLayerNet,
+    pub window: IrlWindow,
+    pub memory: Memory,
+    pub features: Features,
+    spec: NetSpec,
+    /// 1/T (per unit time) or 1 (literal) (SPEC 1.5).
+    scale: f64,
+    /// ε̂_B of the last update, in the run's scaling.
+    pub bellman_error: f64,
+    hidden_now: Hidden,
+    hidden_old: Hidden,
+    hidden_zero: Hidden,
+    delta_sigma: Vec<f64>,
+    kappa_bar: DMatrix<f64>,
+    abar_now: Vec<f64>,
+    abar_old: Vec<f64>,
+    grad_phi: Vec<f64>,
+    grad_phi_zero: Vec<f64>,
+}
+
+impl Critic {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        features: Features,
+        spec: &NetSpec,
+        window_steps: usize,
+        dt: f64,
+        gamma: f64,
+        scaling: BellmanScaling,
+        memory_strength: (f64, f64),
+        rng: &mut impl Rng,
+    ) -> Critic {
+        let n_in = features.n_in();
+        let n = spec.neurons;
+        let net = TwoLayerNet::random(n_in, n, 1, spec.init_range, spec.init_range, rng);
+        let window_time = window_steps as f64 * dt;
+        Critic {
+            window: IrlWindow::new(n_in, window_steps, dt, gamma),
+            memory: Memory::new(n, n_in * n, memory_strength.0, memory_strength.1),
+            features,
+            spec: spec.clone(),
+            scale: match scaling {
+                BellmanScaling::PerUnitTime => 1.0 / window_time,
+                BellmanScaling::Literal => 1.0,
+            },
+            bellman_error: 0.0,
+            hidden_now: Hidden::new(n),
+            hidden_old: Hidden::new(n),
+            hidden_zero: Hidden::new(n),
+            delta_sigma: vec![0.0; n],
+            kappa_bar: DMatrix::zeros(n_in, n),
+            abar_now: vec![0.0; n],
+            abar_old: vec![0.0; n],
+            grad_phi: vec![0.0; n_in],
+            grad_phi_zero: vec![0.0; n_in],
+            net,
+        }
+    }
+
+    /// V̂(ζ̄).
+    pub fn value(&self, phi: &[f64]) -> f64 {
+        let mut h = Hidden::new(self.net.n_hidden());
+        self.net.hidden(phi, &mut h);
+        let mut y = [0.0];
+        self.net.output(&h, &mut y);
+        y[0]
+    }
+
+    /// The centred gradient ∇_ζ V̂(ζ̄) − ∇_ζ V̂(ζ̄ with ζ = 0) (SPEC 1.4), so the learned
+    /// correction vanishes at zero error. Also caches σ(V̂ᵀφ) for `learn`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn centred_gradient(
+        &mut self,
+        phi: &[f64],
+        jac_lin: &[f64],
+        jac_quad: &[f64],
+        phi_zero: &[f64],
+        jac_lin_zero: &[f64],
+        jac_quad_zero: &[f64],
+        out: &mut [f64],
+    ) {
+        self.net.hidden(phi, &mut self.hidden_now);
+        self.net
+            .input_gradient(&self.hidden_now, 0, &mut self.grad_phi);
+        self.net.hidden(phi_zero, &mut self.hidden_zero);
+        self.net
+            .input_gradient(&self.hidden_zero, 0, &mut self.grad_phi_zero);
+        let nz = self.features.n_z;
+        let mut g0 = [0.0; 4];
+        self.features.chain(jac_lin, jac_quad, &self.grad_phi, out);
+        self.features.chain(
+            jac_lin_zero,
+            jac_quad_zero,
+            &self.grad_phi_zero,
+            &mut g0[..nz],
+        );
+        for (o, z) in out.iter_mut().zip(&g0[..nz]) {
+            *o -= z;
+        }
+    }
+
+    /// Push (φ(t), h(t)) into the window and, once it spans T, take one Euler step of the
+    /// critic laws (Lemma 1 / Theorem 1). Needs `centred_gradient` called at the same φ first.
+    pub fn learn(&mut self, phi: &[f64], h: f64, noise: &SvdNoise, dt: f64, rng: &mut impl Rng) {
+        self.window.push(phi, h);
+        if !self.window.is_full() {
+            self.bellman_error = 0.0;
+            return;
+        }
+        let n = self.net.n_hidden();
+        let n_in = self.net.n_in();
+        let disc = self.window.discount;
+        let s = self.scale;
+        self.net
+            .hidden(self.window.oldest_phi(), &mut self.hidden_old);
+        // Δσ̂ = e^(−γT) σ(V̂ᵀσ(ζ̄(t))) − σ(V̂ᵀσ(ζ̄(t − T))), and ε̂_B = p + Ŵᵀ Δσ̂.
+        let w = self.net.w.as_slice();
+        let mut eps = self.window.integral_reward();
+        let mut ds2 = 0.0;
+        for k in 0..n {
+            let d = disc * self.hidden_now.s[k] - self.hidden_old.s[k];
+            eps += w[k] * d;
+            self.delta_sigma[k] = d * s;
+            ds2 += (d * s) * (d * s);
+        }
+        let eps = eps * s;
+        self.bellman_error = eps;
+        // κ̄ = ∂(Ŵᵀ Δσ̂)/∂V̂ with the modified Jacobians Ā in place of diag(σ').
+        noise.apply(&self.hidden_now.ds, rng, &mut self.abar_now);
+        noise.apply(&self.hidden_old.ds, rng, &mut self.abar_old);
+        let old = self.window.oldest_phi();
+        let mut kb2 = 0.0;
+        {
+            let kb = self.kappa_bar.as_mut_slice();
+            for k in 0..n {
+                let c_now = s * disc * self.abar_now[k] * w[k];
+                let c_old = s * self.abar_old[k] * w[k];
+                for i in 0..n_in {
+                    let x = phi[i] * c_now - old[i] * c_old;
+                    kb[k * n_in + i] = x;
+                    kb2 += x * x;
+                }
+            }
+        }
+        self.memory
+            .accumulate(&self.delta_sigma, self.kappa_bar.as_slice());
+        // Ŵ' = −β_w Δσ̂/(1 + Δσ̂ᵀΔσ̂) ε̂ − c_w Ŵ − O_w ⊙ (Ŵ − Ŵ*), and likewise for V̂.
+        let (bw, bv, cw, cv) = (
+            self.spec.beta_w,
+            self.spec.beta_v,
+            self.spec.leak_w,
+            self.spec.leak_v,
+        );
+        let gw = bw * eps / (1.0 + ds2);
+        let gv = bv * eps / (1.0 + kb2);
+        let pull = self.memory.pull.as_ref();
+        let w = self.net.w.as_mut_slice();
+        for k in 0..n {
+            let mut dw = -gw * self.delta_sigma[k] - cw * w[k];
+            if let Some(p) = pull {
+                dw -= p.o_w[k] * w[k] - p.b_w[k];
+            }
+            w[k] += dt * dw;
+        }
+        let v = self.net.v.as_mut_slice();
+        let kb = self.kappa_bar.as_slice();
+        for i in 0..v.len() {
+            let mut dv = -gv * kb[i] - cv * v[i];
+            if let Some(p) = pull {
+                dv -= p.o_v[i] * v[i] - p.b_v[i];
+            }
+            v[i] += dt * dv;
+        }
+    }
+
+    /// A segment of `task` ended: store its anchor (eq. 30).
+    pub fn end_segment(&mut self, task: usize) {
+        let (w, v) = (
+            self.net.w.as_slice().to_vec(),
+            self.net.v.as_slice().to_vec(),
+        );
+        self.memory.end_segment(task, &w, &v);
+    }
+
+    /// ‖θ − θ*‖ to the anchor of `task`, if stored.
+    pub fn anchor_distance(&self, task: usize) -> Option<f64> {
+        self.memory.anchor(task).map(|a| {
+            let dw: f64 = self
+                .net
+                .w
+                .iter()
+                .zip(&a.w)
+                .map(|(x, y)| (x - y) * (x - y))
+                .sum();
+            let dv: f64 = self
+                .net
+                .v
+                .iter()
+                .zip(&a.v)
+                .map(|(x, y)| (x - y) * (x - y))
+                .sum();
+            (dw + dv).sqrt()
+        })
+    }
+}
+
+/// ε̂_B = p + Ŵᵀ(e^(−γT) σ(V̂ᵀφ(t)) − σ(V̂ᵀφ(t − T))) (eq. 14), unscaled, for one net.
+pub fn bellman_error(
+    net: &TwoLayerNet,
+    phi_now: &[f64],
+    phi_old: &[f64],
+    p: f64,
+    discount: f64,
+) -> f64 {
+    let n = net.n_hidden();
+    let (mut a, mut b) = (Hidden::new(n), Hidden::new(n));
+    net.hidden(phi_now, &mut a);
+    net.hidden(phi_old, &mut b);
+    p + (0..n)
+        .map(|k| net.w[(k, 0)] * (discount * a.s[k] - b.s[k]))
+        .sum::<f64>()
+}
+
+impl Critic {
+    /// ∂ε̂_B/∂Ŵ and ∂ε̂_B/∂V̂ (= κ̄) of the last update, in the run's scaling, at the weights
+    /// before that update.
+    pub fn last_gradient(&self) -> (&[f64], &DMatrix<f64>) {
+        (&self.delta_sigma, &self.kappa_bar)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::{InputMap, SvdPath};
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    fn spec() -> NetSpec {
+        NetSpec {
+            neurons: 7,
+            beta_w: 2.0,
+            beta_v: 2.0,
+            leak_w: 0.0,
+            leak_v: 0.0,
+            init_range: 1.0,
+        }
+    }
+
+    /// The Bellman-error gradients the laws use are the exact ones (δ0 = 0).
+    #[test]
+    fn bellman_error_gradients_match_finite_differences() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let f = Features {
+            map: InputMap::Scaled,
+            n_z: 2,
+            n_ctx: 2,
+        };
+        let (steps, dt, gamma) = (4, 0.01, 0.95);
+        let mut c = Critic::new(
+            f,
+            &spec(),
+            steps,
+            dt,
+            gamma,
+            BellmanScaling::Literal,
+            (0.0, 0.0),
+            &mut rng,
+        );
+        let noise = SvdNoise::new(0.0, SvdPath::Diagonal);
+        let phis: Vec<Vec<f64>> = (0..=steps)
+            .map(|k| vec![0.1 * k as f64, -0.2, 0.3 + 0.05 * k as f64, 0.7, 0.5])
+            .collect();
+        let hs: Vec<f64> = (0..=steps).map(|k| 1.0 + 0.1 * k as f64).collect();
+        for (phi, h) in phis.iter().zip(&hs).take(steps) {
+            c.window.push(phi, *h);
+        }
+        let p_before = {
+            let mut w = c.window.clone();
+            w.push(&phis[steps], hs[steps]);
+            w.integral_reward()
+        };
+        let net0 = c.net.clone();
+        let mut g = [0.0; 2];
+        let z = [0.0; 3];
+        c.centred_gradient(&phis[steps], &z, &z, &phis[steps], &z, &z, &mut g);
+        c.learn(&phis[steps], hs[steps], &noise, dt, &mut rng);
+        let disc = c.window.discount;
+        let eps0 = bellman_error(&net0, &phis[steps], &phis[0], p_before, disc);
+        assert!((eps0 - c.bellman_error).abs() < 1e-12);
+        let (dw, dv) = c.last_gradient();
+        let h = 1e-6;
+        for k in 0..net0.n_hidden() {
+            let (mut a, mut b) = (net0.clone(), net0.clone());
+            a.w[(k, 0)] += h;
+            b.w[(k, 0)] -= h;
+            let fd = (bellman_error(&a, &phis[steps], &phis[0], p_before, disc)
+                - bellman_error(&b, &phis[steps], &phis[0], p_before, disc))
+                / (2.0 * h);
+            assert!((fd - dw[k]).abs() < 1e-8, "∂ε/∂W{k}");
+            for i in 0..net0.n_in() {
+                let (mut a, mut b) = (net0.clone(), net0.clone());
+                a.v[(i, k)] += h;
+                b.v[(i, k)] -= h;
+                let fd = (bellman_error(&a, &phis[steps], &phis[0], p_before, disc)
+                    - bellman_error(&b, &phis[steps], &phis[0], p_before, disc))
+                    / (2.0 * h);
+                assert!((fd - dv[(i, k)]).abs() < 1e-8, "∂ε/∂V{i},{k}");
+            }
+        }
+    }
+
+    /// The tuning law lowers |ε̂_B| on a fixed stream of data (the sign is right).
+    #[test]
+    fn critic_law_descends_the_bellman_error() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let f = Features {
+            map: InputMap::Scaled,
+            n_z: 2,
+            n_ctx: 2,
+        };
+        let (steps, dt) = (5, 0.01);
+        let mut c = Critic::new(
+            f,
+            &spec(),
+            steps,
+            dt,
+            0.95,
+            BellmanScaling::PerUnitTime,
+            (0.0, 0.0),
+            &mut rng,
+        );
+        let noise = SvdNoise::new(0.06, SvdPath::Diagonal);
+        let (mut early, mut late) = (0.0, 0.0);
+        let z = [0.0; 3];
+        let mut g = [0.0; 2];
+        let n = 20_000;
+        for k in 0..n {
+            let t = k as f64 * dt;
+            let zeta = [0.3 * (0.5 * t).sin(), 0.2 * (0.3 * t).cos()];
+            let phi = vec![zeta[0], zeta[1], 0.4, -0.1, 0.5];
+            let h = 5.0 * (zeta[0] * zeta[0] + zeta[1] * zeta[1]);
+            c.centred_gradient(&phi, &z, &z, &phi, &z, &z, &mut g);
+            c.learn(&phi, h, &noise, dt, &mut rng);
+            if (5..105).contains(&k) {
+                early += c.bellman_error.abs();
+            }
+            if k >= n - 2100 {
+                late += c.bellman_error.abs();
+            }
+        }
+        let (first, last) = (early / 100.0, late / 2100.0);
+        assert!(last < 0.5 * first, "mean |ε̂_B| {first} → {last}");
+    }
+}

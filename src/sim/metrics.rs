@@ -1,0 +1,100 @@
+//! Run metrics (SPEC 2.3, Fig. 5): IAE of ζ1 and ζ2, whole-command and feedback costs without
+//! the barrier term (so controllers with and without a barrier compare fairly), tube ratios,
+//! violations, torque max/RMS, per task segment and for the whole run.
+
+use serde::Serialize;
+
+/// The metrics of one stretch of a run.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct SegmentMetrics {
+    pub task: usize,
+    pub task_name: String,
+    pub start: f64,
+    pub end: f64,
+    pub steps: usize,
+    /// ∫‖ζ1‖ dt.
+    pub iae: f64,
+    /// ∫‖ζ2‖ dt.
+    pub iae_velocity: f64,
+    /// ∫ ζ1ᵀQ1ζ1 + αᵀR1α + ζ2ᵀQ2ζ2 + τᵀR2τ dt.
+    pub cumulative_cost: f64,
+    /// The same with α − α_ff (the reference feed-forward of step 1) and τ − τ_ref (the torque
+    /// the true plant needs to follow the reference exactly) in the control terms.
+    pub cumulative_cost_feedback: f64,
+    pub max_tube_ratio_1: f64,
+    pub max_tube_ratio_2: f64,
+    /// Steps with ‖ζ1‖ ≥ κ1 or ‖ζ2‖ ≥ κ2.
+    pub violations: usize,
+    pub first_violation_time_s: Option<f64>,
+    pub max_abs_torque: f64,
+    pub rms_torque: f64,
+    /// ‖θ_critic − θ*‖ at the end of the segment, to the anchor stored for the schedule's
+    /// first task (the forgetting measure of C3); `None` before that anchor exists.
+    pub critic_distance_to_first_task_anchor: Option<f64>,
+    #[serde(skip)]
+    sum_tau2: f64,
+}
+
+/// One step's contribution.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StepMetrics {
+    pub t: f64,
+    pub dt: f64,
+    pub z1_norm: f64,
+    pub z2_norm: f64,
+    pub ratio1: f64,
+    pub ratio2: f64,
+    pub violated: bool,
+    pub cost: f64,
+    pub cost_feedback: f64,
+    /// Both torques.
+    pub tau: [f64; 2],
+}
+
+impl SegmentMetrics {
+    pub fn new(task: usize, task_name: &str, start: f64) -> SegmentMetrics {
+        SegmentMetrics {
+            task,
+            task_name: task_name.to_string(),
+            start,
+            end: start,
+            ..Default::default()
+        }
+    }
+
+    pub fn add(&mut self, m: &StepMetrics) {
+        self.steps += 1;
+        self.end = m.t + m.dt;
+        self.iae += m.z1_norm * m.dt;
+        self.iae_velocity += m.z2_norm * m.dt;
+        self.cumulative_cost += m.cost * m.dt;
+        self.cumulative_cost_feedback += m.cost_feedback * m.dt;
+        self.max_tube_ratio_1 = self.max_tube_ratio_1.max(m.ratio1);
+        self.max_tube_ratio_2 = self.max_tube_ratio_2.max(m.ratio2);
+        if m.violated {
+            self.violations += 1;
+            self.first_violation_time_s.get_or_insert(m.t);
+        }
+        for x in m.tau {
+            self.max_abs_torque = self.max_abs_torque.max(x.abs());
+            self.sum_tau2 += x * x;
+        }
+        self.rms_torque = (self.sum_tau2 / (2 * self.steps) as f64).sqrt();
+    }
+}
+
+/// Whole-run and per-segment metrics.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Metrics {
+    pub whole: SegmentMetrics,
+    pub segments: Vec<SegmentMetrics>,
+}
+
+impl Metrics {
+    pub fn add(&mut self, m: &StepMetrics) {
+        self.whole.add(m);
+        if let Some(s) = self.segments.last_mut() {
+            s.add(m);
+        }
+    }
+}

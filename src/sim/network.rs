@@ -1,0 +1,344 @@
+//! Two-layer networks y = Ŵᵀσ(V̂ᵀφ(ζ̄)) (eq. 12-13, 23-24) with exact backward passes, the
+//! input maps φ of SPEC 1.4, and the SVD-modified activation Jacobian Ā = U(I + δ)ΣWᵀ of
+//! Lemma 1 (general nalgebra path and the diagonal fast path).
+
+use crate::scenario::InputMap;
+use nalgebra::DMatrix;
+use rand::{Rng, RngExt};
+
+/// The logistic sigmoid σ(x) = 1/(1 + e^(−x)).
+#[inline]
+pub fn sigmoid(x: f64) -> f64 {
+    1.0 / (1.0 + (-x).exp())
+}
+
+/// A two-layer network: hidden layer V̂ (n_in × N), output layer Ŵ (N × m), no biases.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TwoLayerNet {
+    /// V̂: column k holds the input weights of hidden neuron k.
+    pub v: DMatrix<f64>,
+    /// Ŵ: column j holds the output weights of output j.
+    pub w: DMatrix<f64>,
+}
+
+/// Hidden-layer activations s = σ(V̂ᵀφ) and their derivatives σ'.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Hidden {
+    pub s: Vec<f64>,
+    pub ds: Vec<f64>,
+}
+
+impl Hidden {
+    pub fn new(n: usize) -> Hidden {
+        Hidden {
+            s: vec![0.0; n],
+            ds: vec![0.0; n],
+        }
+    }
+}
+
+impl TwoLayerNet {
+    /// V̂ uniform in [−range_v, range_v]; Ŵ uniform in [−range_w, range_w] (zero if 0).
+    pub fn random(
+        n_in: usize,
+        n_hidden: usize,
+        n_out: usize,
+        range_v: f64,
+        range_w: f64,
+        rng: &mut impl Rng,
+    ) -> TwoLayerNet {
+        let mut uniform = |r: f64| {
+            if r > 0.0 {
+                rng.random_range(-r..=r)
+            } else {
+                0.0
+            }
+        };
+        let v = DMatrix::from_fn(n_in, n_hidden, |_, _| uniform(range_v));
+        let w = DMatrix::from_fn(n_hidden, n_out, |_, _| uniform(range_w));
+        TwoLayerNet { v, w }
+    }
+
+    pub fn n_in(&self) -> usize {
+        self.v.nrows()
+    }
+    pub fn n_hidden(&self) -> usize {
+        self.v.ncols()
+    }
+    pub fn n_out(&self) -> usize {
+        self.w.ncols()
+    }
+
+    /// s = σ(V̂ᵀφ), σ' = s(1 − s).
+    pub fn hidden(&self, phi: &[f64], out: &mut Hidden) {
+        let n_in = self.n_in();
+        let v = self.v.as_slice();
+        for k in 0..self.n_hidden() {
+            let col = &v[k * n_in..(k + 1) * n_in];
+            let x: f64 = col.iter().zip(phi).map(|(a, b)| a * b).sum();
+            let s = sigmoid(x);
+            out.s[k] = s;
+            out.ds[k] = s * (1.0 - s);
+        }
+    }
+
+    /// y = Ŵᵀs.
+    pub fn output(&self, hidden: &Hidden, out: &mut [f64]) {
+        let n = self.n_hidden();
+        let w = self.w.as_slice();
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = w[j * n..(j + 1) * n]
+                .iter()
+                .zip(&hidden.s)
+                .map(|(a, b)| a * b)
+                .sum();
+        }
+    }
+
+    /// ∂y_j/∂φ = V̂ (σ' ⊙ Ŵ[:, j]) (exact chain rule through both layers).
+    pub fn input_gradient(&self, hidden: &Hidden, j: usize, out: &mut [f64]) {
+        let (n_in, n) = (self.n_in(), self.n_hidden());
+        let v = self.v.as_slice();
+        let w = &self.w.as_slice()[j * n..(j + 1) * n];
+        out.iter_mut().for_each(|o| *o = 0.0);
+        for k in 0..n {
+            let c = hidden.ds[k] * w[k];
+            for (o, vik) in out.iter_mut().zip(&v[k * n_in..(k + 1) * n_in]) {
+                *o += vik * c;
+            }
+        }
+    }
+
+    /// Frobenius norm of [V̂, Ŵ].
+    pub fn norm(&self) -> f64 {
+        (self.v.norm_squared() + self.w.norm_squared()).sqrt()
+    }
+
+    /// Distance ‖θ − θ*‖ between the weights of two nets of the same shape.
+    pub fn distance(&self, other: &TwoLayerNet) -> f64 {
+        ((&self.v - &other.v).norm_squared() + (&self.w - &other.w).norm_squared()).sqrt()
+    }
+
+    /// All weights finite.
+    pub fn is_finite(&self) -> bool {
+        self.v.iter().chain(self.w.iter()).all(|x| x.is_finite())
+    }
+}
+
+/// The input map φ(ζ̄) of one backstepping step: error part by the scenario's `input_map`,
+/// then the context (reference or α̂ features) and κ. ∂φ/∂ζ is diagonal per block.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Features {
+    pub map: InputMap,
+    pub n_z: usize,
+    pub n_ctx: usize,
+}
+
+impl Features {
+    /// Length of φ.
+    pub fn n_in(&self) -> usize {
+        match self.map {
+            InputMap::Quadratic => 2 * self.n_z + self.n_ctx + 1,
+            _ => self.n_z + self.n_ctx + 1,
+        }
+    }
+
+    /// φ(ζ̄) into `phi`; the diagonal blocks of ∂φ/∂ζ into `jac_lin` (rows 0..n_z) and
+    /// `jac_quad` (rows n_z..2n_z, `quadratic` only).
+    pub fn eval(
+        &self,
+        z: &[f64],
+        ctx: &[f64],
+        kappa: f64,
+        phi: &mut [f64],
+        jac_lin: &mut [f64],
+        jac_quad: &mut [f64],
+    ) {
+        let nz = self.n_z;
+        match self.map {
+            InputMap::Squashed => {
+                for i in 0..nz {
+                    let s = sigmoid(z[i]);
+                    phi[i] = s;
+                    jac_lin[i] = s * (1.0 - s);
+                }
+                for (i, c) in ctx.iter().enumerate() {
+                    phi[nz + i] = sigmoid(*c);
+                }
+                phi[nz + self.n_ctx] = sigmoid(kappa);
+            }
+            InputMap::Scaled | InputMap::Quadratic => {
+                for i in 0..nz {
+                    phi[i] = z[i] / kappa;
+                    jac_lin[i] = 1.0 / kappa;
+                }
+                let mut o = nz;
+                if self.map == InputMap::Quadratic {
+                    for i in 0..nz {
+                        let u = z[i] / kappa;
+                        phi[nz + i] = u * u;
+                        jac_quad[i] = 2.0 * u / kappa;
+                    }
+                    o += nz;
+                }
+                phi[o..o + self.n_ctx].copy_from_slice(ctx);
+                phi[o + self.n_ctx] = kappa;
+            }
+        }
+    }
+
+    /// ∇_ζ = (∂φ/∂ζ)ᵀ ∇_φ.
+    pub fn chain(&self, jac_lin: &[f64], jac_quad: &[f64], grad_phi: &[f64], out: &mut [f64]) {
+        for i in 0..self.n_z {
+            out[i] = jac_lin[i] * grad_phi[i];
+            if self.map == InputMap::Quadratic {
+                out[i] += jac_quad[i] * grad_phi[self.n_z + i];
+            }
+        }
+    }
+}
+
+/// Ā = U Σ Wᵀ + U (δ Σ) Wᵀ for a general Jacobian A (Lemma 1), with nalgebra's SVD; δ_k
+/// perturbs the k-th largest singular value.
+pub fn modified_jacobian_general(a: &DMatrix<f64>, delta: &[f64]) -> DMatrix<f64> {
+    let svd = a.clone().svd(true, true);
+    let (u, vt) = (
+        svd.u.expect("U was requested"),
+        svd.v_t.expect("Vᵀ was requested"),
+    );
+    let mut sigma = svd.singular_values.clone();
+    for (k, s) in sigma.iter_mut().enumerate() {
+        *s *= 1.0 + delta[k];
+    }
+    u * DMatrix::from_diagonal(&sigma) * vt
+}
+
+/// The same Ā for a diagonal Jacobian A = diag(a) (element-wise activations): its SVD is a
+/// sort by |a_i|, so Ā = diag(a_i (1 + δ_rank(i))). Written into `out`.
+pub fn modified_jacobian_diagonal(
+    a: &[f64],
+    delta: &[f64],
+    order: &mut Vec<usize>,
+    out: &mut [f64],
+) {
+    order.clear();
+    order.extend(0..a.len());
+    // Insertion sort by |a| descending: n ≈ 20, nearly sorted from the previous step.
+    for i in 1..order.len() {
+        let mut j = i;
+        while j > 0 && a[order[j - 1]].abs() < a[order[j]].abs() {
+            order.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+    for (rank, &i) in order.iter().enumerate() {
+        out[i] = a[i] * (1.0 + delta[rank]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    fn net(rng: &mut ChaCha8Rng) -> TwoLayerNet {
+        TwoLayerNet::random(6, 9, 2, 1.0, 0.8, rng)
+    }
+
+    #[test]
+    fn input_gradient_matches_finite_differences() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let n = net(&mut rng);
+        let phi: Vec<f64> = (0..6).map(|i| 0.3 * i as f64 - 0.7).collect();
+        let mut h = Hidden::new(9);
+        n.hidden(&phi, &mut h);
+        for j in 0..2 {
+            let mut g = vec![0.0; 6];
+            n.input_gradient(&h, j, &mut g);
+            for i in 0..6 {
+                let eps = 1e-6;
+                let eval = |d: f64| {
+                    let mut p = phi.clone();
+                    p[i] += d;
+                    let mut hh = Hidden::new(9);
+                    n.hidden(&p, &mut hh);
+                    let mut y = [0.0; 2];
+                    n.output(&hh, &mut y);
+                    y[j]
+                };
+                let fd = (eval(eps) - eval(-eps)) / (2.0 * eps);
+                assert!((fd - g[i]).abs() < 1e-8, "∂y{j}/∂φ{i}: {fd} vs {}", g[i]);
+            }
+        }
+    }
+
+    #[test]
+    fn feature_jacobians_match_finite_differences() {
+        for map in [InputMap::Squashed, InputMap::Scaled, InputMap::Quadratic] {
+            let f = Features {
+                map,
+                n_z: 3,
+                n_ctx: 2,
+            };
+            let z = [0.2, -0.4, 0.1];
+            let ctx = [0.5, -0.3];
+            let mut phi = vec![0.0; f.n_in()];
+            let (mut jl, mut jq) = ([0.0; 3], [0.0; 3]);
+            f.eval(&z, &ctx, 0.7, &mut phi, &mut jl, &mut jq);
+            // A linear probe of φ: ∇_ζ (cᵀφ) by the chain rule vs finite differences.
+            let c: Vec<f64> = (0..f.n_in()).map(|i| 1.0 + 0.1 * i as f64).collect();
+            let mut g = [0.0; 3];
+            f.chain(&jl, &jq, &c, &mut g);
+            for i in 0..3 {
+                let probe = |d: f64| {
+                    let mut zz = z;
+                    zz[i] += d;
+                    let mut p = vec![0.0; f.n_in()];
+                    let (mut a, mut b) = ([0.0; 3], [0.0; 3]);
+                    f.eval(&zz, &ctx, 0.7, &mut p, &mut a, &mut b);
+                    p.iter().zip(&c).map(|(x, y)| x * y).sum::<f64>()
+                };
+                let fd = (probe(1e-6) - probe(-1e-6)) / 2e-6;
+                assert!((fd - g[i]).abs() < 1e-7, "{map:?} ζ{i}");
+            }
+        }
+    }
+
+    /// The diagonal fast path gives the general SVD path's Ā.
+    #[test]
+    fn diagonal_svd_path_equals_general_path() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for n in [1usize, 5, 22] {
+            let a: Vec<f64> = (0..n).map(|_| rng.random_range(-0.25..0.25)).collect();
+            let delta: Vec<f64> = (0..n).map(|_| rng.random_range(-0.06..0.06)).collect();
+            let general =
+                modified_jacobian_general(&DMatrix::from_diagonal(&a.clone().into()), &delta);
+            let mut fast = vec![0.0; n];
+            modified_jacobian_diagonal(&a, &delta, &mut Vec::new(), &mut fast);
+            for i in 0..n {
+                for j in 0..n {
+                    let want = if i == j { fast[i] } else { 0.0 };
+                    assert!((general[(i, j)] - want).abs() < 1e-12, "n={n} ({i},{j})");
+                }
+            }
+        }
+    }
+
+    /// On a non-diagonal Jacobian the general path keeps the singular vectors and scales the
+    /// singular values by (1 + δ).
+    #[test]
+    fn general_svd_path_scales_singular_values() {
+        let a = DMatrix::from_row_slice(3, 3, &[0.2, 0.05, 0.0, -0.03, 0.1, 0.02, 0.01, 0.0, 0.07]);
+        let delta = [0.05, -0.02, 0.01];
+        let ab = modified_jacobian_general(&a, &delta);
+        let (s, sb) = (
+            a.clone().svd(false, false).singular_values,
+            ab.svd(false, false).singular_values,
+        );
+        for k in 0..3 {
+            assert!((sb[k] - s[k] * (1.0 + delta[k])).abs() < 1e-12);
+        }
+        assert!(modified_jacobian_general(&a, &[0.0; 3]).relative_eq(&a, 1e-12, 1e-12));
+    }
+}
