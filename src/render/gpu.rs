@@ -1,0 +1,593 @@
+//! wgpu side of the renderer: a headless [`GpuContext`], the [`SceneRenderer`] (pipelines,
+//! buffers, MSAA target) and the [`Offscreen`] target that reads frames back to RGBA bytes.
+//!
+//! The drawing ([`SceneRenderer::draw`]) takes any target view, so the same renderer serves a
+//! window surface, a browser canvas or an [`Offscreen`] texture.
+
+use std::sync::mpsc;
+
+use bytemuck::{Pod, Zeroable};
+
+use super::scene::Scene;
+use super::tess::{Mesh, Vertex, tessellate};
+
+/// MSAA sample count of the scene renderer (fixed).
+pub const MSAA_SAMPLES: u32 = 4;
+
+/// Format of [`Offscreen`] scene frames.
+pub const SCENE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+
+/// Errors of the renderer and the figure exporter.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// No wgpu adapter: the message says what to install.
+    #[error("{0}")]
+    NoAdapter(String),
+    /// The adapter refused to create a device.
+    #[error("could not create a wgpu device on {adapter}: {source}")]
+    Device {
+        adapter: String,
+        #[source]
+        source: wgpu::RequestDeviceError,
+    },
+    /// Reading a frame back from the GPU failed.
+    #[error("frame readback failed: {0}")]
+    Readback(String),
+    /// A target size of zero or above the device's limit.
+    #[error("invalid target size {width}x{height} (each side must be 1..={max})")]
+    Size { width: u32, height: u32, max: u32 },
+    /// PNG encoding failed.
+    #[error("PNG encoding failed: {0}")]
+    Png(String),
+}
+
+/// The one-line message shown when no wgpu adapter exists (`detail` is wgpu's reason).
+pub fn no_adapter_message(detail: &str) -> String {
+    let detail = detail.replace(['\n', '\r'], " ");
+    format!(
+        "no GPU adapter found ({}); for software rendering install Mesa's Vulkan driver: \
+         apt-get install mesa-vulkan-drivers libvulkan1",
+        detail.trim()
+    )
+}
+
+/// Instance, adapter, device and queue: one per process is plenty (share it).
+pub struct GpuContext {
+    pub instance: wgpu::Instance,
+    pub adapter: wgpu::Adapter,
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+}
+
+impl std::fmt::Debug for GpuContext {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("GpuContext")
+            .field("adapter", &self.adapter_summary())
+            .finish_non_exhaustive()
+    }
+}
+
+impl GpuContext {
+    /// A headless context (no window, no display). Any adapter is accepted, including a CPU
+    /// one such as Mesa's lavapipe. Backends follow `WGPU_BACKEND` etc. from the environment.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn new_headless() -> Result<Self, RenderError> {
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::None,
+            force_fallback_adapter: false,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        }))
+        .map_err(|e| RenderError::NoAdapter(no_adapter_message(&e.to_string())))?;
+        Self::from_adapter(instance, adapter)
+    }
+
+    /// Create the device and queue on a chosen adapter.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn from_adapter(
+        instance: wgpu::Instance,
+        adapter: wgpu::Adapter,
+    ) -> Result<Self, RenderError> {
+        let limits = wgpu::Limits::downlevel_webgl2_defaults().using_resolution(adapter.limits());
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("safe-lirl device"),
+            required_features: wgpu::Features::empty(),
+            required_limits: limits,
+            ..Default::default()
+        }))
+        .map_err(|source| RenderError::Device {
+            adapter: adapter.get_info().name,
+            source,
+        })?;
+        Ok(Self {
+            instance,
+            adapter,
+            device,
+            queue,
+        })
+    }
+
+    /// "name (backend, device type)" of the adapter, for logs and reports.
+    pub fn adapter_summary(&self) -> String {
+        let i = self.adapter.get_info();
+        format!("{} ({:?}, {:?})", i.name, i.backend, i.device_type)
+    }
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+struct Globals {
+    view_proj: [[f32; 4]; 4],
+    encode_srgb: u32,
+    _pad: [u32; 3],
+}
+
+/// Draws [`Scene`]s with 4× MSAA into any colour target of the format it was made for.
+///
+/// Keeps its vertex buffer (grown on demand), uniform buffer and MSAA texture between frames.
+pub struct SceneRenderer {
+    format: wgpu::TextureFormat,
+    pipeline: wgpu::RenderPipeline,
+    globals: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    vertices: wgpu::Buffer,
+    vertex_capacity: u64,
+    msaa: Option<(wgpu::Texture, wgpu::TextureView, (u32, u32))>,
+    mesh: Mesh,
+}
+
+impl SceneRenderer {
+    /// A renderer for targets of `format` (e.g. [`SCENE_FORMAT`] or a surface's format).
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("scene.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/scene.wgsl").into()),
+        });
+        let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("scene globals layout"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("scene layout"),
+            bind_group_layouts: &[Some(&bgl)],
+            immediate_size: 0,
+        });
+        let attrs = wgpu::vertex_attr_array![0 => Float32x2, 1 => Float32x4];
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("scene pipeline"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: std::mem::size_of::<Vertex>() as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &attrs,
+                })],
+            },
+            primitive: wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::TriangleList,
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState {
+                count: MSAA_SAMPLES,
+                mask: !0,
+                alpha_to_coverage_enabled: false,
+            },
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format,
+                    blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let globals = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("scene globals"),
+            size: std::mem::size_of::<Globals>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("scene globals"),
+            layout: &bgl,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: globals.as_entire_binding(),
+            }],
+        });
+        let vertex_capacity = 64 * 1024;
+        let vertices = Self::vertex_buffer(device, vertex_capacity);
+        Self {
+            format,
+            pipeline,
+            globals,
+            bind_group,
+            vertices,
+            vertex_capacity,
+            msaa: None,
+            mesh: Mesh::new(),
+        }
+    }
+
+    fn vertex_buffer(device: &wgpu::Device, vertices: u64) -> wgpu::Buffer {
+        device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("scene vertices"),
+            size: vertices * std::mem::size_of::<Vertex>() as u64,
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    }
+
+    /// The target format this renderer draws into.
+    pub fn format(&self) -> wgpu::TextureFormat {
+        self.format
+    }
+
+    /// Number of vertices of the last frame drawn (for diagnostics).
+    pub fn last_vertex_count(&self) -> usize {
+        self.mesh.vertices.len()
+    }
+
+    /// Record one frame of `scene` into `encoder`: clears to the scene's background, draws with
+    /// 4× MSAA and resolves into `target_view` (a `size.0`×`size.1` single-sample view of
+    /// [`Self::format`]). Uploads happen through `queue` before the encoder is submitted.
+    pub fn draw(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        target_view: &wgpu::TextureView,
+        size: (u32, u32),
+        scene: &Scene,
+    ) {
+        let (w, h) = (size.0.max(1), size.1.max(1));
+        tessellate(&mut self.mesh, scene, w, h);
+        let n = self.mesh.vertices.len() as u64;
+        if n > self.vertex_capacity {
+            self.vertex_capacity = n.next_power_of_two();
+            self.vertices = Self::vertex_buffer(device, self.vertex_capacity);
+        }
+        if n > 0 {
+            queue.write_buffer(&self.vertices, 0, bytemuck::cast_slice(&self.mesh.vertices));
+        }
+        let aspect = w as f32 / h as f32;
+        let globals = Globals {
+            view_proj: scene.camera.view_proj(aspect).to_cols_array_2d(),
+            encode_srgb: u32::from(!self.format.is_srgb()),
+            _pad: [0; 3],
+        };
+        queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
+
+        if self.msaa.as_ref().is_none_or(|m| m.2 != (w, h)) {
+            let tex = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("scene msaa"),
+                size: wgpu::Extent3d {
+                    width: w,
+                    height: h,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: MSAA_SAMPLES,
+                dimension: wgpu::TextureDimension::D2,
+                format: self.format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                view_formats: &[],
+            });
+            let view = tex.create_view(&wgpu::TextureViewDescriptor::default());
+            self.msaa = Some((tex, view, (w, h)));
+        }
+        let Some((_, msaa_view, _)) = &self.msaa else {
+            return;
+        };
+        let bg = scene.style.background.to_linear();
+        let clear = if self.format.is_srgb() {
+            bg
+        } else {
+            let c = scene.style.background.0;
+            [
+                f32::from(c[0]) / 255.0,
+                f32::from(c[1]) / 255.0,
+                f32::from(c[2]) / 255.0,
+                f32::from(c[3]) / 255.0,
+            ]
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("scene pass"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: msaa_view,
+                depth_slice: None,
+                resolve_target: Some(target_view),
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color {
+                        r: f64::from(clear[0]),
+                        g: f64::from(clear[1]),
+                        b: f64::from(clear[2]),
+                        a: f64::from(clear[3]),
+                    }),
+                    store: wgpu::StoreOp::Discard,
+                },
+            })],
+            ..Default::default()
+        });
+        if n > 0 {
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            pass.set_vertex_buffer(
+                0,
+                self.vertices
+                    .slice(0..n * std::mem::size_of::<Vertex>() as u64),
+            );
+            pass.draw(0..n as u32, 0..1);
+        }
+    }
+}
+
+/// An off-screen colour target of W×H with a readback buffer; reused frame after frame.
+pub struct Offscreen {
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    readback: wgpu::Buffer,
+    width: u32,
+    height: u32,
+    padded_row: u32,
+    format: wgpu::TextureFormat,
+}
+
+impl Offscreen {
+    /// A `width`×`height` target of `format` (4 bytes per pixel formats only, e.g.
+    /// [`SCENE_FORMAT`] or `Rgba8Unorm`).
+    pub fn new(
+        device: &wgpu::Device,
+        width: u32,
+        height: u32,
+        format: wgpu::TextureFormat,
+    ) -> Result<Self, RenderError> {
+        let max = device.limits().max_texture_dimension_2d;
+        if width == 0 || height == 0 || width > max || height > max {
+            return Err(RenderError::Size { width, height, max });
+        }
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("offscreen target"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let padded_row = (width * 4).div_ceil(align) * align;
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("offscreen readback"),
+            size: u64::from(padded_row) * u64::from(height),
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Ok(Self {
+            texture,
+            view,
+            readback,
+            width,
+            height,
+            padded_row,
+            format,
+        })
+    }
+
+    /// Target size in pixels.
+    pub fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    /// Texture format.
+    pub fn format(&self) -> wgpu::TextureFormat {
+        self.format
+    }
+
+    /// The view to draw into.
+    pub fn view(&self) -> &wgpu::TextureView {
+        &self.view
+    }
+
+    /// Append the copy to the readback buffer to `encoder`, submit it (with `extra` command
+    /// buffers first), wait, and return the image as tightly packed RGBA bytes (row 0 on top).
+    pub fn submit_and_read(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        mut encoder: wgpu::CommandEncoder,
+        extra: Vec<wgpu::CommandBuffer>,
+    ) -> Result<Vec<u8>, RenderError> {
+        encoder.copy_texture_to_buffer(
+            self.texture.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.padded_row),
+                    rows_per_image: None,
+                },
+            },
+            wgpu::Extent3d {
+                width: self.width,
+                height: self.height,
+                depth_or_array_layers: 1,
+            },
+        );
+        queue.submit(extra.into_iter().chain(std::iter::once(encoder.finish())));
+        let slice = self.readback.slice(..);
+        let (tx, rx) = mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        rx.recv()
+            .map_err(|e| RenderError::Readback(e.to_string()))?
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        let row = self.width as usize * 4;
+        let mut out = Vec::with_capacity(row * self.height as usize);
+        {
+            let data = slice
+                .get_mapped_range()
+                .map_err(|e| RenderError::Readback(e.to_string()))?;
+            for r in data.chunks_exact(self.padded_row as usize) {
+                out.extend_from_slice(&r[..row]);
+            }
+        }
+        self.readback.unmap();
+        Ok(out)
+    }
+
+    /// Draw `scene` with `renderer` into this target and read it back as RGBA bytes.
+    pub fn render_scene(
+        &self,
+        gpu: &GpuContext,
+        renderer: &mut SceneRenderer,
+        scene: &Scene,
+    ) -> Result<Vec<u8>, RenderError> {
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("scene frame"),
+            });
+        renderer.draw(
+            &gpu.device,
+            &gpu.queue,
+            &mut encoder,
+            &self.view,
+            (self.width, self.height),
+            scene,
+        );
+        self.submit_and_read(&gpu.device, &gpu.queue, encoder, Vec::new())
+    }
+}
+
+/// A scene renderer bundled with its off-screen target: the simplest way to turn scenes into
+/// RGBA frames (e.g. the CLI's `render` command, golden tests).
+pub struct FrameRenderer {
+    pub renderer: SceneRenderer,
+    pub target: Offscreen,
+}
+
+impl FrameRenderer {
+    /// A `width`×`height` frame renderer in [`SCENE_FORMAT`].
+    pub fn new(gpu: &GpuContext, width: u32, height: u32) -> Result<Self, RenderError> {
+        Ok(Self {
+            renderer: SceneRenderer::new(&gpu.device, SCENE_FORMAT),
+            target: Offscreen::new(&gpu.device, width, height, SCENE_FORMAT)?,
+        })
+    }
+
+    /// Render one scene to tightly packed RGBA bytes (sRGB, row 0 on top).
+    pub fn render(&mut self, gpu: &GpuContext, scene: &Scene) -> Result<Vec<u8>, RenderError> {
+        self.target.render_scene(gpu, &mut self.renderer, scene)
+    }
+}
+
+/// Encode tightly packed 8-bit RGBA (`w * h * 4` bytes) as a PNG file's bytes.
+pub fn encode_png(w: u32, h: u32, rgba: &[u8]) -> Result<Vec<u8>, RenderError> {
+    let expected = w as usize * h as usize * 4;
+    if rgba.len() != expected {
+        return Err(RenderError::Png(format!(
+            "image is {} bytes, expected {expected} for {w}x{h} RGBA",
+            rgba.len()
+        )));
+    }
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(png::ColorType::Rgba);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::Fast);
+        let mut writer = enc
+            .write_header()
+            .map_err(|e| RenderError::Png(e.to_string()))?;
+        writer
+            .write_image_data(rgba)
+            .map_err(|e| RenderError::Png(e.to_string()))?;
+        writer
+            .finish()
+            .map_err(|e| RenderError::Png(e.to_string()))?;
+    }
+    Ok(out)
+}
+
+/// Decode a PNG into `(width, height, RGBA bytes)`; 8-bit RGB and RGBA are accepted.
+pub fn decode_png(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), RenderError> {
+    let dec = png::Decoder::new(std::io::Cursor::new(bytes));
+    let mut reader = dec
+        .read_info()
+        .map_err(|e| RenderError::Png(e.to_string()))?;
+    let size = reader
+        .output_buffer_size()
+        .ok_or_else(|| RenderError::Png("image too large".into()))?;
+    let mut buf = vec![0; size];
+    let info = reader
+        .next_frame(&mut buf)
+        .map_err(|e| RenderError::Png(e.to_string()))?;
+    buf.truncate(info.buffer_size());
+    let rgba = match (info.color_type, info.bit_depth) {
+        (png::ColorType::Rgba, png::BitDepth::Eight) => buf,
+        (png::ColorType::Rgb, png::BitDepth::Eight) => buf
+            .chunks_exact(3)
+            .flat_map(|c| [c[0], c[1], c[2], 255])
+            .collect(),
+        (c, d) => {
+            return Err(RenderError::Png(format!(
+                "unsupported PNG colour type {c:?} / depth {d:?}"
+            )));
+        }
+    };
+    Ok((info.width, info.height, rgba))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn no_adapter_message_is_one_line_and_says_what_to_install() {
+        let m = no_adapter_message("No suitable adapter\nfound");
+        assert!(!m.contains('\n'));
+        assert!(m.contains("apt-get install mesa-vulkan-drivers libvulkan1"));
+        assert!(m.contains("No suitable adapter found"));
+    }
+
+    #[test]
+    fn png_round_trip() {
+        let img: Vec<u8> = (0..(3 * 2 * 4)).map(|i| i as u8 * 10).collect();
+        let png = encode_png(3, 2, &img).expect("encode");
+        let (w, h, back) = decode_png(&png).expect("decode");
+        assert_eq!((w, h), (3, 2));
+        assert_eq!(back, img);
+        assert!(encode_png(3, 3, &img).is_err());
+    }
+}

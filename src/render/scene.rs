@@ -1,0 +1,436 @@
+//! What to draw, in world units (metres): a pure-data [`Scene`] and its [`Camera`].
+//!
+//! Nothing here knows about wgpu; [`crate::render::tessellate`] turns a `Scene` into triangles
+//! and [`crate::render::SceneRenderer`] draws them.
+
+use glam::{Mat4, Vec2, Vec3};
+
+/// An sRGB colour with straight alpha, 8 bits per channel (what you would write in CSS).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Colour(pub [u8; 4]);
+
+impl Colour {
+    /// Opaque colour from sRGB bytes.
+    pub const fn rgb(r: u8, g: u8, b: u8) -> Self {
+        Self([r, g, b, 255])
+    }
+
+    /// Colour from sRGB bytes and alpha.
+    pub const fn rgba(r: u8, g: u8, b: u8, a: u8) -> Self {
+        Self([r, g, b, a])
+    }
+
+    /// Same colour with another alpha.
+    pub const fn with_alpha(self, a: u8) -> Self {
+        Self([self.0[0], self.0[1], self.0[2], a])
+    }
+
+    /// Linear blend in sRGB byte space: `t = 0` gives `self`, `t = 1` gives `other`.
+    pub fn lerp(self, other: Colour, t: f32) -> Self {
+        let t = t.clamp(0.0, 1.0);
+        let mut out = [0u8; 4];
+        for (i, o) in out.iter_mut().enumerate() {
+            let a = f32::from(self.0[i]);
+            let b = f32::from(other.0[i]);
+            *o = (a + (b - a) * t).round().clamp(0.0, 255.0) as u8;
+        }
+        Self(out)
+    }
+
+    /// Premultiplication is not used; this converts to linear RGB floats (alpha kept linear),
+    /// which is what the shaders want when the target is an `*Srgb` format.
+    pub fn to_linear(self) -> [f32; 4] {
+        fn lin(c: u8) -> f32 {
+            let c = f32::from(c) / 255.0;
+            if c <= 0.04045 {
+                c / 12.92
+            } else {
+                ((c + 0.055) / 1.055).powf(2.4)
+            }
+        }
+        [
+            lin(self.0[0]),
+            lin(self.0[1]),
+            lin(self.0[2]),
+            f32::from(self.0[3]) / 255.0,
+        ]
+    }
+}
+
+/// Safe end of the margin scale (ρ = 0).
+pub const MARGIN_SAFE: Colour = Colour::rgb(46, 160, 67);
+/// Warning colour, reached at ρ = [`MARGIN_AMBER_AT`].
+pub const MARGIN_AMBER: Colour = Colour::rgb(230, 160, 20);
+/// Violation colour, reached at ρ ≥ 1.
+pub const MARGIN_RED: Colour = Colour::rgb(210, 40, 40);
+/// The margin ratio at which the tube is fully amber.
+pub const MARGIN_AMBER_AT: f32 = 0.7;
+
+/// Colour of the constraint tube for a margin ratio ρ = ‖ζ1‖/κ1.
+///
+/// Green for ρ ≤ 0.35, blending to amber at ρ = 0.7, then to red at ρ = 1; red beyond.
+/// Non-finite ρ (a run outside its tube, a degenerate κ1) is red.
+pub fn margin_colour(rho: f32) -> Colour {
+    if !rho.is_finite() || rho >= 1.0 {
+        return MARGIN_RED;
+    }
+    let rho = rho.max(0.0);
+    let green_until = MARGIN_AMBER_AT * 0.5;
+    if rho <= green_until {
+        MARGIN_SAFE
+    } else if rho <= MARGIN_AMBER_AT {
+        MARGIN_SAFE.lerp(
+            MARGIN_AMBER,
+            (rho - green_until) / (MARGIN_AMBER_AT - green_until),
+        )
+    } else {
+        MARGIN_AMBER.lerp(
+            MARGIN_RED,
+            (rho - MARGIN_AMBER_AT) / (1.0 - MARGIN_AMBER_AT),
+        )
+    }
+}
+
+/// A 2-D orthographic view: the world point at the centre of the target and the half-height of
+/// the visible region (m). The width follows from the target's aspect ratio at draw time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// World point shown at the centre of the target (m).
+    pub centre: Vec2,
+    /// Half of the visible height (m); must be positive.
+    pub half_height: f32,
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Self {
+            centre: Vec2::ZERO,
+            half_height: 5.0,
+        }
+    }
+}
+
+impl Camera {
+    /// A camera centred on `centre` showing `2 * half_height` metres vertically.
+    pub fn new(centre: Vec2, half_height: f32) -> Self {
+        Self {
+            centre,
+            half_height: half_height.max(1e-6),
+        }
+    }
+
+    /// The smallest view (for a target of the given `aspect` = width/height) that shows every
+    /// point with `margin` metres to spare on each side. With no points: the default camera.
+    pub fn fit(points: &[Vec2], margin: f32, aspect: f32) -> Self {
+        let mut it = points.iter().filter(|p| p.is_finite());
+        let Some(first) = it.next() else {
+            return Self::default();
+        };
+        let (mut lo, mut hi) = (*first, *first);
+        for p in it {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        let margin = margin.max(0.0);
+        let half = (hi - lo) * 0.5 + Vec2::splat(margin);
+        let aspect = if aspect.is_finite() && aspect > 0.0 {
+            aspect
+        } else {
+            1.0
+        };
+        Self::new((lo + hi) * 0.5, half.y.max(half.x / aspect).max(1e-3))
+    }
+
+    /// Follow mode: a camera of fixed `half_height` centred on `target` (e.g. the robot).
+    pub fn following(target: Vec2, half_height: f32) -> Self {
+        Self::new(target, half_height)
+    }
+
+    /// Follow mode, smoothed: move the centre a fraction `gain` ∈ [0, 1] of the way to `target`
+    /// (1 = lock on). Deterministic: it depends only on the sequence of targets.
+    pub fn follow_step(&mut self, target: Vec2, gain: f32) {
+        if target.is_finite() {
+            self.centre += (target - self.centre) * gain.clamp(0.0, 1.0);
+        }
+    }
+
+    /// Half of the visible width (m) for a target of `aspect` = width/height.
+    pub fn half_width(&self, aspect: f32) -> f32 {
+        self.half_height * aspect
+    }
+
+    /// Metres covered by one pixel for a target `height_px` pixels high.
+    pub fn metres_per_pixel(&self, height_px: u32) -> f32 {
+        2.0 * self.half_height / height_px.max(1) as f32
+    }
+
+    /// Pixels per metre for a target `height_px` pixels high.
+    pub fn pixels_per_metre(&self, height_px: u32) -> f32 {
+        1.0 / self.metres_per_pixel(height_px)
+    }
+
+    /// World → clip matrix (x right, y up, z = 0 maps to depth 0) for `aspect` = width/height.
+    pub fn view_proj(&self, aspect: f32) -> Mat4 {
+        let hw = self.half_width(aspect).max(1e-9);
+        let hh = self.half_height.max(1e-9);
+        Mat4::from_scale(Vec3::new(1.0 / hw, 1.0 / hh, 1.0))
+            * Mat4::from_translation(Vec3::new(-self.centre.x, -self.centre.y, 0.0))
+    }
+
+    /// Where a world point lands on a `width`×`height` target, in pixels (x right, y down,
+    /// pixel `i` covering `[i, i + 1)`).
+    pub fn world_to_pixel(&self, p: Vec2, width: u32, height: u32) -> Vec2 {
+        let aspect = width.max(1) as f32 / height.max(1) as f32;
+        let clip = self.view_proj(aspect).transform_point3(p.extend(0.0));
+        Vec2::new(
+            (clip.x + 1.0) * 0.5 * width as f32,
+            (1.0 - clip.y) * 0.5 * height as f32,
+        )
+    }
+
+    /// The visible world rectangle `(min, max)` for `aspect` = width/height.
+    pub fn visible(&self, aspect: f32) -> (Vec2, Vec2) {
+        let half = Vec2::new(self.half_width(aspect), self.half_height);
+        (self.centre - half, self.centre + half)
+    }
+}
+
+/// The constraint tube around the current reference centreline.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tube {
+    /// Centreline polyline (m); closed if its last point equals its first.
+    pub centreline: Vec<Vec2>,
+    /// Half-width κ1 (m).
+    pub kappa1: f32,
+    /// Margin ratio ρ = ‖ζ1‖/κ1 that colours the band (see [`margin_colour`]).
+    pub rho: f32,
+}
+
+/// Robot pose and drawing dimensions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Robot {
+    /// Position (m).
+    pub x: f32,
+    /// Position (m).
+    pub y: f32,
+    /// Heading ψ (rad, from +x counter-clockwise).
+    pub psi: f32,
+    /// Half the distance between the wheels as drawn (m). The real robot's is smaller; scale it
+    /// up so the robot reads at the scene's scale.
+    pub half_axle: f32,
+    /// Wheel radius as drawn (m): half the wheel's drawn length.
+    pub wheel_radius: f32,
+}
+
+impl Robot {
+    /// A robot at `(x, y, ψ)` with the given drawn half axle; wheels sized from it.
+    pub fn new(x: f32, y: f32, psi: f32, half_axle: f32) -> Self {
+        Self {
+            x,
+            y,
+            psi,
+            half_axle,
+            wheel_radius: half_axle * 0.45,
+        }
+    }
+
+    /// Position as a vector (m).
+    pub fn position(&self) -> Vec2 {
+        Vec2::new(self.x, self.y)
+    }
+}
+
+/// An arrow from a point, in world units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Arrow {
+    /// Tail (m).
+    pub from: Vec2,
+    /// Tail-to-tip vector (m).
+    pub vector: Vec2,
+}
+
+impl Arrow {
+    /// The displacement a unicycle at heading `psi` would make in `seconds` under the
+    /// command `(v, omega)`: the chord of the arc, so ω shows as a turn of the arrow.
+    pub fn from_command(from: Vec2, psi: f32, v: f32, omega: f32, seconds: f32) -> Self {
+        let turn = omega * seconds;
+        let chord = if turn.abs() < 1e-6 {
+            v * seconds
+        } else {
+            2.0 * v / omega * (0.5 * turn).sin()
+        };
+        let dir = psi + 0.5 * turn;
+        Self {
+            from,
+            vector: Vec2::new(dir.cos(), dir.sin()) * chord,
+        }
+    }
+}
+
+/// Background grid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Grid {
+    /// Spacing between grid lines (m); coarsened automatically when lines would be < 8 px apart.
+    pub spacing: f32,
+}
+
+/// Colours and pixel widths of everything the scene draws.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Style {
+    pub background: Colour,
+    pub grid: Colour,
+    pub grid_axes: Colour,
+    pub reference: Colour,
+    pub other_reference: Colour,
+    pub trail: Colour,
+    /// Alpha of the tube's fill (its colour comes from [`margin_colour`]).
+    pub tube_fill_alpha: u8,
+    /// How much the tube edge darkens the margin colour (0 = same, 1 = black).
+    pub tube_edge_darken: f32,
+    pub reference_point: Colour,
+    pub robot_body: Colour,
+    pub robot_wheels: Colour,
+    pub robot_heading: Colour,
+    pub nominal_arrow: Colour,
+    pub safety_arrow: Colour,
+    pub task_switch: Colour,
+    /// Line widths in pixels.
+    pub reference_width_px: f32,
+    pub other_reference_width_px: f32,
+    pub trail_width_px: f32,
+    pub tube_edge_width_px: f32,
+    pub grid_width_px: f32,
+    pub arrow_width_px: f32,
+    /// Radii in pixels.
+    pub reference_point_radius_px: f32,
+    pub task_switch_radius_px: f32,
+}
+
+impl Default for Style {
+    fn default() -> Self {
+        Self {
+            background: Colour::rgb(250, 250, 247),
+            grid: Colour::rgb(226, 228, 232),
+            grid_axes: Colour::rgb(190, 194, 202),
+            reference: Colour::rgb(30, 30, 35),
+            other_reference: Colour::rgb(195, 198, 205),
+            trail: Colour::rgb(120, 60, 170),
+            tube_fill_alpha: 90,
+            tube_edge_darken: 0.25,
+            reference_point: Colour::rgb(230, 30, 120),
+            robot_body: Colour::rgb(40, 90, 200),
+            robot_wheels: Colour::rgb(25, 25, 30),
+            robot_heading: Colour::rgb(250, 200, 40),
+            nominal_arrow: Colour::rgb(0, 150, 170),
+            safety_arrow: Colour::rgb(240, 90, 0),
+            task_switch: Colour::rgb(90, 40, 140),
+            reference_width_px: 2.0,
+            other_reference_width_px: 1.5,
+            trail_width_px: 2.0,
+            tube_edge_width_px: 1.5,
+            grid_width_px: 1.0,
+            arrow_width_px: 2.5,
+            reference_point_radius_px: 4.0,
+            task_switch_radius_px: 3.5,
+        }
+    }
+}
+
+/// Everything one frame shows, in world units. Build it from the simulation state each frame;
+/// every part is optional (an empty polyline draws nothing).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    pub camera: Camera,
+    pub style: Style,
+    /// Background grid; `None` draws none.
+    pub grid: Option<Grid>,
+    /// Reference path of the current task (drawn strong).
+    pub reference: Vec<Vec2>,
+    /// Reference paths of the other tasks (drawn faint).
+    pub other_references: Vec<Vec<Vec2>>,
+    /// Travelled trail of the robot.
+    pub trail: Vec<Vec2>,
+    /// Constraint tube around the current reference.
+    pub tube: Option<Tube>,
+    /// The reference point the robot is tracking now.
+    pub reference_point: Option<Vec2>,
+    /// The robot.
+    pub robot: Option<Robot>,
+    /// Commanded velocity, nominal part (drawn in `style.nominal_arrow`).
+    pub nominal_arrow: Option<Arrow>,
+    /// The safety term's push (drawn in `style.safety_arrow`).
+    pub safety_arrow: Option<Arrow>,
+    /// World positions of task switches along the path.
+    pub task_switches: Vec<Vec2>,
+}
+
+impl Default for Scene {
+    fn default() -> Self {
+        Self {
+            camera: Camera::default(),
+            style: Style::default(),
+            grid: Some(Grid { spacing: 1.0 }),
+            reference: Vec::new(),
+            other_references: Vec::new(),
+            trail: Vec::new(),
+            tube: None,
+            reference_point: None,
+            robot: None,
+            nominal_arrow: None,
+            safety_arrow: None,
+            task_switches: Vec::new(),
+        }
+    }
+}
+
+impl Scene {
+    /// An empty scene (grid only) seen through `camera`.
+    pub fn new(camera: Camera) -> Self {
+        Self {
+            camera,
+            ..Self::default()
+        }
+    }
+}
+
+/// Sample a circle of `radius` about `centre` as a closed polyline of `n` segments (last point
+/// equals the first). Handy for tests and demos.
+pub fn circle_polyline(centre: Vec2, radius: f32, n: usize) -> Vec<Vec2> {
+    let n = n.max(3);
+    (0..=n)
+        .map(|i| {
+            let a = if i == n {
+                0.0
+            } else {
+                i as f32 / n as f32 * std::f32::consts::TAU
+            };
+            centre + Vec2::new(a.cos(), a.sin()) * radius
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn margin_colour_ends() {
+        assert_eq!(margin_colour(0.0), MARGIN_SAFE);
+        assert_eq!(margin_colour(MARGIN_AMBER_AT), MARGIN_AMBER);
+        assert_eq!(margin_colour(1.0), MARGIN_RED);
+        assert_eq!(margin_colour(3.0), MARGIN_RED);
+        assert_eq!(margin_colour(f32::NAN), MARGIN_RED);
+    }
+
+    #[test]
+    fn camera_fit_and_pixels() {
+        let pts = [Vec2::new(-1.0, -2.0), Vec2::new(3.0, 2.0)];
+        let cam = Camera::fit(&pts, 0.5, 2.0);
+        assert!((cam.centre - Vec2::new(1.0, 0.0)).length() < 1e-6);
+        assert!((cam.half_height - 2.5).abs() < 1e-6);
+        let p = cam.world_to_pixel(cam.centre, 200, 100);
+        assert!((p - Vec2::new(100.0, 50.0)).length() < 1e-4);
+        let top = cam.world_to_pixel(cam.centre + Vec2::new(0.0, 2.5), 200, 100);
+        assert!(top.y.abs() < 1e-4);
+    }
+}

@@ -1,0 +1,605 @@
+//! Renderer tests: golden images, pixel geometry, determinism — headless, on any wgpu adapter
+//! (lavapipe, Mesa's software Vulkan, on CI and dev machines without a GPU).
+//!
+//! Run: `cargo test --release --test render`
+//!
+//! **Golden images** live in `tests/golden/*.png`. A rendered image matches its reference when
+//! at most [`MAX_DIFF_FRACTION`] (0.5 %) of its pixels differ by more than [`CHANNEL_TOLERANCE`]
+//! (8 counts) in any RGBA channel. On a mismatch the test writes `tests/output/<name>-actual.png`
+//! and `tests/output/<name>-diff.png` (differing pixels in magenta over a faded actual) and
+//! names them in the panic message.
+//!
+//! **Updating the references** after an intended visual change:
+//!
+//! ```text
+//! UPDATE_GOLDEN=1 cargo test --release --test render
+//! ```
+//!
+//! rewrites every reference from the current output; look at the new PNGs before committing.
+//!
+//! Benchmark (ignored by default): `cargo test --release --test render -- --ignored --nocapture`.
+
+use std::path::{Path, PathBuf};
+use std::sync::{LazyLock, Mutex, MutexGuard};
+use std::time::Instant;
+
+use glam::Vec2;
+use safe_lirl::figures::{Figure, FigureRenderer};
+use safe_lirl::render::{
+    Arrow, Camera, Colour, FrameRenderer, GpuContext, Robot, Scene, Tube, circle_polyline,
+    decode_png, encode_png, margin_colour,
+};
+use safe_lirl::sim::trace::{Sample, Trace};
+
+/// Per-channel difference (counts of 255) a pixel may have before it counts as differing.
+const CHANNEL_TOLERANCE: u8 = 8;
+/// Fraction of pixels allowed to differ beyond [`CHANNEL_TOLERANCE`].
+const MAX_DIFF_FRACTION: f64 = 0.005;
+
+/// One GPU context for the whole test process.
+static GPU: LazyLock<Result<GpuContext, String>> =
+    LazyLock::new(|| GpuContext::new_headless().map_err(|e| e.to_string()));
+/// Tests share the device; serialise them so timings and readbacks do not interleave.
+static LOCK: Mutex<()> = Mutex::new(());
+
+fn gpu() -> (MutexGuard<'static, ()>, &'static GpuContext) {
+    let guard = LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    match &*GPU {
+        Ok(g) => (guard, g),
+        Err(e) => panic!("{e}"),
+    }
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+// ---------------------------------------------------------------------------------------------
+// Synthetic inputs (no simulation core needed).
+
+const R: f32 = 2.5;
+
+fn on_circle(a: f32, r: f32) -> Vec2 {
+    Vec2::new(a.cos(), a.sin()) * r
+}
+
+fn lemniscate(scale: f32, n: usize) -> Vec<Vec2> {
+    (0..=n)
+        .map(|i| {
+            let t = i as f32 / n as f32 * std::f32::consts::TAU;
+            let d = 1.0 + t.sin().powi(2);
+            Vec2::new(scale * t.cos() / d, scale * t.sin() * t.cos() / d)
+        })
+        .collect()
+}
+
+fn arc(a0: f32, a1: f32, r: impl Fn(f32) -> f32, n: usize) -> Vec<Vec2> {
+    (0..=n)
+        .map(|i| {
+            let a = a0 + (a1 - a0) * i as f32 / n as f32;
+            on_circle(a, r(a))
+        })
+        .collect()
+}
+
+/// Frame 1: whole circle, wide tube (κ1 = 0.5), safe margin, both arrows.
+fn scene_safe(aspect: f32) -> Scene {
+    let reference = circle_polyline(Vec2::ZERO, R, 256);
+    let a = 0.6f32;
+    let robot = Robot::new(
+        on_circle(a, R + 0.15).x,
+        on_circle(a, R + 0.15).y,
+        a + 1.57,
+        0.3,
+    );
+    let mut s = Scene::new(Camera::fit(&reference, 0.9, aspect));
+    s.tube = Some(Tube {
+        centreline: reference.clone(),
+        kappa1: 0.5,
+        rho: 0.3,
+    });
+    s.trail = arc(-0.8, a, |x| R + 0.4 * (-(x + 0.8)).exp() * 0.5, 80);
+    s.reference_point = Some(on_circle(a + 0.08, R));
+    s.nominal_arrow = Some(Arrow::from_command(
+        robot.position(),
+        robot.psi,
+        0.9,
+        0.4,
+        1.0,
+    ));
+    s.safety_arrow = Some(Arrow {
+        from: robot.position(),
+        vector: -on_circle(a, 0.35),
+    });
+    s.robot = Some(robot);
+    s.reference = reference;
+    s
+}
+
+/// Frame 2: narrow tube (κ1 = 0.2) near amber, other tasks faint, task-switch markers.
+fn scene_amber(aspect: f32) -> Scene {
+    let reference = circle_polyline(Vec2::ZERO, R, 256);
+    let other = lemniscate(3.2, 200);
+    let a = 2.2f32;
+    let p = on_circle(a, R + 0.14);
+    let robot = Robot::new(p.x, p.y, a + 1.4, 0.3);
+    let mut all = reference.clone();
+    all.extend_from_slice(&other);
+    let mut s = Scene::new(Camera::fit(&all, 0.5, aspect));
+    s.other_references = vec![other, circle_polyline(Vec2::new(0.5, 0.0), 1.2, 128)];
+    s.tube = Some(Tube {
+        centreline: reference.clone(),
+        kappa1: 0.2,
+        rho: 0.75,
+    });
+    s.trail = arc(0.5, a, |x| R + 0.1 * (3.0 * x).sin(), 120);
+    s.task_switches = vec![on_circle(0.5, R), on_circle(1.6, R)];
+    s.reference_point = Some(on_circle(a + 0.05, R));
+    s.nominal_arrow = Some(Arrow::from_command(p, robot.psi, 1.0, -0.5, 0.8));
+    s.safety_arrow = Some(Arrow {
+        from: p,
+        vector: -on_circle(a, 0.6),
+    });
+    s.robot = Some(robot);
+    s.reference = reference;
+    s
+}
+
+/// Frame 3: follow camera, robot outside its tube (ρ > 1, red), big safety push.
+fn scene_violation(_aspect: f32) -> Scene {
+    let reference = circle_polyline(Vec2::ZERO, R, 256);
+    let a = -0.9f32;
+    let p = on_circle(a, R + 0.3);
+    let robot = Robot::new(p.x, p.y, a + 1.2, 0.3);
+    let mut s = Scene::new(Camera::following(p, 1.2));
+    s.grid = Some(safe_lirl::render::Grid { spacing: 0.25 });
+    s.tube = Some(Tube {
+        centreline: reference.clone(),
+        kappa1: 0.2,
+        rho: 1.4,
+    });
+    s.trail = arc(-1.6, a, |x| R + 0.3 * (x + 1.6) / 0.7, 60);
+    s.reference_point = Some(on_circle(a + 0.1, R));
+    s.nominal_arrow = Some(Arrow::from_command(p, robot.psi, 0.8, 0.0, 0.7));
+    s.safety_arrow = Some(Arrow {
+        from: p,
+        vector: -on_circle(a, 0.7),
+    });
+    s.robot = Some(robot);
+    s.reference = reference;
+    s
+}
+
+/// A synthetic trace of `n` samples with sine-wave fields; `k` varies the waveform.
+fn synthetic_trace(label: &str, k: f64, n: usize) -> Trace {
+    let mut iae = 0.0;
+    let mut cost = 0.0;
+    let dt = 0.05;
+    let samples = (0..n)
+        .map(|i| {
+            let t = i as f64 * dt;
+            let decay = (-t / (3.0 * k)).exp();
+            let kick = if t > 10.0 {
+                (-(t - 10.0) / 1.5).exp()
+            } else {
+                0.0
+            };
+            let e1 = 0.3 * k * (decay + 0.6 * kick) * (2.0 * t).sin();
+            let e2 = 0.2 * k * (decay + 0.6 * kick) * (1.3 * t).cos();
+            let e3 = 0.4 * k * (decay + 0.5 * kick) * (0.9 * t + 0.3).sin();
+            let z1 = (e1 * e1 + e2 * e2).sqrt();
+            iae += z1 * dt;
+            cost += (0.5 + z1 * 4.0) * dt * k;
+            let w = 0.3 * t;
+            Sample {
+                t,
+                task: usize::from(t > 10.0),
+                x: 2.5 * w.cos() + 0.1 * k * decay,
+                y: 2.5 * w.sin() - 0.1 * k * decay,
+                x_ref: 2.5 * w.cos(),
+                y_ref: 2.5 * w.sin(),
+                e1,
+                e2,
+                e3,
+                z1_norm: z1,
+                kappa1: 0.5 * (-t / 10.0).exp() + 0.2,
+                z2_v: 0.1 * k * (decay + kick) * (3.0 * t).sin(),
+                z2_omega: 0.15 * k * (decay + kick) * (2.5 * t).cos(),
+                kappa2: 0.3 * (-t / 8.0).exp() + 0.05,
+                tau_r: 0.5 + 0.3 * k * (1.1 * t).sin(),
+                tau_l: 0.5 - 0.3 * k * (1.1 * t).cos(),
+                iae,
+                cumulative_cost: cost,
+                critic1_norm: 3.0 + (1.0 - decay) * k,
+                actor1_norm: 1.0 - 0.5 * decay + 0.2 * kick,
+                critic2_norm: 2.0 + 0.5 * (0.2 * t).sin() * k,
+                actor2_norm: 0.5 + 0.1 * t.sqrt(),
+                ..Default::default()
+            }
+        })
+        .collect();
+    Trace {
+        label: label.to_owned(),
+        samples,
+        task_switches: vec![10.0],
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Golden comparison.
+
+fn write(path: &Path, bytes: &[u8]) {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).unwrap_or_else(|e| panic!("create {}: {e}", dir.display()));
+    }
+    std::fs::write(path, bytes).unwrap_or_else(|e| panic!("write {}: {e}", path.display()));
+}
+
+fn check_golden(name: &str, w: u32, h: u32, rgba: &[u8]) {
+    let golden = root().join("tests/golden").join(format!("{name}.png"));
+    let png = encode_png(w, h, rgba).expect("encode png");
+    if std::env::var_os("UPDATE_GOLDEN").is_some_and(|v| v == "1") {
+        write(&golden, &png);
+        eprintln!("updated {}", golden.display());
+        return;
+    }
+    let out = root().join("tests/output");
+    let actual_path = out.join(format!("{name}-actual.png"));
+    let Ok(reference) = std::fs::read(&golden) else {
+        write(&actual_path, &png);
+        panic!(
+            "missing golden image {}; actual written to {}; run `UPDATE_GOLDEN=1 cargo test \
+             --release --test render` to create it",
+            golden.display(),
+            actual_path.display()
+        );
+    };
+    let (gw, gh, grgba) = decode_png(&reference).expect("decode golden");
+    if (gw, gh) != (w, h) {
+        write(&actual_path, &png);
+        panic!(
+            "{name}: size {w}x{h} differs from golden {gw}x{gh}; actual: {}",
+            actual_path.display()
+        );
+    }
+    let mut diff = Vec::with_capacity(rgba.len());
+    let mut bad = 0usize;
+    let mut worst = 0u8;
+    for (a, g) in rgba.chunks_exact(4).zip(grgba.chunks_exact(4)) {
+        let d = a
+            .iter()
+            .zip(g)
+            .map(|(x, y)| x.abs_diff(*y))
+            .max()
+            .unwrap_or(0);
+        worst = worst.max(d);
+        if d > CHANNEL_TOLERANCE {
+            bad += 1;
+            diff.extend_from_slice(&[255, 0, 255, 255]);
+        } else {
+            diff.extend(a[..3].iter().map(|c| 200 + c / 5));
+            diff.push(255);
+        }
+    }
+    let total = (w * h) as usize;
+    let allowed = (total as f64 * MAX_DIFF_FRACTION).floor() as usize;
+    if bad > allowed {
+        let diff_path = out.join(format!("{name}-diff.png"));
+        write(&actual_path, &png);
+        write(&diff_path, &encode_png(w, h, &diff).expect("encode diff"));
+        panic!(
+            "{name}: {bad} of {total} pixels differ by more than {CHANNEL_TOLERANCE} counts \
+             (allowed {allowed}, worst {worst}); actual: {}, diff: {}; golden: {}",
+            actual_path.display(),
+            diff_path.display(),
+            golden.display()
+        );
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Tests.
+
+const FW: u32 = 320;
+const FH: u32 = 240;
+
+#[test]
+fn golden_frames() {
+    let (_g, gpu) = gpu();
+    let mut fr = FrameRenderer::new(gpu, FW, FH).expect("frame renderer");
+    let aspect = FW as f32 / FH as f32;
+    for (name, scene) in [
+        ("frame-safe", scene_safe(aspect)),
+        ("frame-amber", scene_amber(aspect)),
+        ("frame-violation-follow", scene_violation(aspect)),
+    ] {
+        let rgba = fr.render(gpu, &scene).expect("render");
+        check_golden(name, FW, FH, &rgba);
+    }
+}
+
+#[test]
+fn golden_figures() {
+    let (_g, gpu) = gpu();
+    let a = synthetic_trace("proposed", 1.0, 400);
+    let b = synthetic_trace("lit", 1.6, 400);
+    let mut fr = FigureRenderer::new(gpu);
+    for fig in [Figure::TrackingErrors, Figure::CumulativeCost] {
+        let rgba = fr
+            .render_rgba(gpu, fig, &[&a, &b], 480, 320)
+            .expect("figure");
+        check_golden(fig.stem(), 480, 320, &rgba);
+    }
+}
+
+#[test]
+fn every_figure_renders_to_png() {
+    let (_g, gpu) = gpu();
+    let a = synthetic_trace("proposed", 1.0, 300);
+    let b = synthetic_trace("lit", 1.6, 300);
+    let mut fr = FigureRenderer::new(gpu);
+    for fig in Figure::ALL {
+        let png = fr
+            .render_png(gpu, fig, &[&a, &b], 400, 300)
+            .unwrap_or_else(|e| panic!("{}: {e}", fig.stem()));
+        let (w, h, rgba) = decode_png(&png).expect("decode");
+        assert_eq!((w, h), (400, 300));
+        let non_white = rgba
+            .chunks_exact(4)
+            .filter(|p| p[0] < 200 || p[1] < 200 || p[2] < 200)
+            .count();
+        assert!(
+            non_white > 2000,
+            "{}: only {non_white} non-white pixels",
+            fig.stem()
+        );
+    }
+    // An empty trace list still gives a (blank) figure, not an error.
+    fr.render_png(gpu, Figure::Path, &[], 200, 150)
+        .expect("empty figure");
+}
+
+fn luma(p: &[u8]) -> f32 {
+    0.299 * f32::from(p[0]) + 0.587 * f32::from(p[1]) + 0.114 * f32::from(p[2])
+}
+
+/// Half-width (px) of the tube as drawn along the row through the circle's centre, and the
+/// centre of the band (px from the image's left edge).
+fn measured_tube(rgba: &[u8], w: u32, h: u32, fill_luma: f32) -> (f32, f32) {
+    let row = (h / 2) as usize;
+    let mut runs: Vec<(f32, f32)> = Vec::new(); // (sum w*x, sum w)
+    let mut in_run = false;
+    for x in (w / 2) as usize..w as usize {
+        let i = (row * w as usize + x) * 4;
+        let dark = (fill_luma - luma(&rgba[i..i + 4])).max(0.0);
+        if dark > 15.0 {
+            if !in_run {
+                runs.push((0.0, 0.0));
+                in_run = true;
+            }
+            if let Some(r) = runs.last_mut() {
+                r.0 += dark * (x as f32 + 0.5);
+                r.1 += dark;
+            }
+        } else {
+            in_run = false;
+        }
+    }
+    assert_eq!(
+        runs.len(),
+        2,
+        "expected two tube edges on the row, got {runs:?}"
+    );
+    let inner = runs[0].0 / runs[0].1;
+    let outer = runs[1].0 / runs[1].1;
+    ((outer - inner) * 0.5, (outer + inner) * 0.5)
+}
+
+#[test]
+fn tube_half_width_matches_kappa_in_pixels() {
+    let (_g, gpu) = gpu();
+    let (w, h) = (400u32, 400u32);
+    let mut fr = FrameRenderer::new(gpu, w, h).expect("frame renderer");
+    let cam = Camera::new(Vec2::ZERO, 3.2);
+    let ppm = cam.pixels_per_metre(h);
+    let mut widths = Vec::new();
+    for kappa in [0.5f32, 0.2] {
+        let mut s = Scene::new(cam);
+        s.grid = None;
+        s.tube = Some(Tube {
+            centreline: circle_polyline(Vec2::ZERO, R, 512),
+            kappa1: kappa,
+            rho: 0.1,
+        });
+        let rgba = fr.render(gpu, &s).expect("render");
+        // Fill luminance: sample the band at the centreline (x = R).
+        let cx = cam.world_to_pixel(Vec2::new(R, 0.0), w, h);
+        let i = ((h / 2) as usize * w as usize + cx.x as usize) * 4;
+        let fill = luma(&rgba[i..i + 4]);
+        let (half, centre) = measured_tube(&rgba, w, h, fill);
+        let expect = kappa * ppm;
+        assert!(
+            (half - expect).abs() <= 2.0,
+            "κ1 = {kappa}: drawn half-width {half:.2} px, expected {expect:.2} px (±2)"
+        );
+        assert!(
+            (centre - cx.x).abs() <= 2.0,
+            "κ1 = {kappa}: band centre at {centre:.2} px, expected {:.2}",
+            cx.x
+        );
+        widths.push(half);
+    }
+    assert!(widths[1] < widths[0], "tube did not shrink: {widths:?}");
+    // Colour follows the margin ratio.
+    assert_ne!(margin_colour(0.1), margin_colour(0.9));
+}
+
+#[test]
+fn robot_body_is_drawn_at_its_pose() {
+    let (_g, gpu) = gpu();
+    let (w, h) = (FW, FH);
+    let mut fr = FrameRenderer::new(gpu, w, h).expect("frame renderer");
+    let cam = Camera::new(Vec2::new(0.2, -0.1), 2.5);
+    for (x, y, psi) in [(0.7f32, -0.4f32, 0.6f32), (-1.3, 0.9, 2.4)] {
+        let mut s = Scene::new(cam);
+        s.grid = None;
+        s.robot = Some(Robot::new(x, y, psi, 0.4));
+        s.nominal_arrow = Some(Arrow::from_command(Vec2::new(x, y), psi, 1.0, 0.3, 1.0));
+        let body = s.style.robot_body.0;
+        let rgba = fr.render(gpu, &s).expect("render");
+        let (mut sx, mut sy, mut n) = (0.0f64, 0.0f64, 0usize);
+        for (k, p) in rgba.chunks_exact(4).enumerate() {
+            if p[..3]
+                .iter()
+                .zip(&body[..3])
+                .all(|(a, b)| a.abs_diff(*b) <= 3)
+            {
+                sx += (k as u32 % w) as f64 + 0.5;
+                sy += (k as u32 / w) as f64 + 0.5;
+                n += 1;
+            }
+        }
+        assert!(n > 50, "robot body barely visible ({n} px)");
+        let c = Vec2::new((sx / n as f64) as f32, (sy / n as f64) as f32);
+        let expect = cam.world_to_pixel(Vec2::new(x, y), w, h);
+        assert!(
+            (c - expect).length() <= 2.0,
+            "pose ({x}, {y}, {psi}): body centroid {c:?} px, expected {expect:?} (±2)"
+        );
+    }
+}
+
+#[test]
+fn same_scene_twice_gives_identical_bytes() {
+    let (_g, gpu) = gpu();
+    let mut fr = FrameRenderer::new(gpu, FW, FH).expect("frame renderer");
+    let aspect = FW as f32 / FH as f32;
+    let s = scene_amber(aspect);
+    let first = fr.render(gpu, &s).expect("render");
+    // Something else in between, so reuse of buffers is exercised.
+    fr.render(gpu, &scene_violation(aspect)).expect("render");
+    let second = fr.render(gpu, &s).expect("render");
+    assert!(first == second, "rendering the same scene twice differed");
+    // A fresh renderer agrees too.
+    let mut other = FrameRenderer::new(gpu, FW, FH).expect("frame renderer");
+    assert!(other.render(gpu, &s).expect("render") == first);
+}
+
+#[test]
+fn vertex_buffer_grows_for_long_trails() {
+    let (_g, gpu) = gpu();
+    let mut fr = FrameRenderer::new(gpu, 160, 120).expect("frame renderer");
+    let mut s = scene_safe(4.0 / 3.0);
+    // A zig-zag trail: every vertex gets a join disc.
+    s.trail = (0..40_000)
+        .map(|i| Vec2::new(i as f32 * 1e-4 - 2.0, if i % 2 == 0 { 0.0 } else { 0.05 }))
+        .collect();
+    fr.render(gpu, &s).expect("render long trail");
+    assert!(fr.renderer.last_vertex_count() > 64 * 1024);
+    let small = scene_safe(4.0 / 3.0);
+    fr.render(gpu, &small).expect("render after growth");
+}
+
+#[test]
+fn zero_size_target_is_an_error() {
+    let (_g, gpu) = gpu();
+    let e = FrameRenderer::new(gpu, 0, 10)
+        .err()
+        .expect("zero width must fail");
+    assert!(e.to_string().contains("0x10"), "{e}");
+}
+
+/// A realistic 1280×720 scene: reference, two other tasks, tube, 1500-point trail, robot,
+/// arrows, switch markers, grid.
+fn realistic_scene(i: usize) -> Scene {
+    let aspect = 1280.0 / 720.0;
+    let mut s = scene_amber(aspect);
+    let a = 0.3 + i as f32 * 0.004;
+    s.trail = arc(a - 6.0, a, |x| R + 0.1 * (5.0 * x).sin(), 1500);
+    let p = on_circle(a, R + 0.05);
+    s.robot = Some(Robot::new(p.x, p.y, a + 1.57, 0.3));
+    s.tube = Some(Tube {
+        centreline: s.reference.clone(),
+        kappa1: 0.5 * (-(i as f32) / 200.0).exp() + 0.1,
+        rho: 0.5 + 0.3 * (i as f32 * 0.05).sin(),
+    });
+    s
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Timing of the pieces the CLI's `render` command uses. Run with
+/// `cargo test --release --test render -- --ignored --nocapture bench`.
+#[test]
+#[ignore = "benchmark; run explicitly"]
+fn bench_frame_png_and_figures() {
+    let (_g, gpu) = gpu();
+    eprintln!("adapter: {}", gpu.adapter_summary());
+    let (w, h) = (1280u32, 720u32);
+    let mut fr = FrameRenderer::new(gpu, w, h).expect("frame renderer");
+    let t0 = Instant::now();
+    let mut last = fr.render(gpu, &realistic_scene(0)).expect("render");
+    eprintln!(
+        "first 1280x720 frame: {:.1} ms",
+        t0.elapsed().as_secs_f64() * 1e3
+    );
+    let mut frame_ms = Vec::new();
+    for i in 1..=100 {
+        let s = realistic_scene(i);
+        let t = Instant::now();
+        last = fr.render(gpu, &s).expect("render");
+        frame_ms.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    eprintln!(
+        "1280x720 frame render+readback: median {:.1} ms over {} frames ({} vertices)",
+        median(frame_ms.clone()),
+        frame_ms.len(),
+        fr.renderer.last_vertex_count()
+    );
+    let mut png_ms = Vec::new();
+    let mut png_len = 0;
+    for _ in 0..20 {
+        let t = Instant::now();
+        png_len = encode_png(w, h, &last).expect("png").len();
+        png_ms.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    eprintln!(
+        "1280x720 PNG encode: median {:.1} ms ({} KiB)",
+        median(png_ms),
+        png_len / 1024
+    );
+    let a = synthetic_trace("proposed", 1.0, 1000);
+    let b = synthetic_trace("lit", 1.6, 1000);
+    let mut figr = FigureRenderer::new(gpu);
+    for fig in Figure::ALL {
+        let mut ms = Vec::new();
+        for _ in 0..5 {
+            let t = Instant::now();
+            figr.render_png(gpu, fig, &[&a, &b], 960, 640)
+                .expect("figure");
+            ms.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        eprintln!(
+            "figure {} 960x640 (2 traces x 1000 samples) render+PNG: median {:.1} ms",
+            fig.stem(),
+            median(ms)
+        );
+    }
+    if std::env::var_os("BENCH_WRITE").is_some() {
+        let out = root().join("tests/output");
+        write(
+            &out.join("bench-frame.png"),
+            &encode_png(w, h, &last).expect("png"),
+        );
+        for fig in Figure::ALL {
+            let png = figr
+                .render_png(gpu, fig, &[&a, &b], 960, 640)
+                .expect("figure");
+            write(&out.join(format!("{}.png", fig.stem())), &png);
+        }
+    }
+    let _ = Colour::rgb(0, 0, 0);
+}
