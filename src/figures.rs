@@ -119,6 +119,15 @@ fn trace_style(i: usize) -> LineStyle {
     }
 }
 
+/// The legend cannot show a dash pattern, so the name says it.
+fn style_word(style: LineStyle) -> &'static str {
+    match style {
+        LineStyle::Solid => "solid",
+        LineStyle::Dashed { .. } => "dashed",
+        LineStyle::Dotted { .. } => "dotted",
+    }
+}
+
 const BOUND_COLOUR: Color32 = Color32::from_rgb(90, 90, 90);
 const SWITCH_COLOUR: Color32 = Color32::from_rgb(130, 80, 170);
 
@@ -294,10 +303,11 @@ pub fn show_figure(ui: &mut egui::Ui, fig: Figure, traces: &[&Trace]) {
                 let (name, colour, style) = if single {
                     (who.clone(), trace_colour(i), LineStyle::Solid)
                 } else {
+                    let style = trace_style(i);
                     (
-                        format!("{cname} {who}"),
+                        format!("{cname} {who} ({})", style_word(style)),
                         component_colour(c),
-                        trace_style(i),
+                        style,
                     )
                 };
                 pui.line(

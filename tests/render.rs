@@ -515,9 +515,17 @@ fn realistic_scene(i: usize) -> Scene {
     let aspect = 1280.0 / 720.0;
     let mut s = scene_amber(aspect);
     let a = 0.3 + i as f32 * 0.004;
-    s.trail = arc(a - 6.0, a, |x| R + 0.1 * (5.0 * x).sin(), 1500);
-    let p = on_circle(a, R + 0.05);
-    s.robot = Some(Robot::new(p.x, p.y, a + 1.57, 0.3));
+    s.trail = arc(a - 5.0, a, |x| R + 0.1 * (5.0 * x).sin(), 1500);
+    let p = on_circle(a, R + 0.1 * (5.0 * a).sin());
+    let robot = Robot::new(p.x, p.y, a + 1.57, 0.3);
+    s.nominal_arrow = Some(Arrow::from_command(p, robot.psi, 1.0, 0.4, 0.8));
+    s.safety_arrow = Some(Arrow {
+        from: p,
+        vector: -on_circle(a, 0.3),
+    });
+    s.reference_point = Some(on_circle(a + 0.05, R));
+    s.robot = Some(robot);
+    s.style = safe_lirl::render::Style::scaled(720.0 / 480.0);
     s.tube = Some(Tube {
         centreline: s.reference.clone(),
         kappa1: 0.5 * (-(i as f32) / 200.0).exp() + 0.1,
@@ -558,6 +566,20 @@ fn bench_frame_png_and_figures() {
         median(frame_ms.clone()),
         frame_ms.len(),
         fr.renderer.last_vertex_count()
+    );
+    let mut empty_ms = Vec::new();
+    let empty = Scene {
+        grid: None,
+        ..Scene::default()
+    };
+    for _ in 0..30 {
+        let t = Instant::now();
+        fr.render(gpu, &empty).expect("render");
+        empty_ms.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    eprintln!(
+        "1280x720 empty frame (clear + MSAA resolve + readback): median {:.1} ms",
+        median(empty_ms)
     );
     let mut png_ms = Vec::new();
     let mut png_len = 0;

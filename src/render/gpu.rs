@@ -26,7 +26,9 @@ pub enum RenderError {
     /// The adapter refused to create a device.
     #[error("could not create a wgpu device on {adapter}: {source}")]
     Device {
+        /// Adapter name.
         adapter: String,
+        /// wgpu's reason.
         #[source]
         source: wgpu::RequestDeviceError,
     },
@@ -35,7 +37,14 @@ pub enum RenderError {
     Readback(String),
     /// A target size of zero or above the device's limit.
     #[error("invalid target size {width}x{height} (each side must be 1..={max})")]
-    Size { width: u32, height: u32, max: u32 },
+    Size {
+        /// Requested width.
+        width: u32,
+        /// Requested height.
+        height: u32,
+        /// The device's maximum side.
+        max: u32,
+    },
     /// PNG encoding failed.
     #[error("PNG encoding failed: {0}")]
     Png(String),
@@ -53,9 +62,13 @@ pub fn no_adapter_message(detail: &str) -> String {
 
 /// Instance, adapter, device and queue: one per process is plenty (share it).
 pub struct GpuContext {
+    /// The wgpu instance (keep it to create surfaces later).
     pub instance: wgpu::Instance,
+    /// The adapter in use (lavapipe on machines without a GPU).
     pub adapter: wgpu::Adapter,
+    /// The device.
     pub device: wgpu::Device,
+    /// Its queue.
     pub queue: wgpu::Queue,
 }
 
@@ -493,7 +506,9 @@ impl Offscreen {
 /// A scene renderer bundled with its off-screen target: the simplest way to turn scenes into
 /// RGBA frames (e.g. the CLI's `render` command, golden tests).
 pub struct FrameRenderer {
+    /// The scene renderer (format [`SCENE_FORMAT`]).
     pub renderer: SceneRenderer,
+    /// The off-screen target frames are read back from.
     pub target: Offscreen,
 }
 

@@ -277,33 +277,81 @@ pub struct Grid {
 /// Colours and pixel widths of everything the scene draws.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Style {
+    /// Clear colour.
     pub background: Colour,
+    /// Minor grid lines.
     pub grid: Colour,
+    /// Grid lines through the world origin.
     pub grid_axes: Colour,
+    /// Current task's reference path.
     pub reference: Colour,
+    /// Other tasks' reference paths (faint; keep opaque so overlaps do not darken).
     pub other_reference: Colour,
+    /// Travelled trail.
     pub trail: Colour,
     /// Alpha of the tube's fill (its colour comes from [`margin_colour`]).
     pub tube_fill_alpha: u8,
     /// How much the tube edge darkens the margin colour (0 = same, 1 = black).
     pub tube_edge_darken: f32,
+    /// Reference point disc.
     pub reference_point: Colour,
+    /// Robot body (keep it unique in the scene: tests find the robot by this colour).
     pub robot_body: Colour,
+    /// Robot wheels and axle.
     pub robot_wheels: Colour,
+    /// Heading mark (nose) of the robot.
     pub robot_heading: Colour,
+    /// Commanded velocity arrow (nominal part).
     pub nominal_arrow: Colour,
+    /// Safety term's push arrow.
     pub safety_arrow: Colour,
+    /// Task-switch markers.
     pub task_switch: Colour,
-    /// Line widths in pixels.
+    /// Reference line width (px).
     pub reference_width_px: f32,
+    /// Other references' line width (px).
     pub other_reference_width_px: f32,
+    /// Trail line width (px).
     pub trail_width_px: f32,
+    /// Tube edge line width (px).
     pub tube_edge_width_px: f32,
+    /// Grid line width (px).
     pub grid_width_px: f32,
+    /// Arrow shaft width (px); heads scale with it.
     pub arrow_width_px: f32,
-    /// Radii in pixels.
+    /// Reference point radius (px).
     pub reference_point_radius_px: f32,
+    /// Task-switch marker radius (px).
     pub task_switch_radius_px: f32,
+}
+
+impl Style {
+    /// The default style with every pixel width and radius multiplied by `k` (e.g.
+    /// `height / 480` so a 1080p video looks like the 480p preview).
+    pub fn scaled(k: f32) -> Self {
+        let mut s = Self::default();
+        s.scale_widths(k);
+        s
+    }
+
+    /// Multiply every pixel width and radius by `k` (non-positive or non-finite `k` is ignored).
+    pub fn scale_widths(&mut self, k: f32) {
+        if !(k.is_finite() && k > 0.0) {
+            return;
+        }
+        for w in [
+            &mut self.reference_width_px,
+            &mut self.other_reference_width_px,
+            &mut self.trail_width_px,
+            &mut self.tube_edge_width_px,
+            &mut self.grid_width_px,
+            &mut self.arrow_width_px,
+            &mut self.reference_point_radius_px,
+            &mut self.task_switch_radius_px,
+        ] {
+            *w *= k;
+        }
+    }
 }
 
 impl Default for Style {
@@ -340,7 +388,9 @@ impl Default for Style {
 /// every part is optional (an empty polyline draws nothing).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scene {
+    /// The view.
     pub camera: Camera,
+    /// Colours and widths.
     pub style: Style,
     /// Background grid; `None` draws none.
     pub grid: Option<Grid>,
