@@ -625,3 +625,55 @@ fn bench_frame_png_and_figures() {
     }
     let _ = Colour::rgb(0, 0, 0);
 }
+
+/// Child half of [`no_adapter_error_names_the_driver_to_install`]: run in a process where
+/// the Vulkan loader finds no driver.
+#[test]
+#[ignore = "run by no_adapter_error_names_the_driver_to_install in a child process"]
+fn no_adapter_child() {
+    if std::env::var_os("SAFE_LIRL_NO_ADAPTER_CHILD").is_none() {
+        return;
+    }
+    match GpuContext::new_headless() {
+        Ok(g) => panic!("expected no adapter, got {}", g.adapter_summary()),
+        Err(e) => {
+            let msg = e.to_string();
+            eprintln!("no-adapter message: {msg}");
+            assert!(!msg.contains('\n'), "message is not one line: {msg:?}");
+            assert!(
+                msg.contains("apt-get install mesa-vulkan-drivers libvulkan1"),
+                "{msg}"
+            );
+        }
+    }
+}
+
+/// With no Vulkan driver visible (and GL left out), creating the context fails with the
+/// one-line install hint instead of panicking.
+#[test]
+fn no_adapter_error_names_the_driver_to_install() {
+    let exe = std::env::current_exe().expect("test binary path");
+    let out = std::process::Command::new(exe)
+        .args([
+            "--exact",
+            "no_adapter_child",
+            "--include-ignored",
+            "--nocapture",
+        ])
+        .env("SAFE_LIRL_NO_ADAPTER_CHILD", "1")
+        .env("WGPU_BACKEND", "vulkan")
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .output()
+        .expect("spawn child test");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.status.success(), "child failed:\n{text}");
+    assert!(
+        text.contains("no-adapter message:"),
+        "child did not run:\n{text}"
+    );
+}

@@ -54,8 +54,8 @@ pub enum RenderError {
 pub fn no_adapter_message(detail: &str) -> String {
     let detail = detail.replace(['\n', '\r'], " ");
     format!(
-        "no GPU adapter found ({}); for software rendering install Mesa's Vulkan driver: \
-         apt-get install mesa-vulkan-drivers libvulkan1",
+        "no GPU adapter found; for software rendering install Mesa's Vulkan driver: \
+         apt-get install mesa-vulkan-drivers libvulkan1 (wgpu: {})",
         detail.trim()
     )
 }
