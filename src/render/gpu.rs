@@ -521,6 +521,11 @@ impl FrameRenderer {
         })
     }
 
+    /// Frame size in pixels.
+    pub fn size(&self) -> (u32, u32) {
+        self.target.size()
+    }
+
     /// Render one scene to tightly packed RGBA bytes (sRGB, row 0 on top).
     pub fn render(&mut self, gpu: &GpuContext, scene: &Scene) -> Result<Vec<u8>, RenderError> {
         self.target.render_scene(gpu, &mut self.renderer, scene)

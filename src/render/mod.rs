@@ -15,6 +15,26 @@
 //! Figures (egui_plot, live and headless) live in [`crate::figures`] and reuse [`GpuContext`]
 //! and [`Offscreen`].
 //!
+//! Wiring a frame (what a `Scene::from_*` adapter does, e.g. from a trace sample `s`):
+//!
+//! ```text
+//! let mut scene = Scene::new(Camera::fit(&reference, 0.5, w as f32 / h as f32));
+//! scene.reference = reference.clone();                 // current task, Vec<glam::Vec2>
+//! scene.other_references = other_tasks;                // faint
+//! scene.trail = samples.iter().map(|s| vec2(s.x as f32, s.y as f32)).collect();
+//! scene.tube = Some(Tube { centreline: reference, kappa1: s.kappa1 as f32,
+//!                          rho: (s.z1_norm / s.kappa1) as f32 });
+//! scene.reference_point = Some(vec2(s.x_ref as f32, s.y_ref as f32));
+//! scene.robot = Some(Robot::new(s.x as f32, s.y as f32, s.psi as f32, 0.3));
+//! scene.nominal_arrow = Some(Arrow::from_command(pos, s.psi as f32,
+//!     s.v_nominal as f32, s.omega_nominal as f32, 1.0));
+//! scene.safety_arrow = Some(Arrow::from_command(pos, s.psi as f32,
+//!     s.v_safety as f32, s.omega_safety as f32, 1.0));
+//! let mut frames = FrameRenderer::new(&gpu, w, h)?;     // once
+//! let rgba = frames.render(&gpu, &scene)?;              // per frame
+//! let png = encode_png(w, h, &rgba)?;
+//! ```
+//!
 //! Rendering is deterministic: the same `Scene` on the same adapter gives the same bytes
 //! (fixed MSAA, no dithering, no time input).
 
