@@ -1,1 +1,53 @@
-//! Scene renderer (placeholder until the renderer lands).
+//! Scene renderer: what a frame shows and how it gets onto a target.
+//!
+//! Map of this room:
+//!
+//! - [`scene`] — pure data in world units (metres): [`Scene`], [`Camera`] (fit and follow),
+//!   [`Tube`], [`Robot`], [`Arrow`], [`Style`], [`margin_colour`]. No wgpu here: adapters from
+//!   the simulation state build a `Scene` each frame.
+//! - [`tess`] — CPU tessellation of a `Scene` into a coloured triangle list (thick lines as
+//!   quads with round-ish joins, discs, arrows); widths in pixels.
+//! - [`gpu`] — [`GpuContext`] (headless instance/adapter/device/queue, accepts lavapipe),
+//!   [`SceneRenderer`] (pipeline from `shaders/scene.wgsl`, 4× MSAA resolved into any target
+//!   view: window surface, canvas or [`Offscreen`]), [`Offscreen`] (texture + padded readback
+//!   to RGBA bytes), [`FrameRenderer`] (the two together), [`encode_png`] / [`decode_png`].
+//!
+//! Figures (egui_plot, live and headless) live in [`crate::figures`] and reuse [`GpuContext`]
+//! and [`Offscreen`].
+//!
+//! Wiring a frame (what a `Scene::from_*` adapter does, e.g. from a trace sample `s`):
+//!
+//! ```text
+//! let mut scene = Scene::new(Camera::fit(&reference, 0.5, w as f32 / h as f32));
+//! scene.reference = reference.clone();                 // current task, Vec<glam::Vec2>
+//! scene.other_references = other_tasks;                // faint
+//! scene.trail = samples.iter().map(|s| vec2(s.x as f32, s.y as f32)).collect();
+//! scene.tube = Some(Tube { centreline: reference, kappa1: s.kappa1 as f32,
+//!                          rho: (s.z1_norm / s.kappa1) as f32 });
+//! scene.reference_point = Some(vec2(s.x_ref as f32, s.y_ref as f32));
+//! scene.robot = Some(Robot::new(s.x as f32, s.y as f32, s.psi as f32, 0.3));
+//! scene.nominal_arrow = Some(Arrow::from_command(pos, s.psi as f32,
+//!     s.v_nominal as f32, s.omega_nominal as f32, 1.0));
+//! scene.safety_arrow = Some(Arrow::from_command(pos, s.psi as f32,
+//!     s.v_safety as f32, s.omega_safety as f32, 1.0));
+//! let mut frames = FrameRenderer::new(&gpu, w, h)?;     // once
+//! let rgba = frames.render(&gpu, &scene)?;              // per frame
+//! let png = encode_png(w, h, &rgba)?;
+//! ```
+//!
+//! Rendering is deterministic: the same `Scene` on the same adapter gives the same bytes
+//! (fixed MSAA, no dithering, no time input).
+
+pub mod gpu;
+pub mod scene;
+pub mod tess;
+
+pub use gpu::{
+    FrameRenderer, GpuContext, MSAA_SAMPLES, Offscreen, RenderError, SCENE_FORMAT, SceneRenderer,
+    decode_png, encode_png, no_adapter_message,
+};
+pub use scene::{
+    Arrow, Camera, Colour, Grid, MARGIN_AMBER, MARGIN_AMBER_AT, MARGIN_RED, MARGIN_SAFE, Robot,
+    Scene, Style, Tube, circle_polyline, margin_colour,
+};
+pub use tess::{Mesh, Vertex, robot_body_half_extents, tessellate};
