@@ -44,6 +44,33 @@ enum Command {
     /// Run all six controllers on the same scenario and seed; write per-controller outputs
     /// and DIR/comparison.{csv,md}.
     Compare(CommonArgs),
+    /// Render a run headless (no display, no GPU needed): DIR/frames/frame_NNNNN.png, the paper's
+    /// figures DIR/figures/*.png (the controller and lit overlaid), and with --gif DIR/run.gif.
+    Render(RenderArgs),
+}
+
+#[derive(Args, Clone)]
+struct RenderArgs {
+    #[command(flatten)]
+    run: RunArgs,
+    /// Frame size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720")]
+    size: String,
+    /// Frames per simulated second.
+    #[arg(long, default_value_t = 30.0)]
+    fps: f64,
+    /// Number of frames (default: the whole run at --fps).
+    #[arg(long)]
+    frames: Option<usize>,
+    /// Only the figures, no frames.
+    #[arg(long)]
+    figures_only: bool,
+    /// Also write DIR/run.gif (480 px wide, 10 frames per simulated second).
+    #[arg(long)]
+    gif: bool,
+    /// Overlay the ablations (no-barrier, no-ll, no-svd, nominal) on the figures too.
+    #[arg(long)]
+    ablations: bool,
 }
 
 #[derive(Args, Clone)]
@@ -238,6 +265,212 @@ fn compare(args: &CommonArgs) -> Result<u8, Failure> {
     Ok(code)
 }
 
+mod render {
+    use super::*;
+    use indicatif::{ProgressBar, ProgressStyle};
+    use safe_lirl::figures::{Figure, FigureRenderer};
+    use safe_lirl::render::from_trace::{RunScene, nearest_index};
+    use safe_lirl::render::{FrameRenderer, GpuContext, encode_png};
+
+    fn bad(message: String) -> Failure {
+        Failure {
+            code: EXIT_BAD_INPUT,
+            message,
+        }
+    }
+
+    fn size(text: &str) -> Result<(u32, u32), Failure> {
+        let parsed = text
+            .split_once('x')
+            .and_then(|(w, h)| Some((w.parse::<u32>().ok()?, h.parse::<u32>().ok()?)));
+        match parsed {
+            Some((w, h)) if (16..=8192).contains(&w) && (16..=8192).contains(&h) => Ok((w, h)),
+            _ => Err(bad(format!(
+                "--size `{text}`: expected WIDTHxHEIGHT, each 16..8192, e.g. 1280x720"
+            ))),
+        }
+    }
+
+    pub fn render(args: &RenderArgs) -> Result<u8, Failure> {
+        let common = &args.run.common;
+        let (w, h) = size(&args.size)?;
+        if !(args.fps.is_finite() && args.fps > 0.0) {
+            return Err(bad(format!(
+                "--fps {}: must be a positive number",
+                args.fps
+            )));
+        }
+        let scenario = load(common)?;
+        let kind = match &args.run.controller {
+            Some(name) => parse_controller(name)?,
+            None => scenario.controller,
+        };
+        let gpu = GpuContext::new_headless().map_err(|e| Failure {
+            code: 1,
+            message: e.to_string(),
+        })?;
+        let mut kinds = vec![kind];
+        if kind != ControllerKind::Lit {
+            kinds.push(ControllerKind::Lit);
+        }
+        if args.ablations {
+            kinds.extend(
+                ControllerKind::ALL
+                    .iter()
+                    .filter(|k| !kinds.contains(k))
+                    .collect::<Vec<_>>(),
+            );
+        }
+        let runs: Vec<(Simulation, Summary)> = std::thread::scope(|scope| {
+            let handles: Vec<_> = kinds
+                .iter()
+                .map(|&k| {
+                    let s = &scenario;
+                    scope.spawn(move || simulate(s, k))
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("a simulation thread panicked"))
+                .collect()
+        });
+        let code = runs.iter().map(|(sim, _)| exit_for(sim)).max().unwrap_or(0);
+        let out = &common.out;
+        let fig_dir = out.join("figures");
+        std::fs::create_dir_all(&fig_dir)
+            .with_context(|| format!("creating {}", fig_dir.display()))?;
+        let traces: Vec<&safe_lirl::sim::trace::Trace> =
+            runs.iter().map(|(sim, _)| &sim.trace).collect();
+        let mut figures = FigureRenderer::new(&gpu);
+        for fig in Figure::ALL {
+            let png = figures
+                .render_png(&gpu, fig, &traces, 960, 640)
+                .map_err(|e| Failure {
+                    code: 1,
+                    message: e.to_string(),
+                })?;
+            let path = fig_dir.join(format!("{}.png", fig.stem()));
+            std::fs::write(&path, png).with_context(|| format!("writing {}", path.display()))?;
+        }
+        let (sim, _) = &runs[0];
+        if !args.figures_only {
+            let n = args
+                .frames
+                .unwrap_or((sim.scenario.duration * args.fps).round() as usize);
+            write_frames(&gpu, sim, (w, h), args.fps, n, out, common.quiet)?;
+        }
+        if args.gif {
+            write_gif(&gpu, sim, &out.join("run.gif"))?;
+        }
+        if !common.quiet {
+            println!(
+                "wrote {}/figures/*.png{}{}",
+                out.display(),
+                if args.figures_only { "" } else { ", frames/" },
+                if args.gif { ", run.gif" } else { "" }
+            );
+        }
+        Ok(code)
+    }
+
+    /// Render frames on this thread; PNG encoding and writing on another.
+    fn write_frames(
+        gpu: &GpuContext,
+        sim: &Simulation,
+        (w, h): (u32, u32),
+        fps: f64,
+        n: usize,
+        out: &std::path::Path,
+        quiet: bool,
+    ) -> Result<(), Failure> {
+        let dir = out.join("frames");
+        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+        let scene = RunScene::new(&sim.scenario, &sim.trace, w as f32 / h as f32);
+        let mut frames = FrameRenderer::new(gpu, w, h).map_err(|e| Failure {
+            code: 1,
+            message: e.to_string(),
+        })?;
+        let bar = if quiet {
+            ProgressBar::hidden()
+        } else {
+            ProgressBar::new(n as u64)
+        };
+        bar.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} frames {per_sec} eta {eta}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        let (tx, rx) = std::sync::mpsc::sync_channel::<(usize, Vec<u8>)>(4);
+        std::thread::scope(|scope| -> Result<(), Failure> {
+            let dir = &dir;
+            let writer = scope.spawn(move || -> anyhow::Result<()> {
+                for (i, rgba) in rx {
+                    let png = encode_png(w, h, &rgba)?;
+                    std::fs::write(dir.join(format!("frame_{i:05}.png")), png)?;
+                }
+                Ok(())
+            });
+            for i in 0..n {
+                let Some(idx) = nearest_index(&sim.trace, i as f64 / fps) else {
+                    break;
+                };
+                let rgba = frames
+                    .render(gpu, &scene.frame(&sim.trace, idx))
+                    .map_err(|e| Failure {
+                        code: 1,
+                        message: e.to_string(),
+                    })?;
+                if tx.send((i, rgba)).is_err() {
+                    break;
+                }
+                bar.inc(1);
+            }
+            drop(tx);
+            writer
+                .join()
+                .expect("the PNG writer panicked")
+                .context("writing frames")?;
+            Ok(())
+        })?;
+        bar.finish_and_clear();
+        Ok(())
+    }
+
+    fn write_gif(
+        gpu: &GpuContext,
+        sim: &Simulation,
+        path: &std::path::Path,
+    ) -> Result<(), Failure> {
+        let (w, h) = (480u16, 270u16);
+        let scene = RunScene::new(&sim.scenario, &sim.trace, w as f32 / h as f32);
+        let mut frames = FrameRenderer::new(gpu, w as u32, h as u32).map_err(|e| Failure {
+            code: 1,
+            message: e.to_string(),
+        })?;
+        let file =
+            std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+        let mut enc = gif::Encoder::new(std::io::BufWriter::new(file), w, h, &[])
+            .context("starting the GIF")?;
+        enc.set_repeat(gif::Repeat::Infinite)
+            .context("GIF repeat")?;
+        let n = (sim.scenario.duration * 10.0).round() as usize;
+        for i in 0..n {
+            let Some(idx) = nearest_index(&sim.trace, i as f64 / 10.0) else {
+                break;
+            };
+            let mut rgba = frames
+                .render(gpu, &scene.frame(&sim.trace, idx))
+                .map_err(|e| Failure {
+                    code: 1,
+                    message: e.to_string(),
+                })?;
+            let mut frame = gif::Frame::from_rgba_speed(w, h, &mut rgba, 20);
+            frame.delay = 10;
+            enc.write_frame(&frame).context("writing a GIF frame")?;
+        }
+        Ok(())
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -255,6 +488,7 @@ fn main() -> ExitCode {
         },
         Some(Command::Run(args)) => run(&args),
         Some(Command::Compare(args)) => compare(&args),
+        Some(Command::Render(args)) => render::render(&args),
         None => run(&RunArgs {
             common: CommonArgs {
                 scenario: "paper".into(),

@@ -249,3 +249,49 @@ fn bad_input_is_refused_with_field_and_value() {
     let f = scenario_file(&d, |t| t.replace("q = 5.0", "q = nan"));
     refused(&["run", "--scenario", &f], &["step1.q", "NaN"]);
 }
+
+/// `render` writes the frames and the seven figures (lavapipe, no display).
+#[test]
+fn render_writes_frames_and_the_paper_figures() {
+    let d = tmp("render");
+    let out = bin()
+        .args([
+            "render",
+            "--quiet",
+            "--set",
+            "duration=2.0",
+            "--size",
+            "320x240",
+            "--frames",
+            "3",
+            "--out",
+        ])
+        .arg(&d)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for i in 0..3 {
+        let png = std::fs::read(d.join("frames").join(format!("frame_{i:05}.png"))).unwrap();
+        let (w, h, _) = safe_lirl::render::decode_png(&png).unwrap();
+        assert_eq!((w, h), (320, 240));
+    }
+    for stem in [
+        "fig3a-path",
+        "fig3b-tracking-errors",
+        "fig4a-velocity-errors",
+        "fig4b-torques",
+        "fig5a-iae",
+        "fig5b-cumulative-cost",
+        "fig6-weight-norms",
+    ] {
+        assert!(
+            d.join("figures").join(format!("{stem}.png")).exists(),
+            "{stem}"
+        );
+    }
+    refused(&["render", "--size", "huge"], &["--size", "huge"]);
+}

@@ -7,6 +7,7 @@
 //!   the simulation state build a `Scene` each frame.
 //! - [`tess`] — CPU tessellation of a `Scene` into a coloured triangle list (thick lines as
 //!   quads with round-ish joins, discs, arrows); widths in pixels.
+//! - [`from_trace`] — the adapter from a recorded run (trace + scenario) to a `Scene` per frame.
 //! - [`gpu`] — [`GpuContext`] (headless instance/adapter/device/queue, accepts lavapipe),
 //!   [`SceneRenderer`] (pipeline from `shaders/scene.wgsl`, 4× MSAA resolved into any target
 //!   view: window surface, canvas or [`Offscreen`]), [`Offscreen`] (texture + padded readback
@@ -38,6 +39,7 @@
 //! Rendering is deterministic: the same `Scene` on the same adapter gives the same bytes
 //! (fixed MSAA, no dithering, no time input).
 
+pub mod from_trace;
 pub mod gpu;
 pub mod scene;
 pub mod tess;

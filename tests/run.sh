@@ -18,4 +18,10 @@ fi
 export WGPU_BACKEND="${WGPU_BACKEND:-vulkan}"
 cargo fmt --check
 cargo clippy --release --all-targets --locked -- -D warnings
-cargo test --release --locked
+# Library, binary and integration tests (doc-tests: none; benches: `cargo bench`).
+log=$(mktemp)
+cargo test --release --locked --lib --bins --tests 2>&1 | tee "$log"
+passed=$(grep -Eo '[0-9]+ passed' "$log" | awk '{s += $1} END {print s + 0}')
+failed=$(grep -Eo '[0-9]+ failed' "$log" | awk '{s += $1} END {print s + 0}')
+rm -f "$log"
+echo "tests: $passed passed, $failed failed"

@@ -1,0 +1,115 @@
+//! Scenes from a recorded run: the adapter from the simulation's trace and scenario to the
+//! pure-data [`Scene`] (the renderer never knows which controller ran).
+
+use super::scene::{Arrow, Camera, Grid, Robot, Scene, Tube};
+use crate::scenario::Scenario;
+use crate::sim::reference;
+use crate::sim::trace::{Sample, Trace};
+use glam::{Vec2, vec2};
+
+/// The path of every task over the whole run, sampled every `step` seconds (world metres).
+pub fn task_paths(scenario: &Scenario, step: f64) -> Vec<Vec<Vec2>> {
+    let n = (scenario.duration / step).ceil() as usize + 1;
+    scenario
+        .tasks
+        .iter()
+        .map(|task| {
+            (0..n)
+                .map(|i| {
+                    let p = reference::eval(&task.reference, i as f64 * step).p;
+                    vec2(p.x as f32, p.y as f32)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// What stays the same in every frame of a run: paths, camera, switch markers.
+pub struct RunScene {
+    paths: Vec<Vec<Vec2>>,
+    camera: Camera,
+    switches: Vec<Vec2>,
+}
+
+impl RunScene {
+    /// Fit the camera around every path and the robot's trail.
+    pub fn new(scenario: &Scenario, trace: &Trace, aspect: f32) -> RunScene {
+        let paths = task_paths(scenario, 0.05);
+        let mut all: Vec<Vec2> = paths.iter().flatten().copied().collect();
+        all.extend(trace.samples.iter().map(|s| vec2(s.x as f32, s.y as f32)));
+        let switches = trace
+            .task_switches
+            .iter()
+            .filter_map(|t| sample_at(trace, *t))
+            .map(|s| vec2(s.x_ref as f32, s.y_ref as f32))
+            .collect();
+        RunScene {
+            camera: Camera::fit(&all, 0.6, aspect),
+            paths,
+            switches,
+        }
+    }
+
+    /// The scene at recorded sample `index` of `trace`.
+    pub fn frame(&self, trace: &Trace, index: usize) -> Scene {
+        let s = &trace.samples[index];
+        let mut scene = Scene::new(self.camera);
+        scene.grid = Some(Grid { spacing: 1.0 });
+        let current = self.paths[s.task].clone();
+        scene.other_references = self
+            .paths
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| *k != s.task)
+            .map(|(_, p)| p.clone())
+            .collect();
+        scene.trail = trace.samples[..=index]
+            .iter()
+            .map(|s| vec2(s.x as f32, s.y as f32))
+            .collect();
+        scene.tube = Some(Tube {
+            centreline: current.clone(),
+            kappa1: s.kappa1 as f32,
+            rho: (s.z1_norm / s.kappa1) as f32,
+        });
+        scene.reference = current;
+        scene.reference_point = Some(vec2(s.x_ref as f32, s.y_ref as f32));
+        let pos = vec2(s.x as f32, s.y as f32);
+        scene.robot = Some(Robot::new(pos.x, pos.y, s.psi as f32, 0.3));
+        scene.nominal_arrow = Some(Arrow::from_command(
+            pos,
+            s.psi as f32,
+            (s.v_nominal + s.v_learned) as f32,
+            (s.omega_nominal + s.omega_learned) as f32,
+            1.0,
+        ));
+        scene.safety_arrow = Some(Arrow::from_command(
+            pos,
+            s.psi as f32,
+            s.v_safety as f32,
+            s.omega_safety as f32,
+            1.0,
+        ));
+        scene.task_switches = self.switches.clone();
+        scene
+    }
+}
+
+/// The recorded sample nearest to time `t`.
+pub fn sample_at(trace: &Trace, t: f64) -> Option<&Sample> {
+    nearest_index(trace, t).map(|i| &trace.samples[i])
+}
+
+/// Index of the recorded sample nearest to time `t`.
+pub fn nearest_index(trace: &Trace, t: f64) -> Option<usize> {
+    let s = &trace.samples;
+    if s.is_empty() {
+        return None;
+    }
+    let i = s.partition_point(|x| x.t < t).min(s.len() - 1);
+    if i > 0 && (s[i - 1].t - t).abs() <= (s[i].t - t).abs() {
+        Some(i - 1)
+    } else {
+        Some(i)
+    }
+}
