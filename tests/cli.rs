@@ -14,6 +14,16 @@ fn tmp(name: &str) -> std::path::PathBuf {
     d
 }
 
+/// Runs `args --out dir` and expects success.
+fn succeeds(args: &[&str], dir: &std::path::Path) {
+    let out = bin().args(args).arg("--out").arg(dir).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 /// Runs `args`, expects exit code 2 and a one-line error containing every `needle`.
 fn refused(args: &[&str], needles: &[&str]) {
     let out = bin().args(args).output().unwrap();
@@ -40,8 +50,8 @@ fn scenario_file(dir: &std::path::Path, edit: impl Fn(String) -> String) -> Stri
 #[test]
 fn run_writes_trace_and_summary_with_the_documented_columns() {
     let d = tmp("run");
-    let out = bin()
-        .args([
+    succeeds(
+        &[
             "run",
             "--set",
             "duration=2.0",
@@ -49,15 +59,8 @@ fn run_writes_trace_and_summary_with_the_documented_columns() {
             "initial_pose=[1.0, 2.0, 0.4]",
             "--seed",
             "7",
-            "--out",
-        ])
-        .arg(&d)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+        ],
+        &d,
     );
     let csv = std::fs::read_to_string(d.join("trace.csv")).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
@@ -166,20 +169,10 @@ fn compare_writes_every_controller_and_the_tables() {
 fn the_same_seed_gives_the_same_digest_through_the_cli() {
     let digest = |seed: &str, dir: &str| {
         let d = tmp(dir);
-        let out = bin()
-            .args([
-                "run",
-                "--quiet",
-                "--set",
-                "duration=1.0",
-                "--seed",
-                seed,
-                "--out",
-            ])
-            .arg(&d)
-            .output()
-            .unwrap();
-        assert!(out.status.success());
+        succeeds(
+            &["run", "--quiet", "--set", "duration=1.0", "--seed", seed],
+            &d,
+        );
         let s: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap())
                 .unwrap();
@@ -254,8 +247,8 @@ fn bad_input_is_refused_with_field_and_value() {
 #[test]
 fn render_writes_frames_and_the_paper_figures() {
     let d = tmp("render");
-    let out = bin()
-        .args([
+    succeeds(
+        &[
             "render",
             "--quiet",
             "--set",
@@ -264,15 +257,8 @@ fn render_writes_frames_and_the_paper_figures() {
             "320x240",
             "--frames",
             "3",
-            "--out",
-        ])
-        .arg(&d)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+        ],
+        &d,
     );
     for i in 0..3 {
         let png = std::fs::read(d.join("frames").join(format!("frame_{i:05}.png"))).unwrap();

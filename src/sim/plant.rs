@@ -1,7 +1,7 @@
 //! The strict-feedback plant (eq. 1) and the differential-drive mobile robot (eq. 32, SPEC 2.1):
 //! kinematics q' = S(q)ν into dynamics Mν' + F(ν) = Bτ (+ a bounded disturbance), RK4.
 
-use crate::scenario::{Disturbance, Friction, Plant, PlantChange};
+use crate::scenario::{Plant, PlantChange};
 use nalgebra::{Matrix2, Matrix3x2, Vector2, Vector3};
 
 /// ẋ1 = f1(x1) + g1(x1) x2, ẋ2 = f2(x̄2) + g2(x̄2) u (eq. 1). Only the simulator knows f and g.
@@ -20,34 +20,14 @@ pub trait StrictFeedbackPlant {
     fn step(&mut self, u: &Vector2<f64>, t: f64, dt: f64);
 }
 
-/// The robot's physical parameters in force (a task may change them).
-#[derive(Clone, Debug, PartialEq)]
-pub struct RobotParams {
-    pub mass: f64,
-    pub inertia: f64,
-    pub half_axle: f64,
-    pub wheel_radius: f64,
-    pub friction: Friction,
-    pub disturbance: Disturbance,
-}
+/// The robot's physical parameters in force: the scenario's plant with the active task's
+/// changes applied.
+pub type RobotParams = Plant;
 
-impl From<&Plant> for RobotParams {
-    fn from(p: &Plant) -> Self {
-        RobotParams {
-            mass: p.mass,
-            inertia: p.inertia,
-            half_axle: p.half_axle,
-            wheel_radius: p.wheel_radius,
-            friction: p.friction.clone(),
-            disturbance: p.disturbance.clone(),
-        }
-    }
-}
-
-impl RobotParams {
+impl Plant {
     /// The base parameters with a task's changes applied.
-    pub fn with_change(base: &Plant, change: Option<&PlantChange>) -> RobotParams {
-        let mut p = RobotParams::from(base);
+    pub fn with_change(base: &Plant, change: Option<&PlantChange>) -> Plant {
+        let mut p = base.clone();
         if let Some(c) = change {
             if let Some(m) = c.mass {
                 p.mass = m;
@@ -178,7 +158,7 @@ mod tests {
         let s = Scenario::paper();
         let run = |dt: f64| {
             let mut r = MobileRobot {
-                params: RobotParams::from(&s.plant),
+                params: s.plant.clone(),
                 q: Vector3::new(1.0, 2.0, 0.4),
                 nu: Vector2::new(0.5, 0.2),
             };
@@ -200,7 +180,7 @@ mod tests {
     #[test]
     fn reference_torque_holds_a_steady_circle() {
         let s = Scenario::paper();
-        let p = RobotParams::from(&s.plant);
+        let p = s.plant.clone();
         let nu = Vector2::new(0.5, 0.2);
         let tau = p.reference_torque(&nu, &Vector2::zeros());
         let robot = MobileRobot {
