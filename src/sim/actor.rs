@@ -15,6 +15,7 @@ pub struct Actor {
     /// The learned command at the last φ.
     pub output: Vec<f64>,
     abar: Vec<f64>,
+    order: Vec<usize>,
     back: Vec<f64>,
 }
 
@@ -27,6 +28,7 @@ impl Actor {
             hidden: Hidden::new(n),
             output: vec![0.0; n_out],
             abar: vec![0.0; n],
+            order: Vec::new(),
             back: vec![0.0; n],
         }
     }
@@ -60,7 +62,7 @@ impl Actor {
                 self.back[k] = (0..m).map(|j| w[j * n + k] * u_e[j]).sum();
             }
         }
-        noise.apply(&self.hidden.ds, rng, &mut self.abar);
+        noise.apply(&self.hidden.ds, rng, &mut self.order, &mut self.abar);
         let s = &self.hidden.s;
         let ss: f64 = s.iter().map(|x| x * x).sum();
         let (bw, bv, gw, gv) = (

@@ -28,6 +28,8 @@ pub struct Critic {
     kappa_bar: DMatrix<f64>,
     abar_now: Vec<f64>,
     abar_old: Vec<f64>,
+    order_now: Vec<usize>,
+    order_old: Vec<usize>,
     grad_phi: Vec<f64>,
     grad_phi_zero: Vec<f64>,
 }
@@ -65,6 +67,8 @@ impl Critic {
             kappa_bar: DMatrix::zeros(n_in, n),
             abar_now: vec![0.0; n],
             abar_old: vec![0.0; n],
+            order_now: Vec::new(),
+            order_old: Vec::new(),
             grad_phi: vec![0.0; n_in],
             grad_phi_zero: vec![0.0; n_in],
             net,
@@ -140,8 +144,18 @@ impl Critic {
         let eps = eps * s;
         self.bellman_error = eps;
         // κ̄ = ∂(Ŵᵀ Δσ̂)/∂V̂ with the modified Jacobians Ā in place of diag(σ').
-        noise.apply(&self.hidden_now.ds, rng, &mut self.abar_now);
-        noise.apply(&self.hidden_old.ds, rng, &mut self.abar_old);
+        noise.apply(
+            &self.hidden_now.ds,
+            rng,
+            &mut self.order_now,
+            &mut self.abar_now,
+        );
+        noise.apply(
+            &self.hidden_old.ds,
+            rng,
+            &mut self.order_old,
+            &mut self.abar_old,
+        );
         let old = self.window.oldest_phi();
         let mut kb2 = 0.0;
         {

@@ -214,16 +214,20 @@ pub fn modified_jacobian_general(a: &DMatrix<f64>, delta: &[f64]) -> DMatrix<f64
 }
 
 /// The same Ā for a diagonal Jacobian A = diag(a) (element-wise activations): its SVD is a
-/// sort by |a_i|, so Ā = diag(a_i (1 + δ_rank(i))). Written into `out`.
+/// sort by |a_i|, so Ā = diag(a_i (1 + δ_rank(i))). Written into `out`; `order` is the
+/// caller's rank order from its previous call (any permutation, or empty).
 pub fn modified_jacobian_diagonal(
     a: &[f64],
     delta: &[f64],
     order: &mut Vec<usize>,
     out: &mut [f64],
 ) {
-    order.clear();
-    order.extend(0..a.len());
-    // Insertion sort by |a| descending: n ≈ 20, nearly sorted from the previous step.
+    if order.len() != a.len() {
+        order.clear();
+        order.extend(0..a.len());
+    }
+    // Insertion sort by |a| descending, starting from the caller's previous order: the
+    // activations change little per step, so it is nearly sorted already.
     for i in 1..order.len() {
         let mut j = i;
         while j > 0 && a[order[j - 1]].abs() < a[order[j]].abs() {
@@ -316,6 +320,10 @@ mod tests {
                 modified_jacobian_general(&DMatrix::from_diagonal(&a.clone().into()), &delta);
             let mut fast = vec![0.0; n];
             modified_jacobian_diagonal(&a, &delta, &mut Vec::new(), &mut fast);
+            // A stale order from an earlier call (here reversed) gives the same Ā.
+            let mut warm = vec![0.0; n];
+            modified_jacobian_diagonal(&a, &delta, &mut (0..n).rev().collect(), &mut warm);
+            assert_eq!(warm, fast);
             for i in 0..n {
                 for j in 0..n {
                     let want = if i == j { fast[i] } else { 0.0 };

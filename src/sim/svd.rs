@@ -10,7 +10,7 @@ use rand::{Rng, RngExt};
 pub struct SvdNoise {
     pub delta0: f64,
     pub path: SvdPath,
-    order: std::cell::RefCell<(Vec<usize>, Vec<f64>)>,
+    delta: std::cell::RefCell<Vec<f64>>,
 }
 
 impl SvdNoise {
@@ -18,25 +18,25 @@ impl SvdNoise {
         SvdNoise {
             delta0,
             path,
-            order: Default::default(),
+            delta: Default::default(),
         }
     }
 
-    /// Ā of the diagonal Jacobian diag(a) into `out` (a copy of `a` when δ0 = 0).
-    pub fn apply(&self, a: &[f64], rng: &mut impl Rng, out: &mut [f64]) {
+    /// Ā of the diagonal Jacobian diag(a) into `out` (a copy of `a` when δ0 = 0). `order` is
+    /// this Jacobian's own rank order, kept by the caller between steps.
+    pub fn apply(&self, a: &[f64], rng: &mut impl Rng, order: &mut Vec<usize>, out: &mut [f64]) {
         if self.delta0 == 0.0 {
             out.copy_from_slice(a);
             return;
         }
-        let mut buf = self.order.borrow_mut();
-        let (order, delta) = &mut *buf;
+        let mut delta = self.delta.borrow_mut();
         delta.clear();
         delta.extend((0..a.len()).map(|_| rng.random_range(-self.delta0..=self.delta0)));
         match self.path {
-            SvdPath::Diagonal => modified_jacobian_diagonal(a, delta, order, out),
+            SvdPath::Diagonal => modified_jacobian_diagonal(a, &delta, order, out),
             SvdPath::General => {
                 let abar =
-                    modified_jacobian_general(&DMatrix::from_diagonal(&a.to_vec().into()), delta);
+                    modified_jacobian_general(&DMatrix::from_diagonal(&a.to_vec().into()), &delta);
                 for (i, o) in out.iter_mut().enumerate() {
                     *o = abar[(i, i)];
                 }
