@@ -28,6 +28,8 @@ pub enum Figure {
     CumulativeCost,
     /// Fig. 6: Frobenius norms of the critic and actor weights of both steps.
     WeightNorms,
+    /// Not in the paper: the integral Bellman errors ε̂_B of both critics (eq. 14, 25).
+    BellmanErrors,
 }
 
 impl Figure {
@@ -52,6 +54,7 @@ impl Figure {
             Figure::Iae => "fig5a-iae",
             Figure::CumulativeCost => "fig5b-cumulative-cost",
             Figure::WeightNorms => "fig6-weight-norms",
+            Figure::BellmanErrors => "bellman-errors",
         }
     }
 
@@ -70,6 +73,21 @@ impl Figure {
             Figure::Iae => "Fig. 5a — integral absolute error of ζ1",
             Figure::CumulativeCost => "Fig. 5b — cumulative cost",
             Figure::WeightNorms => "Fig. 6 — weight norms",
+            Figure::BellmanErrors => "Bellman errors ε̂_B (eq. 14, 25)",
+        }
+    }
+
+    /// A word or two for a checkbox.
+    pub fn short_name(self) -> &'static str {
+        match self {
+            Figure::Path => "path",
+            Figure::TrackingErrors => "tracking errors",
+            Figure::VelocityErrors => "velocity errors",
+            Figure::Torques => "torques",
+            Figure::Iae => "IAE",
+            Figure::CumulativeCost => "cost",
+            Figure::WeightNorms => "weight norms",
+            Figure::BellmanErrors => "Bellman errors",
         }
     }
 
@@ -83,6 +101,7 @@ impl Figure {
             Figure::Iae => ("t (s)", "IAE of ζ1 (m·s)"),
             Figure::CumulativeCost => ("t (s)", "cumulative cost (-)"),
             Figure::WeightNorms => ("t (s)", "Frobenius norm (-)"),
+            Figure::BellmanErrors => ("t (s)", "ε̂_B (per unit time)"),
         }
     }
 }
@@ -133,9 +152,11 @@ const SWITCH_COLOUR: Color32 = Color32::from_rgb(130, 80, 170);
 
 /// At most this many points per line (longer traces are strided, keeping the last sample).
 const MAX_POINTS: usize = 4000;
+/// The same for the small live plots (a few hundred pixels wide).
+const COMPACT_POINTS: usize = 800;
 
-fn strided(samples: &[Sample]) -> impl Iterator<Item = &Sample> {
-    let stride = samples.len().div_ceil(MAX_POINTS).max(1);
+fn strided(samples: &[Sample], budget: usize) -> impl Iterator<Item = &Sample> {
+    let stride = samples.len().div_ceil(budget).max(1);
     let last = samples.len().saturating_sub(1);
     samples
         .iter()
@@ -144,8 +165,8 @@ fn strided(samples: &[Sample]) -> impl Iterator<Item = &Sample> {
         .map(|(_, s)| s)
 }
 
-fn series(trace: &Trace, f: impl Fn(&Sample) -> f64) -> PlotPoints<'static> {
-    strided(&trace.samples)
+fn series(trace: &Trace, budget: usize, f: impl Fn(&Sample) -> f64) -> PlotPoints<'static> {
+    strided(&trace.samples, budget)
         .map(|s| [s.t, f(s)])
         .filter(|p| p[0].is_finite() && p[1].is_finite())
         .collect()
@@ -223,20 +244,35 @@ type Component = (&'static str, fn(&Sample) -> f64);
 /// Draw `fig` for `traces` into `ui` (title, then the plot filling the rest). Works in the live
 /// UI and off-screen alike.
 pub fn show_figure(ui: &mut egui::Ui, fig: Figure, traces: &[&Trace]) {
+    figure(ui, fig, traces, false);
+}
+
+/// [`show_figure`] with a small title, for the live plot grid.
+pub fn show_figure_compact(ui: &mut egui::Ui, fig: Figure, traces: &[&Trace]) {
+    figure(ui, fig, traces, true);
+}
+
+fn figure(ui: &mut egui::Ui, fig: Figure, traces: &[&Trace], compact: bool) {
     ui.vertical_centered(|ui| {
-        ui.heading(fig.title());
+        if compact {
+            ui.label(egui::RichText::new(fig.title()).strong());
+        } else {
+            ui.heading(fig.title());
+        }
     });
     let (xl, yl) = fig.axis_labels();
-    let mut plot = Plot::new(fig.stem())
-        .x_axis_label(xl)
-        .y_axis_label(yl)
-        .legend(
+    let mut plot = Plot::new(fig.stem()).x_axis_label(xl).y_axis_label(yl);
+    if !compact {
+        plot = plot.legend(
             Legend::default()
                 .position(Corner::RightTop)
                 .follow_insertion_order(true)
                 .text_style(egui::TextStyle::Small)
                 .background_alpha(0.85),
-        )
+        );
+    }
+    let budget = if compact { COMPACT_POINTS } else { MAX_POINTS };
+    let mut plot = plot
         .y_axis_min_width(44.0)
         .x_grid_spacer(nice_grid_spacer)
         .y_grid_spacer(nice_grid_spacer)
@@ -250,7 +286,7 @@ pub fn show_figure(ui: &mut egui::Ui, fig: Figure, traces: &[&Trace]) {
     let switches = switch_times(traces);
     plot.show(ui, |pui| {
         if fig == Figure::Path {
-            path_items(pui, traces, &switches);
+            path_items(pui, traces, &switches, budget);
             return;
         }
         for &t in &switches {
@@ -282,6 +318,13 @@ pub fn show_figure(ui: &mut egui::Ui, fig: Figure, traces: &[&Trace]) {
                 ],
                 None,
             ),
+            Figure::BellmanErrors => (
+                &[
+                    ("ε̂_B 1", |s| s.bellman_error_1),
+                    ("ε̂_B 2", |s| s.bellman_error_2),
+                ],
+                None,
+            ),
             Figure::Path => (&[], None),
         };
         if let Some((name, f)) = bound
@@ -289,7 +332,7 @@ pub fn show_figure(ui: &mut egui::Ui, fig: Figure, traces: &[&Trace]) {
         {
             for sign in [1.0, -1.0] {
                 pui.line(
-                    Line::new(name, series(tr, |s| sign * f(s)))
+                    Line::new(name, series(tr, budget, |s| sign * f(s)))
                         .color(BOUND_COLOUR)
                         .width(1.2)
                         .style(LineStyle::Dashed { length: 6.0 }),
@@ -311,7 +354,7 @@ pub fn show_figure(ui: &mut egui::Ui, fig: Figure, traces: &[&Trace]) {
                     )
                 };
                 pui.line(
-                    Line::new(name, series(tr, f))
+                    Line::new(name, series(tr, budget, f))
                         .stroke(Stroke::new(1.5, colour))
                         .style(style),
                 );
@@ -320,9 +363,9 @@ pub fn show_figure(ui: &mut egui::Ui, fig: Figure, traces: &[&Trace]) {
     });
 }
 
-fn path_items(pui: &mut egui_plot::PlotUi<'_>, traces: &[&Trace], switches: &[f64]) {
+fn path_items(pui: &mut egui_plot::PlotUi<'_>, traces: &[&Trace], switches: &[f64], budget: usize) {
     if let Some(tr) = traces.first() {
-        let pts: PlotPoints<'static> = strided(&tr.samples)
+        let pts: PlotPoints<'static> = strided(&tr.samples, budget)
             .map(|s| [s.x_ref, s.y_ref])
             .filter(|p| p[0].is_finite() && p[1].is_finite())
             .collect();
@@ -351,7 +394,7 @@ fn path_items(pui: &mut egui_plot::PlotUi<'_>, traces: &[&Trace], switches: &[f6
         }
     }
     for (i, tr) in traces.iter().enumerate() {
-        let pts: PlotPoints<'static> = strided(&tr.samples)
+        let pts: PlotPoints<'static> = strided(&tr.samples, budget)
             .map(|s| [s.x, s.y])
             .filter(|p| p[0].is_finite() && p[1].is_finite())
             .collect();

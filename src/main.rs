@@ -1,4 +1,5 @@
-//! The `safe-lirl` command line: run, compare, print the default scenario.
+//! The `safe-lirl` command line: the interactive window (default), run, compare, render, print
+//! the default scenario.
 
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
@@ -13,6 +14,8 @@ use std::time::Instant;
 const EXIT_BAD_INPUT: u8 = 2;
 /// Exit code for a run that diverged (written up to the step it diverged).
 const EXIT_DIVERGED: u8 = 3;
+/// Exit code when the window cannot open (no display or no graphics adapter).
+const EXIT_NO_WINDOW: u8 = 4;
 
 #[derive(Parser)]
 #[command(
@@ -23,8 +26,9 @@ const EXIT_DIVERGED: u8 = 3;
 wheeled robot follows a reference inside constraint tubes that shrink over time, actor-critic \
 networks learn online from the integral Bellman error, a barrier keeps the errors in the tubes \
 and a Fisher-information penalty keeps the critic from forgetting earlier tasks.\n\n\
-Without a subcommand it runs the built-in paper scenario headless into ./out.\n\n\
-Exit codes: 0 a completed run (violations are results), 2 bad input, 3 a diverged run."
+Without a subcommand it opens the interactive window on the built-in paper scenario (`gui`).\n\n\
+Exit codes: 0 a completed run (violations are results), 2 bad input, 3 a diverged run, 4 no \
+display or graphics adapter for the window."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -33,6 +37,9 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Open the interactive simulator (the default): live scene, tuning panels, task switches
+    /// and plots. Keys: space play/pause, . one step, r reset, 1-9 switch task.
+    Gui(GuiArgs),
     /// Print a built-in scenario as TOML (copy it, edit it, pass it to --scenario).
     Scenario {
         /// Which built-in scenario: paper, paper-literal or forgetting.
@@ -47,6 +54,28 @@ enum Command {
     /// Render a run headless (no display, no GPU needed): DIR/frames/frame_NNNNN.png, the paper's
     /// figures DIR/figures/*.png (the controller and lit overlaid), and with --gif DIR/run.gif.
     Render(RenderArgs),
+}
+
+#[derive(Args, Clone)]
+struct GuiArgs {
+    /// Scenario file, or a built-in name: paper (default), paper-literal, forgetting.
+    #[arg(long, default_value = "paper")]
+    scenario: String,
+    /// Seed of the run's one RNG (overrides the scenario's `seed`).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Override a scenario value by its dotted TOML key (repeatable), as for `run`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    /// Controller: proposed, lit, no-barrier, no-ll, no-svd, nominal (default: the scenario's).
+    #[arg(long)]
+    controller: Option<String>,
+    /// Run a second controller beside it as a grey ghost robot on the same reference.
+    #[arg(long)]
+    ghost: Option<String>,
+    /// Start playing at once.
+    #[arg(long)]
+    play: bool,
 }
 
 #[derive(Args, Clone)]
@@ -184,6 +213,29 @@ fn run(args: &RunArgs) -> Result<u8, Failure> {
         );
     }
     Ok(exit_for(&sim))
+}
+
+fn gui(args: &GuiArgs) -> Result<u8, Failure> {
+    let scenario = load(&CommonArgs {
+        scenario: args.scenario.clone(),
+        seed: args.seed,
+        sets: args.sets.clone(),
+        out: PathBuf::from("out"),
+        quiet: true,
+    })?;
+    let kind = match &args.controller {
+        Some(name) => parse_controller(name)?,
+        None => scenario.controller,
+    };
+    let ghost = args.ghost.as_deref().map(parse_controller).transpose()?;
+    let mut app = safe_lirl::ui::App::new(scenario, kind);
+    app.set_ghost(ghost);
+    app.playing = args.play;
+    safe_lirl::app::run_native(app).map_err(|message| Failure {
+        code: EXIT_NO_WINDOW,
+        message,
+    })?;
+    Ok(0)
 }
 
 fn exit_for(sim: &Simulation) -> u8 {
@@ -489,15 +541,14 @@ fn main() -> ExitCode {
         Some(Command::Run(args)) => run(&args),
         Some(Command::Compare(args)) => compare(&args),
         Some(Command::Render(args)) => render::render(&args),
-        None => run(&RunArgs {
-            common: CommonArgs {
-                scenario: "paper".into(),
-                seed: None,
-                sets: Vec::new(),
-                out: PathBuf::from("out"),
-                quiet: false,
-            },
+        Some(Command::Gui(args)) => gui(&args),
+        None => gui(&GuiArgs {
+            scenario: "paper".into(),
+            seed: None,
+            sets: Vec::new(),
             controller: None,
+            ghost: None,
+            play: false,
         }),
     };
     match result {

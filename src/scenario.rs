@@ -183,7 +183,265 @@ pub struct Scenario {
     pub identifier: Identifier,
     pub nominal: Nominal,
     pub lit: Lit,
+    /// Live edits with the step each applies at (recorded by the interactive simulator, so an
+    /// exported scenario replays its run exactly). Absent: none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub edits: Vec<LiveEdit>,
 }
+
+/// One live edit, applied at a step boundary before step `step` is computed: either
+/// `set` + `value` (a key of [`LIVE_TUNABLES`]) or `switch_task`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LiveEdit {
+    pub step: usize,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub set: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub value: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub switch_task: Option<usize>,
+}
+
+impl LiveEdit {
+    /// Set a live-tunable key to `value` at `step`.
+    pub fn set(step: usize, key: &str, value: f64) -> LiveEdit {
+        LiveEdit {
+            step,
+            set: Some(key.to_string()),
+            value: Some(value),
+            switch_task: None,
+        }
+    }
+
+    /// Switch to task `task` at `step`.
+    pub fn switch_task(step: usize, task: usize) -> LiveEdit {
+        LiveEdit {
+            step,
+            set: None,
+            value: None,
+            switch_task: Some(task),
+        }
+    }
+}
+
+/// A parameter that may change while a run goes on (it takes effect at the next step; the
+/// networks, windows and memories keep their state).
+#[derive(Clone, Copy, Debug)]
+pub struct Tunable {
+    /// Dotted scenario key (as `--set` takes it).
+    pub key: &'static str,
+    /// Short label for a control.
+    pub label: &'static str,
+    /// The paper's symbol and equation, for a tooltip.
+    pub paper: &'static str,
+    /// A sensible slider range (the scenario's validation still decides what is allowed).
+    pub range: (f64, f64),
+    /// Show the slider on a log scale.
+    pub logarithmic: bool,
+}
+
+const fn tunable(
+    key: &'static str,
+    label: &'static str,
+    paper: &'static str,
+    range: (f64, f64),
+    logarithmic: bool,
+) -> Tunable {
+    Tunable {
+        key,
+        label,
+        paper,
+        range,
+        logarithmic,
+    }
+}
+
+/// Every parameter that may be edited live, grouped as the tuning panel shows them.
+pub const LIVE_TUNABLES: &[Tunable] = &[
+    tunable(
+        "step1.lambda",
+        "λ1 barrier trade-off",
+        "λ1 in the step-1 cost and safety term −(λ1/2)R1⁻¹g1ᵀ∇b1 (eq. 5, 7)",
+        (0.0, 1.0),
+        false,
+    ),
+    tunable(
+        "step2.lambda",
+        "λ2 barrier trade-off",
+        "λ2 in the step-2 cost and safety term −(λ2/2)R2⁻¹g2ᵀ∇b2 (eq. 16, 18)",
+        (0.0, 1.0),
+        false,
+    ),
+    tunable(
+        "step1.gamma",
+        "γ1 discount (1/s)",
+        "γ in the discounted value of step 1 (eq. 5, 10)",
+        (0.01, 10.0),
+        true,
+    ),
+    tunable(
+        "step2.gamma",
+        "γ2 discount (1/s)",
+        "γ in the discounted value of step 2 (eq. 16, 21)",
+        (0.01, 10.0),
+        true,
+    ),
+    tunable(
+        "step1.q",
+        "Q1",
+        "Q1 = q·I, state weight of step 1 (eq. 5)",
+        (0.01, 100.0),
+        true,
+    ),
+    tunable(
+        "step1.r",
+        "R1",
+        "R1 = r·I, control weight of step 1 (eq. 5)",
+        (0.01, 10.0),
+        true,
+    ),
+    tunable(
+        "step2.q",
+        "Q2",
+        "Q2 = q·I, state weight of step 2 (eq. 16)",
+        (0.01, 100.0),
+        true,
+    ),
+    tunable(
+        "step2.r",
+        "R2",
+        "R2 = r·I, control weight of step 2 (eq. 16)",
+        (0.01, 10.0),
+        true,
+    ),
+    tunable(
+        "critic.beta_w",
+        "βc (Ŵc)",
+        "β_c, critic output-layer rate (Lemma 1, eq. 29)",
+        (0.01, 100.0),
+        true,
+    ),
+    tunable(
+        "critic.beta_v",
+        "βc (V̂c)",
+        "β_c, critic hidden-layer rate (Lemma 1, eq. 29)",
+        (0.01, 100.0),
+        true,
+    ),
+    tunable(
+        "critic.leak_w",
+        "critic leak (Ŵc)",
+        "σ-modification γ_w on Ŵc (Lemma 1)",
+        (0.0, 0.1),
+        false,
+    ),
+    tunable(
+        "critic.leak_v",
+        "critic leak (V̂c)",
+        "σ-modification γ_v on V̂c (Lemma 1)",
+        (0.0, 0.1),
+        false,
+    ),
+    tunable(
+        "actor.beta_w",
+        "βa (Ŵa)",
+        "β_a, actor output-layer rate (Lemma 1)",
+        (0.01, 100.0),
+        true,
+    ),
+    tunable(
+        "actor.beta_v",
+        "βa (V̂a)",
+        "β_a, actor hidden-layer rate (Lemma 1)",
+        (0.01, 100.0),
+        true,
+    ),
+    tunable(
+        "actor.leak_w",
+        "actor leak (Ŵa)",
+        "σ-modification γ_w on Ŵa (Lemma 1)",
+        (0.0, 0.1),
+        false,
+    ),
+    tunable(
+        "actor.leak_v",
+        "actor leak (V̂a)",
+        "σ-modification γ_v on V̂a (Lemma 1)",
+        (0.0, 0.1),
+        false,
+    ),
+    tunable(
+        "lifelong.lambda_w",
+        "λ_w lifelong (Ŵ)",
+        "λ_w, weight of the Fisher penalty on Ŵc (eq. 30-31)",
+        (0.0, 10.0),
+        false,
+    ),
+    tunable(
+        "lifelong.lambda_v",
+        "λ_v lifelong (V̂)",
+        "λ_v, weight of the Fisher penalty on V̂c (eq. 30-31)",
+        (0.0, 10.0),
+        false,
+    ),
+    tunable(
+        "svd.delta0",
+        "δ0 SVD noise",
+        "δ0: singular values of Ā scaled by (1 + δ), δ ~ U[−δ0, δ0] (Lemma 1)",
+        (0.0, 0.5),
+        false,
+    ),
+    tunable(
+        "method.window",
+        "T IRL window (s)",
+        "T, the integral-reinforcement window (eq. 10-11, 14); a multiple of dt",
+        (0.005, 0.5),
+        true,
+    ),
+    tunable(
+        "constraints.tube1.initial",
+        "κ1(0) (m)",
+        "κ1(0) of the tube generator κ1(t) (eq. 3)",
+        (0.05, 3.0),
+        true,
+    ),
+    tunable(
+        "constraints.tube1.final",
+        "κ1(∞) (m)",
+        "κ1(∞) of the tube generator κ1(t) (eq. 3)",
+        (0.01, 1.0),
+        true,
+    ),
+    tunable(
+        "constraints.tube1.rate",
+        "κ1 rate (1/s)",
+        "decay rate of κ1(t) = (κ1(0) − κ1(∞))e^(−rate·t) + κ1(∞) (eq. 3)",
+        (0.0, 1.0),
+        false,
+    ),
+    tunable(
+        "constraints.tube2.initial",
+        "κ2(0) (m/s)",
+        "κ2(0) of the tube generator κ2(t) (eq. 3)",
+        (0.05, 3.0),
+        true,
+    ),
+    tunable(
+        "constraints.tube2.final",
+        "κ2(∞) (m/s)",
+        "κ2(∞) of the tube generator κ2(t) (eq. 3)",
+        (0.005, 1.0),
+        true,
+    ),
+    tunable(
+        "constraints.tube2.rate",
+        "κ2 rate (1/s)",
+        "decay rate of κ2(t) (eq. 3)",
+        (0.0, 1.0),
+        false,
+    ),
+];
 
 /// Robot dynamics, SPEC 2.1 (unknown to the controller).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -496,6 +754,66 @@ impl Scenario {
         toml::to_string(self).expect("a scenario always serializes")
     }
 
+    /// The field behind a live-tunable key ([`LIVE_TUNABLES`]); `None` for any other key.
+    pub fn live_value_mut(&mut self, key: &str) -> Option<&mut f64> {
+        let c = &mut self.constraints;
+        Some(match key {
+            "step1.lambda" => &mut self.step1.lambda,
+            "step2.lambda" => &mut self.step2.lambda,
+            "step1.gamma" => &mut self.step1.gamma,
+            "step2.gamma" => &mut self.step2.gamma,
+            "step1.q" => &mut self.step1.q,
+            "step1.r" => &mut self.step1.r,
+            "step2.q" => &mut self.step2.q,
+            "step2.r" => &mut self.step2.r,
+            "critic.beta_w" => &mut self.critic.beta_w,
+            "critic.beta_v" => &mut self.critic.beta_v,
+            "critic.leak_w" => &mut self.critic.leak_w,
+            "critic.leak_v" => &mut self.critic.leak_v,
+            "actor.beta_w" => &mut self.actor.beta_w,
+            "actor.beta_v" => &mut self.actor.beta_v,
+            "actor.leak_w" => &mut self.actor.leak_w,
+            "actor.leak_v" => &mut self.actor.leak_v,
+            "lifelong.lambda_w" => &mut self.lifelong.lambda_w,
+            "lifelong.lambda_v" => &mut self.lifelong.lambda_v,
+            "svd.delta0" => &mut self.svd.delta0,
+            "method.window" => &mut self.method.window,
+            "constraints.tube1.initial" => &mut c.tube1.initial,
+            "constraints.tube1.final" => &mut c.tube1.r#final,
+            "constraints.tube1.rate" => &mut c.tube1.rate,
+            "constraints.tube2.initial" => &mut c.tube2.initial,
+            "constraints.tube2.final" => &mut c.tube2.r#final,
+            "constraints.tube2.rate" => &mut c.tube2.rate,
+            _ => return None,
+        })
+    }
+
+    /// The current value of a live-tunable key.
+    pub fn live_value(&self, key: &str) -> Option<f64> {
+        self.clone().live_value_mut(key).map(|v| *v)
+    }
+
+    /// Set a live-tunable key, keeping the scenario valid: an unknown key or a value the
+    /// validation refuses leaves the scenario unchanged and says why in one line. (The
+    /// initial-state check is not repeated: a live edit happens after t = 0.)
+    pub fn set_live(&mut self, key: &str, value: f64) -> Result<(), ScenarioError> {
+        let mut next = self.clone();
+        let Some(slot) = next.live_value_mut(key) else {
+            return Err(err(
+                key,
+                value,
+                "is not a live-tunable key (see LIVE_TUNABLES)",
+            ));
+        };
+        *slot = value;
+        next.edits.clear();
+        next.validate_fields()?;
+        let edits = std::mem::take(&mut self.edits);
+        *self = next;
+        self.edits = edits;
+        Ok(())
+    }
+
     /// Number of steps in the IRL window.
     pub fn window_steps(&self) -> usize {
         (self.method.window / self.dt).round() as usize
@@ -508,6 +826,57 @@ impl Scenario {
 
     /// Check every field; the first problem is returned as a one-line error.
     pub fn validate(&self) -> Result<(), ScenarioError> {
+        self.validate_fields()?;
+        self.check_initial_state()?;
+        self.check_edits()
+    }
+
+    /// The recorded live edits: each one well-formed, in step order, inside the run.
+    fn check_edits(&self) -> Result<(), ScenarioError> {
+        let mut prev = 0;
+        let mut replay = self.clone();
+        replay.edits.clear();
+        for (i, e) in self.edits.iter().enumerate() {
+            let f = format!("edits[{i}]");
+            if e.step < prev {
+                return Err(err(
+                    &format!("{f}.step"),
+                    e.step,
+                    &format!("edits must be in step order (the previous is at {prev})"),
+                ));
+            }
+            if e.step >= self.steps() {
+                return Err(err(
+                    &format!("{f}.step"),
+                    e.step,
+                    &format!("must be inside the run (0..{})", self.steps()),
+                ));
+            }
+            prev = e.step;
+            match (&e.set, e.value, e.switch_task) {
+                (Some(key), Some(value), None) => replay
+                    .set_live(key, value)
+                    .map_err(|x| ScenarioError(format!("{f}: {}", x.0)))?,
+                (None, None, Some(task)) if task < self.tasks.len() => {}
+                (None, None, Some(task)) => {
+                    return Err(err(
+                        &format!("{f}.switch_task"),
+                        task,
+                        &format!("must name a task 0..{}", self.tasks.len()),
+                    ));
+                }
+                _ => {
+                    return Err(ScenarioError(format!(
+                        "field `{f}`: give either `set` and `value`, or `switch_task`"
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Every field on its own (no initial-state or edit checks).
+    fn validate_fields(&self) -> Result<(), ScenarioError> {
         let mut v = Validator::default();
         v.pos("dt", self.dt);
         v.pos("duration", self.duration);
@@ -685,11 +1054,6 @@ impl Scenario {
             }
             v.pos(&format!("{name}.span"), g.span);
             v.pos(&format!("{name}.width"), g.width);
-        }
-        if v.first.is_none()
-            && let Err(e) = self.check_initial_state()
-        {
-            v.fail(e);
         }
         v.finish()
     }

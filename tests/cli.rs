@@ -281,3 +281,28 @@ fn render_writes_frames_and_the_paper_figures() {
     }
     refused(&["render", "--size", "huge"], &["--size", "huge"]);
 }
+
+/// Without a display the window does not open: one line that points to `run` and `render`,
+/// exit 4, no panic (the default command is the window).
+#[test]
+fn the_window_without_a_display_says_what_to_use_instead() {
+    for args in [&[][..], &["gui", "--play"][..]] {
+        let out = bin()
+            .args(args)
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(4), "{args:?}: {err}");
+        let lines: Vec<&str> = err
+            .lines()
+            .filter(|l| l.starts_with("safe-lirl:"))
+            .collect();
+        assert_eq!(lines.len(), 1, "{err}");
+        assert!(lines[0].contains("safe-lirl run") && lines[0].contains("safe-lirl render"));
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    refused(&["gui", "--controller", "magic"], &["magic", "proposed"]);
+    refused(&["gui", "--set", "step1.q=nan"], &["step1.q", "NaN"]);
+}

@@ -50,6 +50,11 @@ impl RunScene {
         }
     }
 
+    /// The camera that fits the run.
+    pub fn camera(&self) -> Camera {
+        self.camera
+    }
+
     /// The scene at recorded sample `index` of `trace`.
     pub fn frame(&self, trace: &Trace, index: usize) -> Scene {
         let s = &trace.samples[index];

@@ -307,6 +307,8 @@ pub struct Style {
     pub safety_arrow: Colour,
     /// Task-switch markers.
     pub task_switch: Colour,
+    /// Ghost robot (a second controller on the same reference) and its trail.
+    pub ghost: Colour,
     /// Reference line width (px).
     pub reference_width_px: f32,
     /// Other references' line width (px).
@@ -372,6 +374,7 @@ impl Default for Style {
             nominal_arrow: Colour::rgb(0, 150, 170),
             safety_arrow: Colour::rgb(240, 90, 0),
             task_switch: Colour::rgb(90, 40, 140),
+            ghost: Colour::rgb(150, 150, 150),
             reference_width_px: 2.0,
             other_reference_width_px: 1.5,
             trail_width_px: 2.0,
@@ -412,6 +415,10 @@ pub struct Scene {
     pub safety_arrow: Option<Arrow>,
     /// World positions of task switches along the path.
     pub task_switches: Vec<Vec2>,
+    /// A second controller's robot on the same reference (drawn in `style.ghost`).
+    pub ghost: Option<Robot>,
+    /// The ghost's trail.
+    pub ghost_trail: Vec<Vec2>,
 }
 
 impl Default for Scene {
@@ -429,6 +436,8 @@ impl Default for Scene {
             nominal_arrow: None,
             safety_arrow: None,
             task_switches: Vec::new(),
+            ghost: None,
+            ghost_trail: Vec::new(),
         }
     }
 }

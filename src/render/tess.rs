@@ -311,10 +311,27 @@ fn robot(mesh: &mut Mesh, robot: &Robot, scene: &Scene) {
     );
 }
 
+/// The ghost robot: body and nose in one colour, under the main robot.
+fn ghost_robot(mesh: &mut Mesh, robot: &Robot, colour: [f32; 4]) {
+    let c = robot.position();
+    let f = Vec2::new(robot.psi.cos(), robot.psi.sin());
+    let l = Vec2::new(-f.y, f.x);
+    let at = |u: f32, v: f32| c + f * u + l * v;
+    let (bl, _) = robot_body_half_extents(robot);
+    let ha = robot.half_axle;
+    mesh.quad(at(-bl, -ha), at(bl, -ha), at(bl, ha), at(-bl, ha), colour);
+    mesh.triangle(
+        at(bl + 0.65 * ha, 0.0),
+        at(bl, 0.4 * ha),
+        at(bl, -0.4 * ha),
+        colour,
+    );
+}
+
 /// Tessellate `scene` for a `width`×`height` pixel target into `mesh` (cleared first).
 ///
 /// Draw order: grid, other references, tube fill and edges, reference, task-switch markers,
-/// trail, reference point, arrows, robot.
+/// ghost trail and robot, trail, reference point, arrows, robot.
 pub fn tessellate(mesh: &mut Mesh, scene: &Scene, width: u32, height: u32) {
     mesh.clear();
     let aspect = width.max(1) as f32 / height.max(1) as f32;
@@ -348,6 +365,11 @@ pub fn tessellate(mesh: &mut Mesh, scene: &Scene, width: u32, height: u32) {
     for p in &scene.task_switches {
         mesh.disc(*p, (style.task_switch_radius_px + 1.0) * mpp, ring);
         mesh.disc(*p, style.task_switch_radius_px * mpp, sw);
+    }
+    let ghost = style.ghost.to_linear();
+    mesh.polyline(&scene.ghost_trail, style.trail_width_px, ghost, false);
+    if let Some(g) = &scene.ghost {
+        ghost_robot(mesh, g, ghost);
     }
     mesh.polyline(
         &scene.trail,

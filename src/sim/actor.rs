@@ -33,6 +33,11 @@ impl Actor {
         }
     }
 
+    /// Live retune: new rates and leaks, the weights kept.
+    pub fn retune(&mut self, spec: &NetSpec) {
+        self.spec = spec.clone();
+    }
+
     /// The learned command Ŵaᵀσ(V̂aᵀφ).
     pub fn command(&mut self, phi: &[f64]) -> &[f64] {
         self.net.hidden(phi, &mut self.hidden);

@@ -39,6 +39,11 @@ impl IrlWindow {
         }
     }
 
+    /// The window has `steps` = T/dt steps and discount e^(−γT) (a retune keeps its samples).
+    pub fn has_shape(&self, steps: usize, dt: f64, gamma: f64) -> bool {
+        self.capacity == steps + 1 && self.discount == (-gamma * steps as f64 * dt).exp()
+    }
+
     /// Append the sample at t (dropping the one older than t − T).
     pub fn push(&mut self, phi: &[f64], h: f64) {
         let slot = if self.len < self.capacity {

@@ -75,6 +75,30 @@ impl Critic {
         }
     }
 
+    /// Live retune (a step boundary): new rates, leaks, LL strength and, if T or γ changed, a
+    /// fresh IRL window (learning pauses until it spans T again). The weights are kept.
+    #[allow(clippy::too_many_arguments)]
+    pub fn retune(
+        &mut self,
+        spec: &NetSpec,
+        window_steps: usize,
+        dt: f64,
+        gamma: f64,
+        scaling: BellmanScaling,
+        memory_strength: (f64, f64),
+    ) {
+        self.spec = spec.clone();
+        if !self.window.has_shape(window_steps, dt, gamma) {
+            self.window = IrlWindow::new(self.features.n_in(), window_steps, dt, gamma);
+        }
+        self.scale = match scaling {
+            BellmanScaling::PerUnitTime => 1.0 / (window_steps as f64 * dt),
+            BellmanScaling::Literal => 1.0,
+        };
+        self.memory
+            .set_strength(memory_strength.0, memory_strength.1);
+    }
+
     /// V̂(ζ̄).
     pub fn value(&self, phi: &[f64]) -> f64 {
         let mut h = Hidden::new(self.net.n_hidden());

@@ -127,6 +127,15 @@ impl Memory {
         self.rebuild_pull();
     }
 
+    /// New penalty strengths (a live edit of λ_w, λ_v): the pull is rebuilt from the anchors.
+    pub fn set_strength(&mut self, strength_w: f64, strength_v: f64) {
+        if (strength_w, strength_v) != (self.strength_w, self.strength_v) {
+            self.strength_w = strength_w;
+            self.strength_v = strength_v;
+            self.rebuild_pull();
+        }
+    }
+
     fn rebuild_pull(&mut self) {
         if self.anchors.is_empty() || (self.strength_w == 0.0 && self.strength_v == 0.0) {
             self.pull = None;

@@ -27,7 +27,7 @@ pub mod reference;
 pub mod svd;
 pub mod trace;
 
-use crate::scenario::{ControllerKind, OnViolation, Scenario};
+use crate::scenario::{ControllerKind, LiveEdit, OnViolation, Scenario, ScenarioError};
 use barrier::TubeGenerator;
 use controller::{Command, Controller, StepInput};
 use identifier::Identifier;
@@ -107,10 +107,19 @@ pub struct Simulation {
     pub trace: Trace,
     pub status: Status,
     pub last: Snapshot,
+    /// The live edits applied so far, each with the step it applied at (replayed from
+    /// `scenario.edits`, then any applied live).
+    pub edits: Vec<LiveEdit>,
     rng: ChaCha8Rng,
     digest: Sha256,
     first_task: usize,
     total_steps: usize,
+    /// Index into `scenario.edits` of the next edit to replay.
+    next_edit: usize,
+    /// Keep at most this many trace samples (halving the resolution when full); `None`: all.
+    trace_cap: Option<usize>,
+    /// Record every `record_every · record_stride` steps (the stride doubles at each halving).
+    record_stride: usize,
 }
 
 impl Simulation {
@@ -171,10 +180,84 @@ impl Simulation {
             metrics,
             status: Status::Running,
             last: Snapshot::default(),
+            edits: Vec::new(),
             rng,
             digest: Sha256::new(),
             first_task,
             total_steps,
+            next_edit: 0,
+            trace_cap: None,
+            record_stride: 1,
+        }
+    }
+
+    /// Run on past the scenario's `duration` until stopped (the interactive simulator): the
+    /// last scheduled task goes on and the tubes keep their final width.
+    pub fn set_open_ended(&mut self, open: bool) {
+        self.total_steps = if open {
+            usize::MAX
+        } else {
+            self.scenario.steps()
+        };
+    }
+
+    /// Bound the trace to `cap` samples (≥ 2): when it is full every other sample is dropped
+    /// and recording continues at half the rate, so memory stays flat however long it runs
+    /// while the whole history stays visible.
+    pub fn set_trace_cap(&mut self, cap: Option<usize>) {
+        self.trace_cap = cap.map(|c| c.max(2));
+    }
+
+    /// Apply a live edit now, at the boundary before step `step_index` (its `step` field is
+    /// ignored and recorded as now). A `set` re-applies the controller's ablation (so
+    /// `no-barrier` keeps λ = 0) and retunes without touching learned weights.
+    pub fn apply(&mut self, edit: &LiveEdit) -> Result<(), ScenarioError> {
+        let now = LiveEdit {
+            step: self.step_index,
+            ..edit.clone()
+        };
+        match (&edit.set, edit.value, edit.switch_task) {
+            (Some(key), Some(value), None) => {
+                self.scenario.set_live(key, value)?;
+                self.scenario = effective_scenario(&self.scenario, self.kind);
+                self.controller.retune(&self.scenario);
+                self.tube1 = TubeGenerator::from(&self.scenario.constraints.tube1);
+                self.tube2 = TubeGenerator::from(&self.scenario.constraints.tube2);
+            }
+            (None, None, Some(task)) => {
+                if task >= self.scenario.tasks.len() {
+                    return Err(ScenarioError(format!(
+                        "switch_task = {task}: must name a task 0..{}",
+                        self.scenario.tasks.len()
+                    )));
+                }
+                if !self.switch_task(task) {
+                    return Err(ScenarioError(format!(
+                        "switch_task = {task}: already the current task, or the run is over"
+                    )));
+                }
+            }
+            _ => {
+                return Err(ScenarioError(
+                    "a live edit is either `set` and `value`, or `switch_task`".into(),
+                ));
+            }
+        }
+        self.edits.push(now);
+        Ok(())
+    }
+
+    /// The scenario's recorded edits due at this step boundary.
+    fn replay_edits(&mut self) {
+        while let Some(e) = self.scenario.edits.get(self.next_edit) {
+            if e.step != self.step_index {
+                break;
+            }
+            let e = e.clone();
+            self.next_edit += 1;
+            // Validation already checked these; one that cannot apply (a switch to the task
+            // already running) is skipped, exactly as it was live.
+            let _ = self.apply(&e);
         }
     }
 
@@ -227,6 +310,7 @@ impl Simulation {
         if self.status != Status::Running {
             return false;
         }
+        self.replay_edits();
         let dt = self.scenario.dt;
         let k = self.step_index;
         let t = self.time();
@@ -295,7 +379,9 @@ impl Simulation {
             if !self.controller.is_finite() || !self.identifier.is_finite() {
                 return self.diverge(k, t, "non-finite network weights");
             }
-            self.record(z1_norm, z2_norm);
+            if k.is_multiple_of(self.scenario.record_every * self.record_stride) {
+                self.record(z1_norm, z2_norm);
+            }
         }
         for x in [t, q.x, q.y, q.z, nu.x, nu.y, cmd.tau.x, cmd.tau.y] {
             self.digest.update(x.to_le_bytes());
@@ -344,6 +430,20 @@ impl Simulation {
     }
 
     fn record(&mut self, z1_norm: f64, z2_norm: f64) {
+        if let Some(cap) = self.trace_cap
+            && self.trace.samples.len() >= cap
+        {
+            let mut i = 0;
+            self.trace.samples.retain(|_| {
+                i += 1;
+                i % 2 == 1
+            });
+            self.record_stride *= 2;
+            let every = self.scenario.record_every * self.record_stride;
+            if !self.step_index.is_multiple_of(every) {
+                return;
+            }
+        }
         let s = &self.last;
         let c = &s.command;
         let q = self.robot.q;

@@ -133,6 +133,11 @@ impl Lit {
         }
     }
 
+    /// Live retune: the control weights R1, R2 (the method's other numbers are its own).
+    pub fn retune(&mut self, s: &Scenario) {
+        self.r = [s.step1.r, s.step2.r];
+    }
+
     /// α̂ now, learning nothing.
     pub fn virtual_control(
         &mut self,

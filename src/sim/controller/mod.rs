@@ -5,6 +5,7 @@ pub mod lit;
 pub mod nominal;
 pub mod proposed;
 
+use crate::scenario::Scenario;
 use crate::sim::identifier::Estimate;
 use crate::sim::reference::RefPose;
 use nalgebra::{Vector2, Vector3};
@@ -60,6 +61,14 @@ impl Controller {
         match self {
             Controller::Proposed(c) => c.step(input, rng),
             Controller::Lit(c) => c.step(input),
+        }
+    }
+
+    /// Live retune from the (ablated) scenario at a step boundary; weights are kept.
+    pub fn retune(&mut self, s: &Scenario) {
+        match self {
+            Controller::Proposed(c) => c.retune(s),
+            Controller::Lit(c) => c.retune(s),
         }
     }
 

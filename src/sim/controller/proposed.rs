@@ -168,6 +168,32 @@ impl Proposed {
         }
     }
 
+    /// λ1, λ2 as the controller runs them (eq. 7, 18).
+    pub fn lambda(&self) -> [f64; 2] {
+        self.lambda
+    }
+
+    /// Live retune from a scenario whose ablation is applied: costs, λ, δ0 and the networks'
+    /// rates, leaks, windows and LL strengths; every learned weight is kept.
+    pub fn retune(&mut self, s: &Scenario) {
+        self.q = [s.step1.q, s.step2.q];
+        self.r = [s.step1.r, s.step2.r];
+        self.lambda = [s.step1.lambda, s.step2.lambda];
+        self.noise.delta0 = s.svd.delta0;
+        let ll = &s.lifelong;
+        let strength = (ll.rate_w * ll.lambda_w, ll.rate_v * ll.lambda_v);
+        let steps = s.window_steps();
+        let scaling = s.method.bellman_scaling;
+        for (critic, gamma) in [
+            (&mut self.critic1, s.step1.gamma),
+            (&mut self.critic2, s.step2.gamma),
+        ] {
+            critic.retune(&s.critic, steps, s.dt, gamma, scaling, strength);
+        }
+        self.actor1.retune(&s.actor);
+        self.actor2.retune(&s.actor);
+    }
+
     /// Step 1 (eq. 13): the errors, the barrier, and α̂'s nominal, learned and safety parts.
     fn step1(
         &mut self,

@@ -1,0 +1,278 @@
+//! The winit application around [`crate::ui::App`]: a native window here, the canvas in the
+//! browser build. Each frame: advance the simulation clock, run the egui panels, draw the scene
+//! into its texture, draw egui onto the surface, present.
+
+use crate::render::{GpuContext, no_adapter_message};
+use crate::ui::scene_view::SceneView;
+use crate::ui::{App, Request};
+use std::sync::Arc;
+use winit::application::ApplicationHandler;
+use winit::event::WindowEvent;
+use winit::event_loop::{ActiveEventLoop, EventLoop};
+use winit::window::{Window, WindowId};
+
+/// Everything that needs the window and the GPU.
+struct Gfx {
+    window: Arc<Window>,
+    surface: wgpu::Surface<'static>,
+    config: wgpu::SurfaceConfiguration,
+    gpu: GpuContext,
+    egui_renderer: egui_wgpu::Renderer,
+    egui_state: egui_winit::State,
+    scene: SceneView,
+}
+
+/// The window's event handler.
+pub struct Runner {
+    app: App,
+    ctx: egui::Context,
+    gfx: Option<Gfx>,
+    /// Why the window could not start (reported after the loop ends).
+    pub error: Option<String>,
+    last_frame: Option<web_time::Instant>,
+}
+
+impl Runner {
+    pub fn new(app: App) -> Runner {
+        Runner {
+            app,
+            ctx: egui::Context::default(),
+            gfx: None,
+            error: None,
+            last_frame: None,
+        }
+    }
+
+    fn start(&mut self, event_loop: &ActiveEventLoop) -> Result<Gfx, String> {
+        let attrs = Window::default_attributes()
+            .with_title("safe-lirl — safe lifelong integral RL")
+            .with_inner_size(winit::dpi::LogicalSize::new(1280.0, 720.0));
+        let window = Arc::new(
+            event_loop
+                .create_window(attrs)
+                .map_err(|e| format!("cannot open a window: {e}"))?,
+        );
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_with_display_handle_from_env(
+                Box::new(event_loop.owned_display_handle()),
+            ));
+        let surface = instance
+            .create_surface(window.clone())
+            .map_err(|e| format!("cannot create a drawing surface: {e}"))?;
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: Some(&surface),
+            apply_limit_buckets: false,
+        }))
+        .map_err(|e| no_adapter_message(&e.to_string()))?;
+        let gpu = GpuContext::from_adapter(instance, adapter).map_err(|e| e.to_string())?;
+        let size = window.inner_size();
+        let caps = surface.get_capabilities(&gpu.adapter);
+        // egui blends in gamma space: prefer a non-sRGB surface format.
+        let format = caps
+            .formats
+            .iter()
+            .copied()
+            .find(|f| !f.is_srgb())
+            .or_else(|| caps.formats.first().copied())
+            .ok_or_else(|| "the surface supports no format on this adapter".to_string())?;
+        let mut config = surface
+            .get_default_config(&gpu.adapter, size.width.max(1), size.height.max(1))
+            .ok_or_else(|| "the surface is not supported by this adapter".to_string())?;
+        config.format = format;
+        config.view_formats = vec![format];
+        config.present_mode = wgpu::PresentMode::AutoVsync;
+        surface.configure(&gpu.device, &config);
+        let egui_renderer =
+            egui_wgpu::Renderer::new(&gpu.device, format, egui_wgpu::RendererOptions::default());
+        let egui_state = egui_winit::State::new(
+            self.ctx.clone(),
+            egui::ViewportId::ROOT,
+            &window,
+            Some(window.scale_factor() as f32),
+            window.theme(),
+            Some(gpu.device.limits().max_texture_dimension_2d as usize),
+        );
+        let scene = SceneView::new(&gpu.device);
+        self.app.adapter = gpu.adapter_summary();
+        log::info!("window on {}", self.app.adapter);
+        Ok(Gfx {
+            window,
+            surface,
+            config,
+            gpu,
+            egui_renderer,
+            egui_state,
+            scene,
+        })
+    }
+
+    fn frame(&mut self) {
+        let Some(g) = &mut self.gfx else {
+            return;
+        };
+        let now = web_time::Instant::now();
+        let wall_dt = self
+            .last_frame
+            .map_or(0.0, |t| now.duration_since(t).as_secs_f64());
+        self.last_frame = Some(now);
+        if wall_dt > 0.0 {
+            let ms = wall_dt * 1e3;
+            self.app.frame_ms = Some(self.app.frame_ms.map_or(ms, |m| 0.9 * m + 0.1 * ms));
+        }
+        self.app.advance(wall_dt);
+
+        let input = g.egui_state.take_egui_input(&g.window);
+        let app = &mut self.app;
+        let output = self.ctx.run_ui(input, |ui| app.ui(ui));
+        g.egui_state
+            .handle_platform_output(&g.window, output.platform_output);
+        let ppp = output.pixels_per_point;
+        let prims = self.ctx.tessellate(output.shapes, ppp);
+
+        let frame = match g.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(f) => f,
+            wgpu::CurrentSurfaceTexture::Suboptimal(f) => {
+                g.surface.configure(&g.gpu.device, &g.config);
+                f
+            }
+            _ => {
+                g.surface.configure(&g.gpu.device, &g.config);
+                g.window.request_redraw();
+                return;
+            }
+        };
+        let view = frame
+            .texture
+            .create_view(&wgpu::TextureViewDescriptor::default());
+        let device = &g.gpu.device;
+        let queue = &g.gpu.queue;
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("frame"),
+        });
+        g.scene.update(
+            device,
+            queue,
+            &mut encoder,
+            &mut g.egui_renderer,
+            &mut self.app,
+            ppp,
+        );
+        // Order across ids does not matter; within an id the deltas are applied in order.
+        #[allow(clippy::iter_over_hash_type)]
+        for (id, deltas) in &output.textures_delta.set {
+            for delta in deltas {
+                g.egui_renderer.update_texture(device, queue, *id, delta);
+            }
+        }
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: [g.config.width, g.config.height],
+            pixels_per_point: ppp,
+        };
+        let user = g
+            .egui_renderer
+            .update_buffers(device, queue, &mut encoder, &prims, &screen);
+        {
+            let mut pass = encoder
+                .begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("egui"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    ..Default::default()
+                })
+                .forget_lifetime();
+            g.egui_renderer.render(&mut pass, &prims, &screen);
+        }
+        queue.submit(user.into_iter().chain([encoder.finish()]));
+        g.window.pre_present_notify();
+        queue.present(frame);
+        for id in &output.textures_delta.free {
+            g.egui_renderer.free_texture(id);
+        }
+        for request in std::mem::take(&mut self.app.requests) {
+            match request {
+                Request::Screenshot(path) => {
+                    let result = SceneView::screenshot_png(&g.gpu, &mut self.app).and_then(|png| {
+                        if let Some(dir) = path.parent() {
+                            std::fs::create_dir_all(dir)?;
+                        }
+                        std::fs::write(&path, png)?;
+                        Ok(())
+                    });
+                    self.app.notice = Some(match result {
+                        Ok(()) => format!("wrote {}", path.display()),
+                        Err(e) => format!("screenshot failed: {e}"),
+                    });
+                }
+            }
+        }
+    }
+}
+
+impl ApplicationHandler for Runner {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.gfx.is_some() {
+            return;
+        }
+        match self.start(event_loop) {
+            Ok(g) => {
+                g.window.request_redraw();
+                self.gfx = Some(g);
+            }
+            Err(e) => {
+                self.error = Some(e);
+                event_loop.exit();
+            }
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        let Some(g) = &mut self.gfx else {
+            return;
+        };
+        let response = g.egui_state.on_window_event(&g.window, &event);
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(size) => {
+                g.config.width = size.width.max(1);
+                g.config.height = size.height.max(1);
+                g.surface.configure(&g.gpu.device, &g.config);
+                g.window.request_redraw();
+            }
+            WindowEvent::RedrawRequested => {
+                self.frame();
+                if let Some(g) = &self.gfx {
+                    g.window.request_redraw();
+                }
+            }
+            _ => {
+                if response.repaint {
+                    g.window.request_redraw();
+                }
+            }
+        }
+    }
+}
+
+/// Open the window and run until it is closed. A machine without a display or a graphics
+/// adapter gets a one-line error (pointing to `run` and `render`).
+pub fn run_native(app: App) -> Result<(), String> {
+    let hint = "use `safe-lirl run` or `safe-lirl render` for headless runs";
+    let event_loop = EventLoop::new().map_err(|e| format!("no display ({e}); {hint}"))?;
+    let mut runner = Runner::new(app);
+    event_loop
+        .run_app(&mut runner)
+        .map_err(|e| format!("window event loop failed: {e}; {hint}"))?;
+    match runner.error {
+        Some(e) => Err(format!("{e}; {hint}")),
+        None => Ok(()),
+    }
+}

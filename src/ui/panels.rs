@@ -1,0 +1,753 @@
+//! The panels of the interactive simulator: Run, Tuning, Tasks, Readouts, Export, the scene
+//! view and the live plots (the same egui_plot code as the headless figures).
+
+use super::{App, CONTROLLERS, Request, SPEED_RANGE};
+use crate::figures::{self, Figure};
+use crate::scenario::{LIVE_TUNABLES, LiveEdit, ReferenceSpec, Tunable};
+use crate::sim::Status;
+use crate::sim::controller::Controller;
+use egui::{Color32, RichText};
+
+/// Which live plots are visible.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlotChoice {
+    pub shown: Vec<(Figure, bool)>,
+}
+
+impl Default for PlotChoice {
+    fn default() -> Self {
+        PlotChoice {
+            shown: LIVE_FIGURES.iter().map(|f| (*f, true)).collect(),
+        }
+    }
+}
+
+/// The live plots, in the order the plot panel lays them out.
+pub const LIVE_FIGURES: [Figure; 7] = [
+    Figure::TrackingErrors,
+    Figure::VelocityErrors,
+    Figure::Torques,
+    Figure::BellmanErrors,
+    Figure::Iae,
+    Figure::CumulativeCost,
+    Figure::WeightNorms,
+];
+
+/// Keyboard: space play/pause, `.` one step, `r` reset, 1-9 switch task (unless a text field
+/// has the keyboard).
+pub fn shortcuts(app: &mut App, ctx: &egui::Context) {
+    if ctx.egui_wants_keyboard_input() {
+        return;
+    }
+    let (space, dot, r, digit) = ctx.input(|i| {
+        let digit = [
+            egui::Key::Num1,
+            egui::Key::Num2,
+            egui::Key::Num3,
+            egui::Key::Num4,
+            egui::Key::Num5,
+            egui::Key::Num6,
+            egui::Key::Num7,
+            egui::Key::Num8,
+            egui::Key::Num9,
+        ]
+        .iter()
+        .position(|k| i.key_pressed(*k));
+        (
+            i.key_pressed(egui::Key::Space),
+            i.key_pressed(egui::Key::Period),
+            i.key_pressed(egui::Key::R),
+            digit,
+        )
+    });
+    if space {
+        app.playing = !app.playing;
+    }
+    if dot {
+        app.playing = false;
+        app.step_once();
+    }
+    if r {
+        app.reset();
+    }
+    if let Some(k) = digit
+        && k < app.sim.scenario.tasks.len()
+    {
+        let _ = app.switch_task(k);
+    }
+}
+
+/// Lay out every panel.
+pub fn show(app: &mut App, ui: &mut egui::Ui) {
+    egui::Panel::top("status").show(ui, |ui| status_bar(app, ui));
+    egui::Panel::left("controls")
+        .resizable(true)
+        .default_size(330.0)
+        .show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                egui::CollapsingHeader::new("Run")
+                    .default_open(true)
+                    .show(ui, |ui| run_panel(app, ui));
+                egui::CollapsingHeader::new("Readouts")
+                    .default_open(true)
+                    .show(ui, |ui| readouts(app, ui));
+                egui::CollapsingHeader::new("Tuning (live)")
+                    .default_open(true)
+                    .show(ui, |ui| tuning_panel(app, ui));
+                egui::CollapsingHeader::new("Tasks")
+                    .default_open(true)
+                    .show(ui, |ui| tasks_panel(app, ui));
+                egui::CollapsingHeader::new("Export")
+                    .default_open(false)
+                    .show(ui, |ui| export_panel(app, ui));
+            });
+        });
+    egui::Panel::bottom("plots")
+        .resizable(true)
+        .default_size(330.0)
+        .show(ui, |ui| plots_panel(app, ui));
+    egui::CentralPanel::default().show(ui, |ui| scene_panel(app, ui));
+}
+
+fn status_text(status: &Status) -> String {
+    match status {
+        Status::Running => "running".into(),
+        Status::Finished => "finished".into(),
+        Status::Stopped { t, .. } => format!("stopped: left a tube at t = {t:.3} s"),
+        Status::Diverged { step, t, reason } => {
+            format!("DIVERGED at step {step} (t = {t:.3} s): {reason}")
+        }
+    }
+}
+
+fn status_bar(app: &App, ui: &mut egui::Ui) {
+    ui.horizontal_wrapped(|ui| {
+        let sim = &app.sim;
+        let task = sim.schedule.current_task();
+        ui.label(RichText::new(format!("t = {:.2} s", sim.time())).monospace());
+        ui.separator();
+        ui.label(format!(
+            "task {} ({})",
+            task + 1,
+            sim.scenario.tasks[task].name
+        ));
+        ui.separator();
+        let st = status_text(&sim.status);
+        let colour = match sim.status {
+            Status::Diverged { .. } | Status::Stopped { .. } => Color32::from_rgb(200, 30, 30),
+            _ => ui.visuals().text_color(),
+        };
+        ui.label(if app.playing { "playing" } else { "paused" });
+        ui.label(RichText::new(st).color(colour));
+        ui.separator();
+        match app.real_time_factor {
+            Some(r) => ui.label(format!("{r:.1}× real time")),
+            None => ui.label("—× real time"),
+        };
+        if let Some(ms) = app.frame_ms {
+            ui.separator();
+            ui.label(format!("frame {ms:.1} ms"));
+        }
+        if let Some(n) = &app.notice {
+            ui.separator();
+            ui.label(RichText::new(n).italics());
+        }
+    });
+}
+
+fn controller_combo(ui: &mut egui::Ui, id: &str, current: &mut Option<super::ControllerKind>) {
+    let text = current.map_or("none", |k| k.name());
+    egui::ComboBox::from_label(id)
+        .selected_text(text)
+        .show_ui(ui, |ui| {
+            if id == "Ghost" {
+                ui.selectable_value(current, None, "none");
+            }
+            for k in CONTROLLERS {
+                ui.selectable_value(current, Some(k), k.name());
+            }
+        });
+}
+
+fn run_panel(app: &mut App, ui: &mut egui::Ui) {
+    ui.horizontal(|ui| {
+        let label = if app.playing { "Pause" } else { "Play" };
+        if ui
+            .button(label)
+            .on_hover_text("Play or pause the simulation clock (space)")
+            .clicked()
+        {
+            app.playing = !app.playing;
+        }
+        if ui
+            .button("Step")
+            .on_hover_text("One integration step dt (.)")
+            .clicked()
+        {
+            app.playing = false;
+            app.step_once();
+        }
+        if ui
+            .button("Reset")
+            .on_hover_text("Back to t = 0 with the current settings and the draft (r)")
+            .clicked()
+        {
+            app.reset();
+        }
+    });
+    ui.horizontal(|ui| {
+        ui.label("Speed");
+        ui.add_enabled(
+            !app.max_speed,
+            egui::Slider::new(&mut app.speed, SPEED_RANGE.0..=SPEED_RANGE.1)
+                .logarithmic(true)
+                .suffix("×"),
+        )
+        .on_hover_text("Simulated seconds per wall second");
+        ui.checkbox(&mut app.max_speed, "max")
+            .on_hover_text("As fast as this machine allows (the frame stays responsive)");
+    });
+    let mut stop = app.stop_at_duration;
+    if ui
+        .checkbox(
+            &mut stop,
+            format!("Stop at duration ({} s)", app.scenario.duration),
+        )
+        .on_hover_text("Off: run on past the scenario's duration (the last task goes on)")
+        .changed()
+    {
+        app.set_stop_at_duration(stop);
+    }
+    ui.horizontal(|ui| {
+        let mut k = Some(app.kind);
+        controller_combo(ui, "Controller", &mut k);
+        if let Some(k) = k {
+            app.set_controller(k);
+        }
+    })
+    .response
+    .on_hover_text("proposed: the paper's method; lit: the comparison method (SPEC 2.2); the rest are ablations");
+    ui.horizontal(|ui| {
+        let mut g = app.ghost_kind;
+        controller_combo(ui, "Ghost", &mut g);
+        app.set_ghost(g);
+    })
+    .response
+    .on_hover_text("A second controller on the same reference, drawn in grey");
+    ui.horizontal(|ui| {
+        let l = ui.label("Seed");
+        ui.add(egui::DragValue::new(&mut app.draft.seed))
+            .labelled_by(l.id)
+            .on_hover_text("The run's one RNG seed (applies at reset)");
+        ui.checkbox(&mut app.follow_camera, "follow robot");
+    });
+    if !app.adapter.is_empty() {
+        ui.label(RichText::new(format!("graphics: {}", app.adapter)).small());
+    }
+}
+
+fn ratio_colour(r: f64) -> Color32 {
+    let c = crate::render::margin_colour(r as f32).0;
+    Color32::from_rgb(c[0], c[1], c[2])
+}
+
+fn readouts(app: &App, ui: &mut egui::Ui) {
+    let sim = &app.sim;
+    let last = &sim.last;
+    let c = &last.command;
+    let z1: f64 = c.step1.z().iter().map(|x| x * x).sum::<f64>().sqrt();
+    let (r1, r2) = if last.kappa1 > 0.0 {
+        (z1 / last.kappa1, c.z2.norm() / last.kappa2)
+    } else {
+        (0.0, 0.0)
+    };
+    egui::Grid::new("margins").num_columns(2).show(ui, |ui| {
+        ui.label("|ζ1|/κ1")
+            .on_hover_text("Position-error margin: 1 is the tube wall (eq. 3)");
+        ui.label(
+            RichText::new(format!("{r1:.3}  (κ1 = {:.3} m)", last.kappa1)).color(ratio_colour(r1)),
+        );
+        ui.end_row();
+        ui.label("|ζ2|/κ2")
+            .on_hover_text("Velocity-error margin: 1 is the tube wall (eq. 3)");
+        ui.label(
+            RichText::new(format!("{r2:.3}  (κ2 = {:.3})", last.kappa2)).color(ratio_colour(r2)),
+        );
+        ui.end_row();
+        let m = &sim.metrics.whole;
+        ui.label("violations");
+        match m.first_violation_time_s {
+            Some(t) => ui.label(
+                RichText::new(format!("{} steps, first at t = {t:.3} s", m.violations))
+                    .color(Color32::from_rgb(200, 30, 30)),
+            ),
+            None => ui.label("none"),
+        };
+        ui.end_row();
+        ui.label("IAE, cost");
+        ui.label(format!(
+            "{:.3} m·s, {:.2} (feedback {:.2})",
+            m.iae, m.cumulative_cost, m.cumulative_cost_feedback
+        ));
+        ui.end_row();
+    });
+    ui.label(RichText::new("Control parts: nominal + learned + safety").strong())
+        .on_hover_text(
+            "α̂ = α_nominal + actor (eq. 13) − (λ1/2)R1⁻¹g1ᵀ∇b1 (eq. 7); τ likewise (eq. 24, 18)",
+        );
+    egui::Grid::new("parts")
+        .num_columns(4)
+        .striped(true)
+        .show(ui, |ui| {
+            ui.label("");
+            ui.label("nominal");
+            ui.label("learned");
+            ui.label("safety");
+            ui.end_row();
+            let row = |ui: &mut egui::Ui, name: &str, i: usize| {
+                ui.label(name);
+                ui.label(format!("{:+.3}", c.alpha_nominal[i]));
+                ui.label(format!("{:+.3}", c.alpha_learned[i]));
+                ui.label(format!("{:+.3}", c.alpha_safety[i]));
+                ui.end_row();
+            };
+            row(ui, "v (m/s)", 0);
+            row(ui, "ω (rad/s)", 1);
+            for (name, i) in [("τr (N·m)", 0), ("τl (N·m)", 1)] {
+                ui.label(name);
+                ui.label(format!("{:+.3}", c.tau_nominal[i]));
+                ui.label(format!("{:+.3}", c.tau_learned[i]));
+                ui.label(format!("{:+.3}", c.tau_safety[i]));
+                ui.end_row();
+            }
+        });
+    ui.label(format!(
+        "Bellman errors ε̂_B: {:+.3e}, {:+.3e}",
+        c.bellman[0], c.bellman[1]
+    ))
+    .on_hover_text("Integral Bellman errors of steps 1 and 2 (eq. 14, 25)");
+}
+
+/// Whether `kind`'s ablation pins this key (the slider still edits the live value, but the
+/// running controller keeps its ablated setting).
+fn ablated(kind: super::ControllerKind, key: &str) -> bool {
+    use super::ControllerKind as K;
+    match kind {
+        K::NoBarrier => key == "step1.lambda" || key == "step2.lambda",
+        K::NoLl => key.starts_with("lifelong.lambda"),
+        K::NoSvd => key == "svd.delta0",
+        _ => false,
+    }
+}
+
+fn tunable_slider(app: &mut App, ui: &mut egui::Ui, t: &Tunable) {
+    let Some(mut v) = app.live.live_value(t.key) else {
+        return;
+    };
+    let before = v;
+    let pinned = ablated(app.kind, t.key);
+    let label = if pinned {
+        format!("{} (ablated)", t.label)
+    } else {
+        t.label.to_string()
+    };
+    let r = ui
+        .add(
+            egui::Slider::new(&mut v, t.range.0..=t.range.1)
+                .logarithmic(t.logarithmic)
+                .clamping(egui::SliderClamping::Never)
+                .text(label),
+        )
+        .on_hover_text(format!("{}\nkey: {}", t.paper, t.key));
+    if r.changed() && v != before {
+        let step = app.sim.step_index;
+        let _ = app.edit(LiveEdit::set(step, t.key, v));
+    }
+}
+
+fn tuning_panel(app: &mut App, ui: &mut egui::Ui) {
+    ui.label(RichText::new("Takes effect at the next step; learned weights are kept.").small());
+    let groups: [(&str, &[&str]); 6] = [
+        ("Barrier and cost", &["step1.", "step2."]),
+        ("Critic (Lemma 1)", &["critic."]),
+        ("Actor (Lemma 1)", &["actor."]),
+        ("Lifelong (eq. 30-31)", &["lifelong."]),
+        ("SVD and IRL window", &["svd.", "method."]),
+        ("Tubes κ(t) (eq. 3)", &["constraints."]),
+    ];
+    for (title, prefixes) in groups {
+        egui::CollapsingHeader::new(title)
+            .default_open(title == "Barrier and cost")
+            .show(ui, |ui| {
+                for t in LIVE_TUNABLES
+                    .iter()
+                    .filter(|t| prefixes.iter().any(|p| t.key.starts_with(p)))
+                {
+                    tunable_slider(app, ui, t);
+                }
+            });
+    }
+    egui::CollapsingHeader::new("Network sizes (reset)").show(ui, |ui| {
+        ui.label(RichText::new("Structural: applies at reset, which restarts the run.").small());
+        let d = &mut app.draft;
+        ui.add(egui::Slider::new(&mut d.critic.neurons, 1..=64).text("critic neurons"))
+            .on_hover_text("Hidden neurons of the critics V̂ = Ŵcᵀσ(V̂cᵀφ) (eq. 12, 23)");
+        ui.add(egui::Slider::new(&mut d.actor.neurons, 1..=64).text("actor neurons"))
+            .on_hover_text("Hidden neurons of the actors (eq. 13, 24)");
+        ui.add(egui::Slider::new(&mut d.identifier.neurons, 1..=64).text("identifier neurons"))
+            .on_hover_text("Neurons of the single-layer identifier (eq. 26-28)");
+        let pending = d.critic.neurons != app.scenario.critic.neurons
+            || d.actor.neurons != app.scenario.actor.neurons
+            || d.identifier.neurons != app.scenario.identifier.neurons;
+        if pending && ui.button("Apply sizes and reset").clicked() {
+            app.reset();
+        }
+    });
+}
+
+fn reference_editor(ui: &mut egui::Ui, spec: &mut ReferenceSpec) {
+    let kinds = ["circle", "lemniscate", "sinusoid", "line"];
+    let current = match spec {
+        ReferenceSpec::Circle { .. } => 0,
+        ReferenceSpec::Lemniscate { .. } => 1,
+        ReferenceSpec::Sinusoid { .. } => 2,
+        ReferenceSpec::Line { .. } => 3,
+    };
+    let mut pick = current;
+    ui.horizontal(|ui| {
+        for (i, k) in kinds.iter().enumerate() {
+            ui.selectable_value(&mut pick, i, *k);
+        }
+    });
+    if pick != current {
+        let centre = match spec {
+            ReferenceSpec::Circle { center, .. } | ReferenceSpec::Lemniscate { center, .. } => {
+                *center
+            }
+            ReferenceSpec::Sinusoid { start, .. } | ReferenceSpec::Line { start, .. } => *start,
+        };
+        *spec = match pick {
+            0 => ReferenceSpec::Circle {
+                center: centre,
+                radius: 2.5,
+                angular_rate: 0.2,
+                phase: 0.0,
+                weave: None,
+            },
+            1 => ReferenceSpec::Lemniscate {
+                center: centre,
+                amplitude: 3.0,
+                angular_rate: 0.15,
+                phase: 0.0,
+            },
+            2 => ReferenceSpec::Sinusoid {
+                start: centre,
+                heading: 0.0,
+                speed: 0.5,
+                amplitude: 0.5,
+                wavelength: 4.0,
+            },
+            _ => ReferenceSpec::Line {
+                start: centre,
+                heading: 0.0,
+                speed: 0.5,
+            },
+        };
+    }
+    let num = |ui: &mut egui::Ui, v: &mut f64, name: &str| {
+        ui.horizontal(|ui| {
+            let l = ui.label(name);
+            ui.add(egui::DragValue::new(v).speed(0.01))
+                .labelled_by(l.id);
+        });
+    };
+    match spec {
+        ReferenceSpec::Circle {
+            center,
+            radius,
+            angular_rate,
+            phase,
+            ..
+        } => {
+            num(ui, &mut center[0], "centre x (m)");
+            num(ui, &mut center[1], "centre y (m)");
+            num(ui, radius, "radius (m)");
+            num(ui, angular_rate, "rate (rad/s)");
+            num(ui, phase, "phase (rad)");
+        }
+        ReferenceSpec::Lemniscate {
+            center,
+            amplitude,
+            angular_rate,
+            phase,
+        } => {
+            num(ui, &mut center[0], "centre x (m)");
+            num(ui, &mut center[1], "centre y (m)");
+            num(ui, amplitude, "amplitude (m)");
+            num(ui, angular_rate, "rate (rad/s)");
+            num(ui, phase, "phase (rad)");
+        }
+        ReferenceSpec::Sinusoid {
+            start,
+            heading,
+            speed,
+            amplitude,
+            wavelength,
+        } => {
+            num(ui, &mut start[0], "start x (m)");
+            num(ui, &mut start[1], "start y (m)");
+            num(ui, heading, "heading (rad)");
+            num(ui, speed, "speed (m/s)");
+            num(ui, amplitude, "amplitude (m)");
+            num(ui, wavelength, "wavelength (m)");
+        }
+        ReferenceSpec::Line {
+            start,
+            heading,
+            speed,
+        } => {
+            num(ui, &mut start[0], "start x (m)");
+            num(ui, &mut start[1], "start y (m)");
+            num(ui, heading, "heading (rad)");
+            num(ui, speed, "speed (m/s)");
+        }
+    }
+}
+
+fn tasks_panel(app: &mut App, ui: &mut egui::Ui) {
+    let current = app.sim.schedule.current_task();
+    let n = app.sim.scenario.tasks.len();
+    ui.label(RichText::new("Switch now (keys 1-9): the reference blends in smoothly.").small());
+    ui.horizontal_wrapped(|ui| {
+        for k in 0..n {
+            let name = &app.sim.scenario.tasks[k].name;
+            let text = format!("Switch to task {} ({name})", k + 1);
+            let b = ui.add_enabled(k != current, egui::Button::new(text));
+            if b.clicked() {
+                let _ = app.switch_task(k);
+            }
+        }
+    });
+    ui.separator();
+    ui.label(RichText::new("Schedule and references (apply at reset)").strong());
+    let d = &mut app.draft;
+    let mut remove = None;
+    egui::Grid::new("schedule").num_columns(4).show(ui, |ui| {
+        let task_l = ui.label("task").id;
+        let start_l = ui.label("start (s)").id;
+        let end_l = ui.label("end (s)").id;
+        ui.end_row();
+        let tasks = d.tasks.len();
+        for (i, seg) in d.schedule.segments.iter_mut().enumerate() {
+            let mut k = seg.task + 1;
+            ui.add(egui::DragValue::new(&mut k).range(1..=tasks))
+                .labelled_by(task_l);
+            seg.task = k - 1;
+            ui.add(egui::DragValue::new(&mut seg.start).speed(0.1))
+                .labelled_by(start_l);
+            ui.add(egui::DragValue::new(&mut seg.end).speed(0.1))
+                .labelled_by(end_l);
+            if ui
+                .small_button("remove")
+                .on_hover_text("Remove this segment")
+                .clicked()
+            {
+                remove = Some(i);
+            }
+            ui.end_row();
+        }
+    });
+    if let Some(i) = remove
+        && d.schedule.segments.len() > 1
+    {
+        d.schedule.segments.remove(i);
+    }
+    ui.horizontal(|ui| {
+        if ui.button("+ segment").clicked() {
+            let last = d.schedule.segments.last().cloned();
+            if let Some(mut s) = last {
+                let len = s.end - s.start;
+                s.start = s.end;
+                s.end += len.max(1.0);
+                d.duration = d.duration.max(s.end);
+                d.schedule.segments.push(s);
+            }
+        }
+        let l = ui.label("duration");
+        ui.add(
+            egui::DragValue::new(&mut d.duration)
+                .speed(0.5)
+                .suffix(" s"),
+        )
+        .labelled_by(l.id);
+    });
+    for (i, task) in d.tasks.iter_mut().enumerate() {
+        egui::CollapsingHeader::new(format!("Task {}: {}", i + 1, task.name))
+            .id_salt(("task", i))
+            .show(ui, |ui| {
+                ui.horizontal(|ui| {
+                    let l = ui.label("name");
+                    ui.text_edit_singleline(&mut task.name).labelled_by(l.id);
+                });
+                reference_editor(ui, &mut task.reference);
+            });
+    }
+    let pending = app.draft.tasks != app.scenario.tasks
+        || app.draft.schedule != app.scenario.schedule
+        || app.draft.duration != app.scenario.duration
+        || app.draft.seed != app.scenario.seed;
+    if pending {
+        ui.horizontal(|ui| {
+            if ui.button("Apply and reset").clicked() {
+                app.reset();
+            }
+            if ui.button("Discard").clicked() {
+                app.draft = app.scenario.clone();
+            }
+        });
+    }
+    ui.separator();
+    ui.label(RichText::new("Fisher anchors stored (eq. 30)").strong())
+        .on_hover_text("One anchor θ* per finished task with its normalised Fisher information Ω̄");
+    match &app.sim.controller {
+        Controller::Proposed(p) => {
+            let anchors = &p.critic1.memory.anchors;
+            if anchors.is_empty() {
+                ui.label("none yet (one is stored when a task segment ends)");
+            }
+            egui::Grid::new("anchors")
+                .num_columns(4)
+                .striped(true)
+                .show(ui, |ui| {
+                    if !anchors.is_empty() {
+                        ui.label("task");
+                        ui.label("steps");
+                        ui.label("mean Ω_w");
+                        ui.label("|θ−θ*| now");
+                        ui.end_row();
+                    }
+                    for a in anchors {
+                        let mean = a.omega_w.iter().sum::<f64>() / a.omega_w.len().max(1) as f64;
+                        ui.label(format!("{}", a.task + 1));
+                        ui.label(format!("{}", a.steps));
+                        ui.label(format!("{mean:.2e}"));
+                        let d = app.sim.controller.anchor_distance(a.task);
+                        ui.label(d.map_or("—".into(), |d| format!("{d:.3}")));
+                        ui.end_row();
+                    }
+                });
+        }
+        Controller::Lit(_) => {
+            ui.label("lit has no lifelong memory");
+        }
+    }
+}
+
+fn export_panel(app: &mut App, ui: &mut egui::Ui) {
+    ui.label(
+        RichText::new(
+            "The scenario export records every live edit with its step: `safe-lirl run \
+             --scenario FILE` replays this run exactly.",
+        )
+        .small(),
+    );
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        ui.horizontal(|ui| {
+            let l = ui.label("folder");
+            ui.text_edit_singleline(&mut app.export_dir)
+                .labelled_by(l.id);
+        });
+        ui.horizontal(|ui| {
+            if ui.button("Scenario TOML").clicked() {
+                let r = app.write_scenario_export();
+                app.notice = Some(match r {
+                    Ok(p) => format!("wrote {}", p.display()),
+                    Err(e) => format!("export failed: {e}"),
+                });
+            }
+            if ui.button("Trace CSV").clicked() {
+                let r = app.write_trace_export();
+                app.notice = Some(match r {
+                    Ok(p) => format!("wrote {}", p.display()),
+                    Err(e) => format!("export failed: {e}"),
+                });
+            }
+            if ui.button("Screenshot PNG").clicked() {
+                let dir = std::path::PathBuf::from(&app.export_dir);
+                let name = format!("scene-t{:08.3}.png", app.sim.time());
+                app.requests.push(Request::Screenshot(dir.join(name)));
+            }
+        });
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        ui.label("Exports download from the browser build's page menu.");
+    }
+}
+
+fn plots_panel(app: &mut App, ui: &mut egui::Ui) {
+    ui.horizontal_wrapped(|ui| {
+        ui.label("Plots:");
+        for (fig, on) in &mut app.plots.shown {
+            ui.checkbox(on, fig.short_name());
+        }
+    });
+    let shown: Vec<Figure> = app
+        .plots
+        .shown
+        .iter()
+        .filter(|(_, on)| *on)
+        .map(|(f, _)| *f)
+        .collect();
+    if shown.is_empty() {
+        return;
+    }
+    let mut traces = vec![&app.sim.trace];
+    if let Some(g) = &app.ghost {
+        traces.push(&g.trace);
+    }
+    ui.label(
+        egui::RichText::new(
+            "several quantities: colour = quantity, solid = main run, dashed = ghost; one \
+             quantity: blue = main run, orange = ghost. Hover a line for its name; drag, scroll \
+             and double-click to pan, zoom and fit.",
+        )
+        .small(),
+    );
+    let cols = shown.len().min(4);
+    let rows = shown.len().div_ceil(cols);
+    let area = ui.available_rect_before_wrap();
+    let gap = 8.0;
+    let w = ((area.width() - gap * (cols as f32 - 1.0)) / cols as f32).max(60.0);
+    let h = ((area.height() - gap * (rows as f32 - 1.0)) / rows as f32).max(60.0);
+    for (i, fig) in shown.iter().enumerate() {
+        let (r, c) = (i / cols, i % cols);
+        let min = area.min + egui::vec2(c as f32 * (w + gap), r as f32 * (h + gap));
+        let cell = egui::Rect::from_min_size(min, egui::vec2(w, h));
+        ui.scope_builder(egui::UiBuilder::new().max_rect(cell), |ui| {
+            figures::show_figure_compact(ui, *fig, &traces);
+        });
+    }
+    ui.allocate_rect(area, egui::Sense::hover());
+}
+
+fn scene_panel(app: &mut App, ui: &mut egui::Ui) {
+    let size = ui.available_size();
+    let ppp = ui.ctx().pixels_per_point();
+    let px = [
+        (size.x * ppp).round().max(1.0) as u32,
+        (size.y * ppp).round().max(1.0) as u32,
+    ];
+    app.scene_size_px = px;
+    match app.scene_texture {
+        Some((id, _)) => {
+            ui.add(egui::Image::new(egui::load::SizedTexture::new(id, size)));
+        }
+        None => {
+            ui.centered_and_justified(|ui| {
+                ui.label("scene: waiting for the renderer");
+            });
+        }
+    }
+}

@@ -1,0 +1,267 @@
+//! The interactive simulator's real panels, driven headless by egui_kittest (AccessKit queries,
+//! clicks and key presses), rendered through egui-wgpu on the software adapter.
+//!
+//! One wgpu device for the whole test binary. The snapshot compares against
+//! `tests/snapshots/*.png` (kittest's per-pixel threshold 0.6, at most 200 differing pixels);
+//! on failure kittest writes `<name>.new.png` and `<name>.diff.png` beside it. Regenerate with
+//! `UPDATE_SNAPSHOTS=1 cargo test --release --test ui` after looking at the new image.
+
+use egui::mutex::RwLock;
+use egui_kittest::kittest::Queryable;
+use egui_kittest::{Harness, SnapshotOptions};
+use safe_lirl::render::GpuContext;
+use safe_lirl::scenario::{ControllerKind, LiveEdit, Scenario};
+use safe_lirl::sim::controller::Controller;
+use safe_lirl::ui::App;
+use safe_lirl::ui::scene_view::SceneView;
+use std::sync::{Arc, LazyLock};
+
+static GPU: LazyLock<Result<GpuContext, String>> =
+    LazyLock::new(|| GpuContext::new_headless().map_err(|e| e.to_string()));
+
+fn gpu() -> &'static GpuContext {
+    match &*GPU {
+        Ok(g) => g,
+        Err(e) => panic!("no wgpu adapter for the UI tests: {e}"),
+    }
+}
+
+/// A fresh egui-wgpu render state on the shared device.
+fn render_state() -> egui_wgpu::RenderState {
+    let g = gpu();
+    let format = wgpu::TextureFormat::Rgba8Unorm;
+    let renderer =
+        egui_wgpu::Renderer::new(&g.device, format, egui_wgpu::RendererOptions::PREDICTABLE);
+    egui_wgpu::RenderState {
+        adapter: g.adapter.clone(),
+        available_adapters: vec![g.adapter.clone()],
+        instance: g.instance.clone(),
+        device: g.device.clone(),
+        queue: g.queue.clone(),
+        target_format: format,
+        renderer: Arc::new(RwLock::new(renderer)),
+    }
+}
+
+/// The app's whole UI in a 1280×720 harness, and the render state its scene texture lives in.
+fn harness(app: App) -> (Harness<'static, App>, egui_wgpu::RenderState) {
+    let rs = render_state();
+    let h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 720.0))
+        .with_pixels_per_point(1.0)
+        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(
+            rs.clone(),
+        ))
+        .build_ui_state(|ui, app: &mut App| app.ui(ui), app);
+    (h, rs)
+}
+
+/// Draw the app's scene into its egui texture (what the window does each frame).
+fn draw_scene(h: &mut Harness<'static, App>, rs: &egui_wgpu::RenderState, view: &mut SceneView) {
+    let mut encoder = rs
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+    view.update(
+        &rs.device,
+        &rs.queue,
+        &mut encoder,
+        &mut rs.renderer.write(),
+        h.state_mut(),
+        1.0,
+    );
+    rs.queue.submit([encoder.finish()]);
+}
+
+fn paper(sets: &[&str]) -> Scenario {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    Scenario::from_toml_str(safe_lirl::scenario::PAPER_TOML, &sets).expect("valid scenario")
+}
+
+/// The slider of a tuning control (its label is also a text node).
+fn slider<'h>(h: &'h Harness<'static, App>, label: &'h str) -> egui_kittest::Node<'h> {
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, label)
+}
+
+fn controller_lambda(app: &App) -> [f64; 2] {
+    match &app.sim.controller {
+        Controller::Proposed(p) => p.lambda(),
+        Controller::Lit(_) => panic!("proposed expected"),
+    }
+}
+
+#[test]
+fn moving_the_lambda1_slider_retunes_the_running_controller() {
+    let mut app = App::new(paper(&[]), ControllerKind::Proposed);
+    app.step_n(500);
+    let (mut h, _rs) = harness(app);
+    h.run();
+    assert_eq!(controller_lambda(h.state())[0], 0.13);
+    slider(&h, "λ1 barrier trade-off").set_value_accesskit(0.4);
+    h.run();
+    let app = h.state();
+    assert_eq!(controller_lambda(app), [0.4, 0.13], "λ1 changed, λ2 not");
+    assert_eq!(app.sim.scenario.step1.lambda, 0.4);
+    assert_eq!(app.live.step1.lambda, 0.4);
+    assert_eq!(app.sim.edits, vec![LiveEdit::set(500, "step1.lambda", 0.4)]);
+    // It takes effect at the next step: the safety term of step 1 is −(λ1/2)R1⁻¹g1ᵀ∇b1, so the
+    // same state gives about 0.4/0.13 times the push of a twin left at 0.13.
+    let mut twin = App::new(paper(&[]), ControllerKind::Proposed);
+    twin.step_n(500);
+    h.state_mut().step_once();
+    twin.step_once();
+    let push = h.state().sim.last.command.alpha_safety.norm();
+    let twin_push = twin.sim.last.command.alpha_safety.norm();
+    assert!(twin_push > 0.0);
+    assert!(
+        (push / twin_push - 0.4 / 0.13).abs() < 1e-6,
+        "{push} vs {twin_push}"
+    );
+}
+
+#[test]
+fn the_no_barrier_ablation_keeps_lambda_zero_under_the_slider() {
+    let app = App::new(paper(&[]), ControllerKind::NoBarrier);
+    let (mut h, _rs) = harness(app);
+    h.run();
+    slider(&h, "λ1 barrier trade-off (ablated)").set_value_accesskit(0.5);
+    h.run();
+    assert_eq!(controller_lambda(h.state()), [0.0, 0.0]);
+    assert_eq!(h.state().live.step1.lambda, 0.5);
+}
+
+#[test]
+fn switch_to_task_2_changes_the_reference_from_the_next_step() {
+    // Task 2 made a figure eight so the two references differ everywhere.
+    let sets = [
+        r#"tasks.1.reference={kind="lemniscate",center=[-0.14,4.5],amplitude=2.5,angular_rate=0.2,phase=0.0}"#,
+    ];
+    let mut app = App::new(paper(&sets), ControllerKind::Proposed);
+    app.step_n(1000);
+    let mut twin = App::new(paper(&sets), ControllerKind::Proposed);
+    twin.step_n(1000);
+    let (mut h, _rs) = harness(app);
+    h.run();
+    h.get_by_label("Switch to task 2 (weave)").click_accesskit();
+    h.run();
+    assert_eq!(h.state().sim.schedule.current_task(), 1, "task 2 is active");
+    assert_eq!(h.state().sim.edits, vec![LiveEdit::switch_task(1000, 1)]);
+    // The blend starts at the next step (C²: the first sample still equals the old reference,
+    // the second already departs), and after the 1 s blend it is task 2's reference exactly.
+    let mut departed = false;
+    for _ in 0..3 {
+        h.state_mut().step_once();
+        twin.step_once();
+        departed |= h.state().sim.last.reference.jet.p != twin.sim.last.reference.jet.p;
+    }
+    assert!(departed, "the reference departs within the first steps");
+    h.state_mut().step_n(1100);
+    let app = h.state();
+    let t = app.sim.last.t;
+    let task2 = safe_lirl::sim::reference::eval(&app.sim.scenario.tasks[1].reference, t).p;
+    assert!((app.sim.last.reference.jet.p - task2).norm() < 1e-12);
+    // The key `1` switches back.
+    h.key_press(egui::Key::Num1);
+    h.run();
+    assert_eq!(h.state().sim.schedule.current_task(), 0);
+}
+
+#[test]
+fn pause_stops_time_and_space_toggles_it() {
+    let mut app = App::new(paper(&[]), ControllerKind::Proposed);
+    app.playing = true;
+    let (mut h, _rs) = harness(app);
+    h.run();
+    assert!(h.state_mut().advance(0.1) > 0, "playing advances");
+    let t = h.state().sim.time();
+    h.get_by_label("Pause").click();
+    h.run();
+    assert!(!h.state().playing);
+    for _ in 0..5 {
+        assert_eq!(h.state_mut().advance(0.1), 0);
+        h.run();
+    }
+    assert_eq!(h.state().sim.time(), t, "paused: no simulated time passes");
+    h.key_press(egui::Key::Space);
+    h.run();
+    assert!(h.state().playing, "space plays");
+    let steps = h.state_mut().advance(0.05);
+    assert_eq!(
+        steps, 50,
+        "1× speed: 0.05 s of wall time is 50 steps of 1 ms"
+    );
+    h.key_press(egui::Key::Period);
+    h.run();
+    assert!(!h.state().playing, "`.` pauses and steps once");
+}
+
+/// Run `safe-lirl run` on an exported scenario; its trace digest.
+fn run_digest(scenario: &std::path::Path, out: &std::path::Path) -> String {
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_safe-lirl"))
+        .args(["run", "--quiet", "--scenario"])
+        .arg(scenario)
+        .arg("--out")
+        .arg(out)
+        .status()
+        .expect("run the binary");
+    assert!(status.success());
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).expect("summary"))
+            .expect("json");
+    summary["trace_digest"]
+        .as_str()
+        .expect("digest")
+        .to_string()
+}
+
+#[test]
+fn exported_scenario_replays_the_interactive_run_bit_for_bit() {
+    let dir = std::env::temp_dir().join(format!("safe-lirl-ui-export-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    for (case, edits) in [("plain", false), ("edited", true)] {
+        let mut app = App::new(paper(&["duration=3", "seed=7"]), ControllerKind::Proposed);
+        app.export_dir = dir.join(case).display().to_string();
+        let (mut h, _rs) = harness(app);
+        h.run();
+        if edits {
+            h.state_mut().step_n(700);
+            slider(&h, "λ1 barrier trade-off").set_value_accesskit(0.25);
+            h.run();
+            h.state_mut().step_n(800);
+            h.get_by_label("Switch to task 2 (weave)").click_accesskit();
+            h.run();
+        }
+        h.state_mut().step_n(usize::MAX);
+        assert_eq!(h.state().sim.status, safe_lirl::sim::Status::Finished);
+        h.get_by_label("Export").click_accesskit();
+        h.run();
+        h.get_by_label("Scenario TOML").click_accesskit();
+        h.run();
+        let file = dir.join(case).join("scenario.toml");
+        assert!(
+            file.exists(),
+            "{}",
+            h.state().notice.clone().unwrap_or_default()
+        );
+        let exported = Scenario::from_file(&file, &[]).expect("the export is a valid scenario");
+        assert_eq!(exported.edits.len(), if edits { 2 } else { 0 });
+        let digest = run_digest(&file, &dir.join(case).join("run"));
+        assert_eq!(digest, h.state().sim.trace_digest(), "{case}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn whole_ui_snapshot_at_t12_seed1() {
+    let mut app = App::new(paper(&[]), ControllerKind::Proposed);
+    app.set_ghost(Some(ControllerKind::Lit));
+    app.step_n(12_000);
+    let (mut h, rs) = harness(app);
+    let mut view = SceneView::new(&rs.device);
+    h.run();
+    draw_scene(&mut h, &rs, &mut view);
+    h.run();
+    h.snapshot_options(
+        "ui-paper-t12-seed1",
+        &SnapshotOptions::new().max_failed_pixels(200),
+    );
+}
