@@ -53,13 +53,13 @@ impl Actor {
         rng: &mut impl Rng,
     ) {
         let n = self.net.n_hidden();
-        let m = self.net.n_out();
         let n_in = self.net.n_in();
+        let u_e = &u_e[..self.net.n_out()];
         // Backward pass through the output layer (before it changes): Ŵa u_e.
         {
             let w = self.net.w.as_slice();
-            for k in 0..n {
-                self.back[k] = (0..m).map(|j| w[j * n + k] * u_e[j]).sum();
+            for (k, b) in self.back.iter_mut().enumerate() {
+                *b = w[k..].iter().step_by(n).zip(u_e).map(|(w, u)| w * u).sum();
             }
         }
         noise.apply(&self.hidden.ds, rng, &mut self.order, &mut self.abar);
@@ -71,23 +71,26 @@ impl Actor {
             self.spec.leak_w,
             self.spec.leak_v,
         );
-        let w = self.net.w.as_mut_slice();
-        for j in 0..m {
-            let g = bw * u_e[j] / (1.0 + ss);
-            for k in 0..n {
-                let x = &mut w[j * n + k];
-                *x += dt * (-g * s[k] - gw * *x);
+        for (col, u) in self.net.w.as_mut_slice().chunks_exact_mut(n).zip(u_e) {
+            let g = bw * u / (1.0 + ss);
+            for (x, s) in col.iter_mut().zip(s) {
+                *x += dt * (-g * s - gw * *x);
             }
         }
+        let phi = &phi[..n_in];
         let phi2: f64 = phi.iter().map(|x| x * x).sum();
-        let c2: f64 = (0..n).map(|k| (self.abar[k] * self.back[k]).powi(2)).sum();
+        let c2: f64 = self
+            .abar
+            .iter()
+            .zip(&self.back)
+            .map(|(a, b)| (a * b).powi(2))
+            .sum();
         let norm = 1.0 + phi2 * c2;
-        let v = self.net.v.as_mut_slice();
-        for k in 0..n {
-            let c = bv * self.abar[k] * self.back[k] / norm;
-            for i in 0..n_in {
-                let x = &mut v[k * n_in + i];
-                *x += dt * (-c * phi[i] - gv * *x);
+        let cols = self.net.v.as_mut_slice().chunks_exact_mut(n_in);
+        for ((col, a), b) in cols.zip(&self.abar).zip(&self.back) {
+            let c = bv * a * b / norm;
+            for (x, p) in col.iter_mut().zip(phi) {
+                *x += dt * (-c * p - gv * *x);
             }
         }
     }

@@ -28,7 +28,11 @@ impl TubeGenerator {
     }
     /// κ'(t) = ψ(κ) = −ρ (κ − κ∞).
     pub fn kappa_rate(&self, t: f64) -> f64 {
-        -self.rate * (self.kappa(t) - self.r#final)
+        self.rate_at(self.kappa(t))
+    }
+    /// κ' = ψ(κ) at a given κ = κ(t).
+    pub fn rate_at(&self, kappa: f64) -> f64 {
+        -self.rate * (kappa - self.r#final)
     }
 }
 

@@ -65,8 +65,13 @@ impl IrlWindow {
 
     /// p = ∫_{t−T}^{t} e^(−γ(τ − t + T)) h(τ) dτ.
     pub fn integral_reward(&self) -> f64 {
-        (0..self.len)
-            .map(|i| self.weights[i] * self.h[(self.head + i) % self.capacity])
+        // Oldest first: h[head..len] then the wrapped part h[..head].
+        let (newer, older) = self.h[..self.len].split_at(self.head);
+        older
+            .iter()
+            .chain(newer)
+            .zip(&self.weights)
+            .map(|(h, w)| w * h)
             .sum()
     }
 }

@@ -125,7 +125,6 @@ impl Critic {
             self.bellman_error = 0.0;
             return;
         }
-        let n = self.net.n_hidden();
         let n_in = self.net.n_in();
         let disc = self.window.discount;
         let s = self.scale;
@@ -135,10 +134,16 @@ impl Critic {
         let w = self.net.w.as_slice();
         let mut eps = self.window.integral_reward();
         let mut ds2 = 0.0;
-        for k in 0..n {
-            let d = disc * self.hidden_now.s[k] - self.hidden_old.s[k];
-            eps += w[k] * d;
-            self.delta_sigma[k] = d * s;
+        for (((ds, now), old), wk) in self
+            .delta_sigma
+            .iter_mut()
+            .zip(&self.hidden_now.s)
+            .zip(&self.hidden_old.s)
+            .zip(w)
+        {
+            let d = disc * now - old;
+            eps += wk * d;
+            *ds = d * s;
             ds2 += (d * s) * (d * s);
         }
         let eps = eps * s;
@@ -156,18 +161,22 @@ impl Critic {
             &mut self.order_old,
             &mut self.abar_old,
         );
-        let old = self.window.oldest_phi();
+        let old = &self.window.oldest_phi()[..n_in];
+        let phi = &phi[..n_in];
         let mut kb2 = 0.0;
+        for (((col, a_now), a_old), wk) in self
+            .kappa_bar
+            .as_mut_slice()
+            .chunks_exact_mut(n_in)
+            .zip(&self.abar_now)
+            .zip(&self.abar_old)
+            .zip(w)
         {
-            let kb = self.kappa_bar.as_mut_slice();
-            for k in 0..n {
-                let c_now = s * disc * self.abar_now[k] * w[k];
-                let c_old = s * self.abar_old[k] * w[k];
-                for i in 0..n_in {
-                    let x = phi[i] * c_now - old[i] * c_old;
-                    kb[k * n_in + i] = x;
-                    kb2 += x * x;
-                }
+            let c_now = s * disc * a_now * wk;
+            let c_old = s * a_old * wk;
+            for ((x, p), o) in col.iter_mut().zip(phi).zip(old) {
+                *x = p * c_now - o * c_old;
+                kb2 += *x * *x;
             }
         }
         self.memory
@@ -181,23 +190,30 @@ impl Critic {
         );
         let gw = bw * eps / (1.0 + ds2);
         let gv = bv * eps / (1.0 + kb2);
-        let pull = self.memory.pull.as_ref();
-        let w = self.net.w.as_mut_slice();
-        for k in 0..n {
-            let mut dw = -gw * self.delta_sigma[k] - cw * w[k];
-            if let Some(p) = pull {
-                dw -= p.o_w[k] * w[k] - p.b_w[k];
+        let w = self.net.w.as_mut_slice().iter_mut().zip(&self.delta_sigma);
+        let v = self
+            .net
+            .v
+            .as_mut_slice()
+            .iter_mut()
+            .zip(self.kappa_bar.as_slice());
+        match self.memory.pull.as_ref() {
+            None => {
+                for (w, ds) in w {
+                    *w += dt * (-gw * ds - cw * *w);
+                }
+                for (v, kb) in v {
+                    *v += dt * (-gv * kb - cv * *v);
+                }
             }
-            w[k] += dt * dw;
-        }
-        let v = self.net.v.as_mut_slice();
-        let kb = self.kappa_bar.as_slice();
-        for i in 0..v.len() {
-            let mut dv = -gv * kb[i] - cv * v[i];
-            if let Some(p) = pull {
-                dv -= p.o_v[i] * v[i] - p.b_v[i];
+            Some(p) => {
+                for ((w, ds), (o, b)) in w.zip(p.o_w.iter().zip(&p.b_w)) {
+                    *w += dt * (-gw * ds - cw * *w - (o * *w - b));
+                }
+                for ((v, kb), (o, b)) in v.zip(p.o_v.iter().zip(&p.b_v)) {
+                    *v += dt * (-gv * kb - cv * *v - (o * *v - b));
+                }
             }
-            v[i] += dt * dv;
         }
     }
 

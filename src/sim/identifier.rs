@@ -38,6 +38,8 @@ pub struct Identifier {
     pub nu_hat: Vector2<f64>,
     spec: IdentifierSpec,
     sigma: Vec<f64>,
+    /// The ν at which `sigma` was last evaluated (the features depend on ν only).
+    sigma_nu: Vector2<f64>,
 }
 
 impl Identifier {
@@ -53,12 +55,22 @@ impl Identifier {
             nu_hat: nu0,
             spec: spec.clone(),
             sigma: vec![0.0; n],
+            sigma_nu: nu0,
         };
-        id.features(&nu0);
+        id.evaluate_features(&nu0);
         id
     }
 
+    /// σ(ν), reusing the last evaluation at the same ν (`update` follows `estimate` at the
+    /// measured ν of the same step).
     fn features(&mut self, nu: &Vector2<f64>) {
+        if *nu != self.sigma_nu {
+            self.evaluate_features(nu);
+        }
+    }
+
+    fn evaluate_features(&mut self, nu: &Vector2<f64>) {
+        self.sigma_nu = *nu;
         let s = self.spec.velocity_scale;
         for k in 0..self.spec.neurons {
             self.sigma[k] =

@@ -235,16 +235,17 @@ impl Simulation {
         }
         let reference = self.schedule.pose(t);
         let (q, nu) = (self.robot.q, self.robot.nu);
+        let (kappa1, kappa2) = (self.tube1.kappa(t), self.tube2.kappa(t));
         let input = StepInput {
             t,
             dt,
             q,
             nu,
             reference: &reference,
-            kappa1: self.tube1.kappa(t),
-            kappa1_rate: self.tube1.kappa_rate(t),
-            kappa2: self.tube2.kappa(t),
-            kappa2_rate: self.tube2.kappa_rate(t),
+            kappa1,
+            kappa1_rate: self.tube1.rate_at(kappa1),
+            kappa2,
+            kappa2_rate: self.tube2.rate_at(kappa2),
             estimate: self.identifier.estimate(&nu),
         };
         let cmd = self.controller.step(&input, &mut self.rng);

@@ -72,38 +72,34 @@ impl TwoLayerNet {
     /// s = σ(V̂ᵀφ), σ' = s(1 − s).
     pub fn hidden(&self, phi: &[f64], out: &mut Hidden) {
         let n_in = self.n_in();
-        let v = self.v.as_slice();
-        for k in 0..self.n_hidden() {
-            let col = &v[k * n_in..(k + 1) * n_in];
+        let phi = &phi[..n_in];
+        let cols = self.v.as_slice().chunks_exact(n_in);
+        for ((col, s_k), ds_k) in cols.zip(&mut out.s).zip(&mut out.ds) {
             let x: f64 = col.iter().zip(phi).map(|(a, b)| a * b).sum();
             let s = sigmoid(x);
-            out.s[k] = s;
-            out.ds[k] = s * (1.0 - s);
+            *s_k = s;
+            *ds_k = s * (1.0 - s);
         }
     }
 
     /// y = Ŵᵀs.
     pub fn output(&self, hidden: &Hidden, out: &mut [f64]) {
-        let n = self.n_hidden();
-        let w = self.w.as_slice();
-        for (j, o) in out.iter_mut().enumerate() {
-            *o = w[j * n..(j + 1) * n]
-                .iter()
-                .zip(&hidden.s)
-                .map(|(a, b)| a * b)
-                .sum();
+        let cols = self.w.as_slice().chunks_exact(self.n_hidden());
+        for (o, col) in out.iter_mut().zip(cols) {
+            *o = col.iter().zip(&hidden.s).map(|(a, b)| a * b).sum();
         }
     }
 
     /// ∂y_j/∂φ = V̂ (σ' ⊙ Ŵ[:, j]) (exact chain rule through both layers).
     pub fn input_gradient(&self, hidden: &Hidden, j: usize, out: &mut [f64]) {
         let (n_in, n) = (self.n_in(), self.n_hidden());
-        let v = self.v.as_slice();
+        let out = &mut out[..n_in];
         let w = &self.w.as_slice()[j * n..(j + 1) * n];
         out.iter_mut().for_each(|o| *o = 0.0);
-        for k in 0..n {
-            let c = hidden.ds[k] * w[k];
-            for (o, vik) in out.iter_mut().zip(&v[k * n_in..(k + 1) * n_in]) {
+        let cols = self.v.as_slice().chunks_exact(n_in);
+        for ((col, ds), wk) in cols.zip(&hidden.ds).zip(w) {
+            let c = ds * wk;
+            for (o, vik) in out.iter_mut().zip(col) {
                 *o += vik * c;
             }
         }
@@ -154,6 +150,39 @@ impl Features {
         jac_lin: &mut [f64],
         jac_quad: &mut [f64],
     ) {
+        let o = self.eval_errors(z, kappa, phi, jac_lin, jac_quad);
+        let squash = self.map == InputMap::Squashed;
+        for (p, c) in phi[o..o + self.n_ctx].iter_mut().zip(ctx) {
+            *p = if squash { sigmoid(*c) } else { *c };
+        }
+        phi[o + self.n_ctx] = if squash { sigmoid(kappa) } else { kappa };
+    }
+
+    /// φ(ζ̄ with ζ = 0) from `phi` = φ(ζ̄) at the same context and κ: only the error part is
+    /// evaluated, the context and κ entries are the same.
+    pub fn eval_zero(
+        &self,
+        kappa: f64,
+        phi: &[f64],
+        phi_zero: &mut [f64],
+        jac_lin: &mut [f64],
+        jac_quad: &mut [f64],
+    ) {
+        let zero = [0.0; 3];
+        let o = self.eval_errors(&zero[..self.n_z], kappa, phi_zero, jac_lin, jac_quad);
+        let n = self.n_in();
+        phi_zero[o..n].copy_from_slice(&phi[o..n]);
+    }
+
+    /// The error part of φ and its Jacobian blocks; the index where the context starts.
+    fn eval_errors(
+        &self,
+        z: &[f64],
+        kappa: f64,
+        phi: &mut [f64],
+        jac_lin: &mut [f64],
+        jac_quad: &mut [f64],
+    ) -> usize {
         let nz = self.n_z;
         match self.map {
             InputMap::Squashed => {
@@ -162,27 +191,22 @@ impl Features {
                     phi[i] = s;
                     jac_lin[i] = s * (1.0 - s);
                 }
-                for (i, c) in ctx.iter().enumerate() {
-                    phi[nz + i] = sigmoid(*c);
-                }
-                phi[nz + self.n_ctx] = sigmoid(kappa);
+                nz
             }
             InputMap::Scaled | InputMap::Quadratic => {
                 for i in 0..nz {
                     phi[i] = z[i] / kappa;
                     jac_lin[i] = 1.0 / kappa;
                 }
-                let mut o = nz;
                 if self.map == InputMap::Quadratic {
                     for i in 0..nz {
                         let u = z[i] / kappa;
                         phi[nz + i] = u * u;
                         jac_quad[i] = 2.0 * u / kappa;
                     }
-                    o += nz;
+                    return 2 * nz;
                 }
-                phi[o..o + self.n_ctx].copy_from_slice(ctx);
-                phi[o + self.n_ctx] = kappa;
+                nz
             }
         }
     }

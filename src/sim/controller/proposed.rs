@@ -48,11 +48,9 @@ impl StepScratch {
             &mut self.jac_lin,
             &mut self.jac_quad,
         );
-        let zero = [0.0; 3];
-        f.eval(
-            &zero[..z.len()],
-            ctx,
+        f.eval_zero(
             kappa,
+            &self.phi,
             &mut self.phi_zero,
             &mut self.jac_lin_zero,
             &mut self.jac_quad_zero,
