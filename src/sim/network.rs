@@ -71,14 +71,12 @@ impl TwoLayerNet {
 
     /// s = σ(V̂ᵀφ), σ' = s(1 − s).
     pub fn hidden(&self, phi: &[f64], out: &mut Hidden) {
-        let n_in = self.n_in();
-        let phi = &phi[..n_in];
-        let cols = self.v.as_slice().chunks_exact(n_in);
-        for ((col, s_k), ds_k) in cols.zip(&mut out.s).zip(&mut out.ds) {
-            let x: f64 = col.iter().zip(phi).map(|(a, b)| a * b).sum();
-            let s = sigmoid(x);
-            *s_k = s;
-            *ds_k = s * (1.0 - s);
+        let v = self.v.as_slice();
+        match self.n_in() {
+            5 => hidden_pass(v, 5, phi, out),
+            7 => hidden_pass(v, 7, phi, out),
+            8 => hidden_pass(v, 8, phi, out),
+            n_in => hidden_pass(v, n_in, phi, out),
         }
     }
 
@@ -92,16 +90,13 @@ impl TwoLayerNet {
 
     /// ∂y_j/∂φ = V̂ (σ' ⊙ Ŵ[:, j]) (exact chain rule through both layers).
     pub fn input_gradient(&self, hidden: &Hidden, j: usize, out: &mut [f64]) {
-        let (n_in, n) = (self.n_in(), self.n_hidden());
-        let out = &mut out[..n_in];
-        let w = &self.w.as_slice()[j * n..(j + 1) * n];
-        out.iter_mut().for_each(|o| *o = 0.0);
-        let cols = self.v.as_slice().chunks_exact(n_in);
-        for ((col, ds), wk) in cols.zip(&hidden.ds).zip(w) {
-            let c = ds * wk;
-            for (o, vik) in out.iter_mut().zip(col) {
-                *o += vik * c;
-            }
+        let n = self.n_hidden();
+        let (v, w) = (self.v.as_slice(), &self.w.as_slice()[j * n..(j + 1) * n]);
+        match self.n_in() {
+            5 => input_gradient_pass(v, 5, w, hidden, out),
+            7 => input_gradient_pass(v, 7, w, hidden, out),
+            8 => input_gradient_pass(v, 8, w, hidden, out),
+            n_in => input_gradient_pass(v, n_in, w, hidden, out),
         }
     }
 
@@ -118,6 +113,35 @@ impl TwoLayerNet {
     /// All weights finite.
     pub fn is_finite(&self) -> bool {
         self.v.iter().chain(self.w.iter()).all(|x| x.is_finite())
+    }
+}
+
+// The passes over V̂ take the input count as an argument and are inlined into one call per
+// input count of the built-in scenarios (5, 7, 8), so the inner loops over the inputs unroll
+// at a constant length; the arithmetic is the same for every count.
+
+/// s = σ(V̂ᵀφ), σ' = s(1 − s), with V̂ column-major n_in × N.
+#[inline(always)]
+fn hidden_pass(v: &[f64], n_in: usize, phi: &[f64], out: &mut Hidden) {
+    let phi = &phi[..n_in];
+    for ((col, s_k), ds_k) in v.chunks_exact(n_in).zip(&mut out.s).zip(&mut out.ds) {
+        let x: f64 = col.iter().zip(phi).map(|(a, b)| a * b).sum();
+        let s = sigmoid(x);
+        *s_k = s;
+        *ds_k = s * (1.0 - s);
+    }
+}
+
+/// V̂ (σ' ⊙ w) for one output column w of Ŵ.
+#[inline(always)]
+fn input_gradient_pass(v: &[f64], n_in: usize, w: &[f64], hidden: &Hidden, out: &mut [f64]) {
+    let out = &mut out[..n_in];
+    out.iter_mut().for_each(|o| *o = 0.0);
+    for ((col, ds), wk) in v.chunks_exact(n_in).zip(&hidden.ds).zip(w) {
+        let c = ds * wk;
+        for (o, vik) in out.iter_mut().zip(col) {
+            *o += vik * c;
+        }
     }
 }
 
