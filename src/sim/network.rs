@@ -112,7 +112,9 @@ impl TwoLayerNet {
 
     /// All weights finite.
     pub fn is_finite(&self) -> bool {
-        self.v.iter().chain(self.w.iter()).all(|x| x.is_finite())
+        // A fold over the flat storage without early exit: branch-free and vectorized.
+        let finite = |m: &DMatrix<f64>| m.as_slice().iter().fold(true, |ok, x| ok & x.is_finite());
+        finite(&self.v) & finite(&self.w)
     }
 }
 

@@ -109,7 +109,8 @@ impl MobileRobot {
         tau: &Vector2<f64>,
         t: f64,
     ) -> (Vector3<f64>, Vector2<f64>) {
-        let dq = Vector3::new(nu.x * q.z.cos(), nu.x * q.z.sin(), nu.y);
+        let (sin, cos) = q.z.sin_cos();
+        let dq = Vector3::new(nu.x * cos, nu.x * sin, nu.y);
         let dnu = self.f2(nu, t) + self.params.g2() * tau;
         (dq, dnu)
     }
@@ -128,8 +129,12 @@ impl StrictFeedbackPlant for MobileRobot {
     }
     fn f2(&self, nu: &Vector2<f64>, t: f64) -> Vector2<f64> {
         let f = self.params.friction(nu);
-        Vector2::new(-f.x / self.params.mass, -f.y / self.params.inertia)
-            + self.params.disturbance(t)
+        let drift = Vector2::new(-f.x / self.params.mass, -f.y / self.params.inertia);
+        if self.params.disturbance.amplitude == [0.0; 2] {
+            // No disturbance: skip the two sines (their product with zero adds nothing).
+            return drift;
+        }
+        drift + self.params.disturbance(t)
     }
     fn g2(&self) -> Matrix2<f64> {
         self.params.g2()
