@@ -3,16 +3,21 @@
 //! into its texture, draw egui onto the surface, present.
 
 use crate::render::{GpuContext, no_adapter_message};
+use crate::ui::App;
 use crate::ui::scene_view::SceneView;
-use crate::ui::{App, Request};
 use std::sync::Arc;
 use winit::application::ApplicationHandler;
 use winit::event::WindowEvent;
-use winit::event_loop::{ActiveEventLoop, EventLoop};
+use winit::event_loop::{ActiveEventLoop, EventLoop, EventLoopProxy};
 use winit::window::{Window, WindowId};
 
+/// Events the runner sends itself: the GPU is ready (created asynchronously in the browser).
+pub enum UserEvent {
+    Gfx(Result<Gfx, String>),
+}
+
 /// Everything that needs the window and the GPU.
-struct Gfx {
+pub struct Gfx {
     window: Arc<Window>,
     surface: wgpu::Surface<'static>,
     config: wgpu::SurfaceConfiguration,
@@ -27,46 +32,97 @@ pub struct Runner {
     app: App,
     ctx: egui::Context,
     gfx: Option<Gfx>,
+    proxy: EventLoopProxy<UserEvent>,
+    /// The window is being created (in the browser the GPU arrives later as a user event).
+    starting: bool,
     /// Why the window could not start (reported after the loop ends).
     pub error: Option<String>,
     last_frame: Option<web_time::Instant>,
+    frames: u64,
 }
 
 impl Runner {
-    pub fn new(app: App) -> Runner {
+    pub fn new(app: App, proxy: EventLoopProxy<UserEvent>) -> Runner {
         Runner {
             app,
             ctx: egui::Context::default(),
             gfx: None,
+            proxy,
+            starting: false,
             error: None,
             last_frame: None,
+            frames: 0,
         }
     }
 
-    fn start(&mut self, event_loop: &ActiveEventLoop) -> Result<Gfx, String> {
-        let attrs = Window::default_attributes()
-            .with_title("safe-lirl — safe lifelong integral RL")
-            .with_inner_size(winit::dpi::LogicalSize::new(1280.0, 720.0));
+    fn attributes() -> winit::window::WindowAttributes {
+        let attrs =
+            Window::default_attributes().with_title("safe-lirl — safe lifelong integral RL");
+        #[cfg(not(target_arch = "wasm32"))]
+        let attrs = attrs.with_inner_size(winit::dpi::LogicalSize::new(1280.0, 720.0));
+        #[cfg(target_arch = "wasm32")]
+        let attrs = {
+            use winit::platform::web::WindowAttributesExtWebSys;
+            attrs.with_canvas(crate::web::canvas())
+        };
+        attrs
+    }
+
+    /// Create the window, then the GPU on it: at once natively, asynchronously in the browser
+    /// (the result arrives as [`UserEvent::Gfx`]).
+    fn start(&mut self, event_loop: &ActiveEventLoop) -> Result<(), String> {
         let window = Arc::new(
             event_loop
-                .create_window(attrs)
+                .create_window(Self::attributes())
                 .map_err(|e| format!("cannot open a window: {e}"))?,
         );
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_with_display_handle_from_env(
-                Box::new(event_loop.owned_display_handle()),
-            ));
+        let ctx = self.ctx.clone();
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let instance = wgpu::Instance::new(
+                wgpu::InstanceDescriptor::new_with_display_handle_from_env(Box::new(
+                    event_loop.owned_display_handle(),
+                )),
+            );
+            let gfx = pollster::block_on(Gfx::new(window, instance, ctx));
+            let _ = self.proxy.send_event(UserEvent::Gfx(gfx));
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            let proxy = self.proxy.clone();
+            wasm_bindgen_futures::spawn_local(async move {
+                let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+                desc.backends = wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL;
+                let instance = wgpu::util::new_instance_with_webgpu_detection(desc).await;
+                let gfx = Gfx::new(window, instance, ctx).await;
+                let _ = proxy.send_event(UserEvent::Gfx(gfx));
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Gfx {
+    async fn new(
+        window: Arc<Window>,
+        instance: wgpu::Instance,
+        ctx: egui::Context,
+    ) -> Result<Gfx, String> {
         let surface = instance
             .create_surface(window.clone())
             .map_err(|e| format!("cannot create a drawing surface: {e}"))?;
-        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-            power_preference: wgpu::PowerPreference::HighPerformance,
-            force_fallback_adapter: false,
-            compatible_surface: Some(&surface),
-            apply_limit_buckets: false,
-        }))
-        .map_err(|e| no_adapter_message(&e.to_string()))?;
-        let gpu = GpuContext::from_adapter(instance, adapter).map_err(|e| e.to_string())?;
+        let adapter = instance
+            .request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                force_fallback_adapter: false,
+                compatible_surface: Some(&surface),
+                apply_limit_buckets: false,
+            })
+            .await
+            .map_err(|e| no_adapter_message(&e.to_string()))?;
+        let gpu = GpuContext::request(instance, adapter)
+            .await
+            .map_err(|e| e.to_string())?;
         let size = window.inner_size();
         let caps = surface.get_capabilities(&gpu.adapter);
         // egui blends in gamma space: prefer a non-sRGB surface format.
@@ -87,7 +143,7 @@ impl Runner {
         let egui_renderer =
             egui_wgpu::Renderer::new(&gpu.device, format, egui_wgpu::RendererOptions::default());
         let egui_state = egui_winit::State::new(
-            self.ctx.clone(),
+            ctx,
             egui::ViewportId::ROOT,
             &window,
             Some(window.scale_factor() as f32),
@@ -95,8 +151,6 @@ impl Runner {
             Some(gpu.device.limits().max_texture_dimension_2d as usize),
         );
         let scene = SceneView::new(&gpu.device);
-        self.app.adapter = gpu.adapter_summary();
-        log::info!("window on {}", self.app.adapter);
         Ok(Gfx {
             window,
             surface,
@@ -108,6 +162,9 @@ impl Runner {
         })
     }
 
+}
+
+impl Runner {
     fn frame(&mut self) {
         let Some(g) = &mut self.gfx else {
             return;
@@ -197,9 +254,11 @@ impl Runner {
         for id in &output.textures_delta.free {
             g.egui_renderer.free_texture(id);
         }
+        self.frames += 1;
+        #[cfg(not(target_arch = "wasm32"))]
         for request in std::mem::take(&mut self.app.requests) {
             match request {
-                Request::Screenshot(path) => {
+                crate::ui::Request::Screenshot(path) => {
                     let result = SceneView::screenshot_png(&g.gpu, &mut self.app).and_then(|png| {
                         if let Some(dir) = path.parent() {
                             std::fs::create_dir_all(dir)?;
@@ -214,23 +273,31 @@ impl Runner {
                 }
             }
         }
+        #[cfg(target_arch = "wasm32")]
+        crate::web::after_frame(&mut self.app, self.frames);
     }
 }
 
-impl ApplicationHandler for Runner {
+impl ApplicationHandler<UserEvent> for Runner {
     fn resumed(&mut self, event_loop: &ActiveEventLoop) {
-        if self.gfx.is_some() {
+        if self.gfx.is_some() || self.starting {
             return;
         }
-        match self.start(event_loop) {
-            Ok(g) => {
+        self.starting = true;
+        if let Err(e) = self.start(event_loop) {
+            self.fail(event_loop, e);
+        }
+    }
+
+    fn user_event(&mut self, event_loop: &ActiveEventLoop, event: UserEvent) {
+        match event {
+            UserEvent::Gfx(Ok(g)) => {
+                self.app.adapter = g.gpu.adapter_summary();
+                log::info!("window on {}", self.app.adapter);
                 g.window.request_redraw();
                 self.gfx = Some(g);
             }
-            Err(e) => {
-                self.error = Some(e);
-                event_loop.exit();
-            }
+            UserEvent::Gfx(Err(e)) => self.fail(event_loop, e),
         }
     }
 
@@ -262,12 +329,24 @@ impl ApplicationHandler for Runner {
     }
 }
 
+impl Runner {
+    fn fail(&mut self, event_loop: &ActiveEventLoop, e: String) {
+        #[cfg(target_arch = "wasm32")]
+        crate::web::show_error(&e);
+        self.error = Some(e);
+        event_loop.exit();
+    }
+}
+
 /// Open the window and run until it is closed. A machine without a display or a graphics
 /// adapter gets a one-line error (pointing to `run` and `render`).
+#[cfg(not(target_arch = "wasm32"))]
 pub fn run_native(app: App) -> Result<(), String> {
     let hint = "use `safe-lirl run` or `safe-lirl render` for headless runs";
-    let event_loop = EventLoop::new().map_err(|e| format!("no display ({e}); {hint}"))?;
-    let mut runner = Runner::new(app);
+    let event_loop = EventLoop::<UserEvent>::with_user_event()
+        .build()
+        .map_err(|e| format!("no display ({e}); {hint}"))?;
+    let mut runner = Runner::new(app, event_loop.create_proxy());
     event_loop
         .run_app(&mut runner)
         .map_err(|e| format!("window event loop failed: {e}; {hint}"))?;
@@ -275,4 +354,16 @@ pub fn run_native(app: App) -> Result<(), String> {
         Some(e) => Err(format!("{e}; {hint}")),
         None => Ok(()),
     }
+}
+
+/// Start the app on the page's canvas (returns at once; the browser drives the loop).
+#[cfg(target_arch = "wasm32")]
+pub fn run_web(app: App) -> Result<(), String> {
+    use winit::platform::web::EventLoopExtWebSys;
+    let event_loop = EventLoop::<UserEvent>::with_user_event()
+        .build()
+        .map_err(|e| format!("cannot start the event loop: {e}"))?;
+    let runner = Runner::new(app, event_loop.create_proxy());
+    event_loop.spawn_app(runner);
+    Ok(())
 }

@@ -7,16 +7,19 @@
 //!   controllers, lifelong learning, metrics, trace).
 //! - [`output`]: trace CSV, summary JSON and comparison tables.
 //! - [`render`], [`figures`]: the wgpu scene and the paper's figures (views only read).
-//! - [`app`]: the winit window around the UI.
+//! - [`app`]: the winit window (native) or canvas (browser) around the UI; [`share`]: the
+//!   scenario as a URL fragment; `web`: the wasm entry point.
 //! - [`ui`]: the interactive simulator's state and egui panels (window, browser, UI tests).
 // Numeric kernels index several arrays with one loop variable; iterator chains would hide that.
 #![allow(clippy::needless_range_loop)]
 
-#[cfg(not(target_arch = "wasm32"))]
 pub mod app;
 pub mod figures;
 pub mod output;
 pub mod render;
 pub mod scenario;
+pub mod share;
 pub mod sim;
 pub mod ui;
+#[cfg(target_arch = "wasm32")]
+pub mod web;

@@ -155,21 +155,12 @@ impl From<anyhow::Error> for Failure {
     }
 }
 
-fn builtin(name: &str) -> Option<&'static str> {
-    match name {
-        "paper" => Some(scenario::PAPER_TOML),
-        "paper-literal" => Some(scenario::PAPER_LITERAL_TOML),
-        "forgetting" => Some(scenario::FORGETTING_TOML),
-        _ => None,
-    }
-}
-
 fn load(args: &CommonArgs) -> Result<Scenario, Failure> {
     let mut sets = args.sets.clone();
     if let Some(seed) = args.seed {
         sets.push(format!("seed={seed}"));
     }
-    let scenario = match builtin(&args.scenario) {
+    let scenario = match scenario::builtin(&args.scenario) {
         Some(text) => Scenario::from_toml_str(text, &sets)?,
         None => Scenario::from_file(std::path::Path::new(&args.scenario), &sets)?,
     };
@@ -526,7 +517,7 @@ mod render {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Some(Command::Scenario { name }) => match builtin(&name) {
+        Some(Command::Scenario { name }) => match scenario::builtin(&name) {
             Some(text) => {
                 print!("{text}");
                 Ok(0)

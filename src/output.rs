@@ -166,7 +166,17 @@ impl Summary {
 
 /// Write `trace.csv`: a header row, one row per recorded sample.
 pub fn write_trace_csv(sim: &Simulation, path: &Path) -> anyhow::Result<()> {
-    let mut w = csv::Writer::from_path(path)?;
+    write_trace(sim, csv::Writer::from_path(path)?)
+}
+
+/// The trace as CSV bytes (for a browser download).
+pub fn trace_csv(sim: &Simulation) -> anyhow::Result<Vec<u8>> {
+    let mut bytes = Vec::new();
+    write_trace(sim, csv::Writer::from_writer(&mut bytes))?;
+    Ok(bytes)
+}
+
+fn write_trace<W: std::io::Write>(sim: &Simulation, mut w: csv::Writer<W>) -> anyhow::Result<()> {
     for s in &sim.trace.samples {
         w.serialize(s)?;
     }

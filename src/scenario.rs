@@ -11,6 +11,19 @@ pub const PAPER_LITERAL_TOML: &str = include_str!("../assets/scenarios/paper-lit
 /// Tasks that differ in what must be learned (`assets/scenarios/forgetting.toml`).
 pub const FORGETTING_TOML: &str = include_str!("../assets/scenarios/forgetting.toml");
 
+/// The names of the built-in scenarios.
+pub const BUILTIN_NAMES: [&str; 3] = ["paper", "paper-literal", "forgetting"];
+
+/// The TOML text of a built-in scenario by name.
+pub fn builtin(name: &str) -> Option<&'static str> {
+    match name {
+        "paper" => Some(PAPER_TOML),
+        "paper-literal" => Some(PAPER_LITERAL_TOML),
+        "forgetting" => Some(FORGETTING_TOML),
+        _ => None,
+    }
+}
+
 /// A bad scenario: one line naming the field, the value and what is allowed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("scenario: {0}")]

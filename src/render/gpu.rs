@@ -103,14 +103,25 @@ impl GpuContext {
         instance: wgpu::Instance,
         adapter: wgpu::Adapter,
     ) -> Result<Self, RenderError> {
+        pollster::block_on(Self::request(instance, adapter))
+    }
+
+    /// Create the device and queue on a chosen adapter (WebGL2-level limits, so the same code
+    /// runs in the browser); async for the browser, where nothing may block.
+    pub async fn request(
+        instance: wgpu::Instance,
+        adapter: wgpu::Adapter,
+    ) -> Result<Self, RenderError> {
         let limits = wgpu::Limits::downlevel_webgl2_defaults().using_resolution(adapter.limits());
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("safe-lirl device"),
-            required_features: wgpu::Features::empty(),
-            required_limits: limits,
-            ..Default::default()
-        }))
-        .map_err(|source| RenderError::Device {
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("safe-lirl device"),
+                required_features: wgpu::Features::empty(),
+                required_limits: limits,
+                ..Default::default()
+            })
+            .await
+            .map_err(|source| RenderError::Device {
             adapter: adapter.get_info().name,
             source,
         })?;

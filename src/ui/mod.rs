@@ -43,7 +43,11 @@ pub const CONTROLLERS: [ControllerKind; 6] = [
 #[derive(Clone, Debug, PartialEq)]
 pub enum Request {
     /// Write the current scene as a PNG of the scene view's size to this path.
+    #[cfg(not(target_arch = "wasm32"))]
     Screenshot(std::path::PathBuf),
+    /// Offer a file for download (the browser build): name and bytes.
+    #[cfg(target_arch = "wasm32")]
+    Download(String, Vec<u8>),
 }
 
 /// The interactive simulator's whole state.
@@ -89,6 +93,8 @@ pub struct App {
     pub adapter: String,
     /// Which live plots are shown.
     pub plots: panels::PlotChoice,
+    /// The built-in scenario this one derives from (for shareable links).
+    pub base_name: String,
     run_scene: Option<(f32, RunScene)>,
 }
 
@@ -119,6 +125,7 @@ impl App {
             export_dir: "safe-lirl-export".into(),
             adapter: String::new(),
             plots: panels::PlotChoice::default(),
+            base_name: "paper".into(),
             run_scene: None,
         }
     }

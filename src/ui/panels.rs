@@ -681,9 +681,23 @@ fn export_panel(app: &mut App, ui: &mut egui::Ui) {
         });
     }
     #[cfg(target_arch = "wasm32")]
-    {
-        ui.label("Exports download from the browser build's page menu.");
-    }
+    ui.horizontal(|ui| {
+        if ui.button("Scenario TOML").clicked() {
+            let toml = app.export_scenario().to_toml().into_bytes();
+            app.requests
+                .push(Request::Download("scenario.toml".into(), toml));
+        }
+        if ui.button("Trace CSV").clicked() {
+            match crate::output::trace_csv(&app.sim) {
+                Ok(csv) => app.requests.push(Request::Download("trace.csv".into(), csv)),
+                Err(e) => app.notice = Some(format!("export failed: {e}")),
+            }
+        }
+    });
+    #[cfg(target_arch = "wasm32")]
+    ui.label(
+        RichText::new("The address bar holds a shareable link to these settings.").small(),
+    );
 }
 
 fn plots_panel(app: &mut App, ui: &mut egui::Ui) {

@@ -1,0 +1,160 @@
+//! Shareable links: a configured demo as a URL fragment, e.g.
+//! `#scenario=paper&seed=7&controller=lit&step1.lambda=0.3`.
+//!
+//! The fragment names a built-in scenario and lists what differs from it: the seed, the
+//! controller and every live-tunable value ([`LIVE_TUNABLES`]). Any other dotted key is taken
+//! as a `--set` override, so a link can carry what `--set` can. Reading a fragment goes through
+//! the same parsing and validation as a scenario file: a bad key or value is a one-line error.
+
+use crate::scenario::{self, ControllerKind, LIVE_TUNABLES, Scenario, ScenarioError};
+use percent_encoding::{AsciiSet, CONTROLS, percent_decode_str, utf8_percent_encode};
+
+/// Characters escaped in a fragment value (beyond controls): the separators and what URLs
+/// reserve.
+const ESCAPE: &AsciiSet = &CONTROLS
+    .add(b' ')
+    .add(b'"')
+    .add(b'#')
+    .add(b'%')
+    .add(b'&')
+    .add(b'<')
+    .add(b'>')
+    .add(b'=')
+    .add(b'`')
+    .add(b'{')
+    .add(b'}');
+
+/// What a fragment configures.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Shared {
+    /// The built-in scenario it starts from.
+    pub base: String,
+    /// The scenario with the fragment's values applied (validated).
+    pub scenario: Scenario,
+    pub controller: ControllerKind,
+}
+
+/// The fragment (without `#`) for `live` (a scenario derived from the built-in `base`) and
+/// `controller`: only what differs from `base` is written.
+pub fn fragment(base: &str, live: &Scenario, controller: ControllerKind) -> String {
+    let reference = scenario::builtin(base).and_then(|t| Scenario::from_toml_str(t, &[]).ok());
+    let mut parts = vec![format!("scenario={}", enc(base))];
+    let default_seed = reference.as_ref().map(|r| r.seed);
+    if default_seed != Some(live.seed) {
+        parts.push(format!("seed={}", live.seed));
+    }
+    if reference.as_ref().map(|r| r.controller) != Some(controller) {
+        parts.push(format!("controller={}", controller.name()));
+    }
+    for t in LIVE_TUNABLES {
+        let v = live.live_value(t.key);
+        let r = reference.as_ref().and_then(|r| r.live_value(t.key));
+        if let Some(v) = v
+            && Some(v) != r
+        {
+            parts.push(format!("{}={}", t.key, v));
+        }
+    }
+    parts.join("&")
+}
+
+fn enc(s: &str) -> String {
+    utf8_percent_encode(s, ESCAPE).to_string()
+}
+
+fn dec(s: &str, what: &str) -> Result<String, ScenarioError> {
+    percent_decode_str(s)
+        .decode_utf8()
+        .map(|c| c.into_owned())
+        .map_err(|_| ScenarioError(format!("link: {what} `{s}` is not UTF-8")))
+}
+
+/// Read a fragment (with or without the leading `#`); an empty one is the paper scenario.
+pub fn parse(fragment: &str) -> Result<Shared, ScenarioError> {
+    let fragment = fragment.strip_prefix('#').unwrap_or(fragment);
+    let mut base = "paper".to_string();
+    let mut controller = None;
+    let mut sets = Vec::new();
+    for part in fragment.split('&').filter(|p| !p.is_empty()) {
+        let (k, v) = part
+            .split_once('=')
+            .ok_or_else(|| ScenarioError(format!("link: `{part}` is not KEY=VALUE")))?;
+        let (k, v) = (dec(k, "key")?, dec(v, "value")?);
+        match k.as_str() {
+            "scenario" => {
+                if scenario::builtin(&v).is_none() {
+                    return Err(ScenarioError(format!(
+                        "link: scenario `{v}`: must be one of {}",
+                        scenario::BUILTIN_NAMES.join(", ")
+                    )));
+                }
+                base = v;
+            }
+            "controller" => {
+                controller = Some(ControllerKind::parse(&v).ok_or_else(|| {
+                    ScenarioError(format!(
+                        "link: controller `{v}`: must be one of {}",
+                        ControllerKind::ALL.map(|k| k.name()).join(", ")
+                    ))
+                })?);
+            }
+            _ => sets.push(format!("{k}={v}")),
+        }
+    }
+    let text = scenario::builtin(&base).unwrap_or(scenario::PAPER_TOML);
+    let scenario = Scenario::from_toml_str(text, &sets)?;
+    Ok(Shared {
+        controller: controller.unwrap_or(scenario.controller),
+        base,
+        scenario,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_fragment_round_trips_the_seed_controller_and_live_values() {
+        let mut s = Scenario::paper();
+        s.seed = 7;
+        s.set_live("step1.lambda", 0.3).unwrap();
+        s.set_live("constraints.tube1.rate", 0.125).unwrap();
+        let f = fragment("paper", &s, ControllerKind::Lit);
+        assert_eq!(
+            f,
+            "scenario=paper&seed=7&controller=lit&step1.lambda=0.3&constraints.tube1.rate=0.125"
+        );
+        let back = parse(&format!("#{f}")).unwrap();
+        assert_eq!(back.controller, ControllerKind::Lit);
+        assert_eq!(back.scenario, s);
+        assert_eq!(fragment("paper", &Scenario::paper(), ControllerKind::Proposed), "scenario=paper");
+        assert_eq!(parse("").unwrap().scenario, Scenario::paper());
+    }
+
+    #[test]
+    fn escaped_values_and_other_keys_are_set_overrides() {
+        let f = "scenario=forgetting&tasks.1.reference=%7Bkind%3D%22line%22%2Cstart%3D%5B0%2C0%5D%2Cheading%3D0%2Cspeed%3D0.5%7D";
+        let s = parse(f).unwrap();
+        assert_eq!(s.base, "forgetting");
+        assert!(matches!(
+            s.scenario.tasks[1].reference,
+            scenario::ReferenceSpec::Line { .. }
+        ));
+    }
+
+    #[test]
+    fn bad_links_are_one_line_errors_naming_the_key() {
+        for (f, needle) in [
+            ("seed=x", "seed"),
+            ("step1.lambda=-1", "step1.lambda"),
+            ("controller=magic", "magic"),
+            ("scenario=nope", "nope"),
+            ("frobnicate=1", "frobnicate"),
+            ("step1.lambda", "KEY=VALUE"),
+        ] {
+            let e = parse(f).unwrap_err().to_string();
+            assert!(e.contains(needle) && e.lines().count() == 1, "{f}: {e}");
+        }
+    }
+}

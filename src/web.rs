@@ -1,0 +1,159 @@
+//! The browser entry point (wasm32): the scenario from the URL fragment ([`crate::share`]),
+//! the same [`App`] and window code on the page's canvas, a status line the page (and its
+//! headless-browser test) can read, downloads for exports, and the shareable link kept current
+//! in the address bar.
+
+use crate::share;
+use crate::sim::Status;
+use crate::ui::{App, Request};
+use std::cell::RefCell;
+use wasm_bindgen::JsCast;
+use wasm_bindgen::prelude::*;
+
+/// Id of the canvas the page provides.
+const CANVAS_ID: &str = "safe-lirl";
+
+thread_local! {
+    /// The fragment last written to the address bar.
+    static LAST_FRAGMENT: RefCell<String> = const { RefCell::new(String::new()) };
+}
+
+fn document() -> Option<web_sys::Document> {
+    web_sys::window()?.document()
+}
+
+fn set_text(id: &str, text: &str) {
+    if let Some(e) = document().and_then(|d| d.get_element_by_id(id)) {
+        e.set_text_content(Some(text));
+    }
+}
+
+fn hide(id: &str) {
+    if let Some(e) = document().and_then(|d| d.get_element_by_id(id)) {
+        let _ = e.set_attribute("hidden", "");
+    }
+}
+
+/// The page's canvas.
+pub fn canvas() -> Option<web_sys::HtmlCanvasElement> {
+    document()?
+        .get_element_by_id(CANVAS_ID)?
+        .dyn_into::<web_sys::HtmlCanvasElement>()
+        .ok()
+}
+
+/// Show a readable message instead of the simulator (no WebGPU/WebGL2, a bad link, …).
+pub fn show_error(message: &str) {
+    hide("loading");
+    set_text("message", &format!("safe-lirl cannot start: {message}"));
+    web_sys::console::error_1(&JsValue::from_str(&format!("safe-lirl: error: {message}")));
+}
+
+/// Which browser graphics API the adapter summary names.
+fn backend(adapter: &str) -> &'static str {
+    if adapter.contains("BrowserWebGpu") {
+        "WebGPU"
+    } else if adapter.contains("Gl") {
+        "WebGL2"
+    } else {
+        "starting"
+    }
+}
+
+/// After each frame: the status line, the first-frame report, downloads, the link.
+pub fn after_frame(app: &mut App, frames: u64) {
+    if frames == 1 {
+        hide("loading");
+        web_sys::console::log_1(&JsValue::from_str(&format!(
+            "safe-lirl: first frame on {}",
+            backend(&app.adapter)
+        )));
+    }
+    let sim = &app.sim;
+    let task = sim.schedule.current_task();
+    let status = serde_json::json!({
+        "frame": frames,
+        "t": sim.time(),
+        "task": task,
+        "task_name": sim.scenario.tasks[task].name,
+        "seed": sim.scenario.seed,
+        "controller": app.kind.name(),
+        "lambda1": app.live.step1.lambda,
+        "running_lambda1": sim.scenario.step1.lambda,
+        "playing": app.playing,
+        "diverged": matches!(sim.status, Status::Diverged { .. }),
+        "violations": sim.metrics.whole.violations,
+        "backend": backend(&app.adapter),
+        "adapter": app.adapter,
+        "real_time_factor": app.real_time_factor,
+    });
+    set_text("status", &status.to_string());
+    for request in std::mem::take(&mut app.requests) {
+        match request {
+            Request::Download(name, bytes) => {
+                if let Err(e) = download(&name, &bytes) {
+                    app.notice = Some(format!("download failed: {e:?}"));
+                }
+            }
+        }
+    }
+    let fragment = share::fragment(&app.base_name, &app.live, app.kind);
+    let changed = LAST_FRAGMENT.with(|last| {
+        let mut last = last.borrow_mut();
+        let changed = *last != fragment;
+        if changed {
+            last.clone_from(&fragment);
+        }
+        changed
+    });
+    if changed
+        && let Some(history) = web_sys::window().and_then(|w| w.history().ok())
+    {
+        let _ = history.replace_state_with_url(&JsValue::NULL, "", Some(&format!("#{fragment}")));
+    }
+}
+
+/// Offer `bytes` as a file download named `name`.
+fn download(name: &str, bytes: &[u8]) -> Result<(), JsValue> {
+    let parts = js_sys::Array::new();
+    parts.push(&js_sys::Uint8Array::from(bytes));
+    let blob = web_sys::Blob::new_with_u8_array_sequence(&parts)?;
+    let url = web_sys::Url::create_object_url_with_blob(&blob)?;
+    let doc = document().ok_or_else(|| JsValue::from_str("no document"))?;
+    let a: web_sys::HtmlAnchorElement = doc.create_element("a")?.dyn_into()?;
+    a.set_href(&url);
+    a.set_download(name);
+    a.click();
+    web_sys::Url::revoke_object_url(&url)
+}
+
+/// The wasm entry point: read the link, start the app on the canvas (playing).
+#[wasm_bindgen(start)]
+pub fn start() {
+    let hash = web_sys::window()
+        .and_then(|w| w.location().hash().ok())
+        .unwrap_or_default();
+    match share::parse(&hash) {
+        Ok(shared) => {
+            let mut app = App::new(shared.scenario, shared.controller);
+            app.base_name = shared.base;
+            app.playing = true;
+            if let Err(e) = crate::app::run_web(app) {
+                show_error(&e);
+            }
+        }
+        Err(e) => show_error(&e.to_string()),
+    }
+}
+
+/// Simulated seconds per wall second of the core on the built-in paper scenario, `seconds` of
+/// simulated time (the browser's counterpart of `cargo bench --bench simulation`).
+#[wasm_bindgen]
+pub fn benchmark(seconds: f64) -> f64 {
+    let mut s = crate::scenario::Scenario::paper();
+    s.duration = seconds.clamp(0.1, 50.0);
+    let start = web_time::Instant::now();
+    let mut sim = crate::sim::Simulation::new(&s, crate::scenario::ControllerKind::Proposed);
+    sim.run();
+    sim.time() / start.elapsed().as_secs_f64().max(1e-9)
+}

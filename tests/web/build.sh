@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Build the browser version into dist/ (index.html, safe_lirl.js, safe_lirl_bg.wasm), ready for
+# any static host. Installs what it needs when missing: the wasm32 target (rustup) and
+# wasm-bindgen-cli at the exact version of the wasm-bindgen crate in Cargo.lock; wasm-opt
+# (Debian's binaryen) is used when present.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+
+if ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
+    rustup target add wasm32-unknown-unknown
+fi
+want=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); print }' Cargo.lock)
+have=$(wasm-bindgen --version 2>/dev/null | awk '{ print $2 }' || true)
+if [ "$have" != "$want" ]; then
+    echo "web: installing wasm-bindgen-cli $want (found: ${have:-none})"
+    cargo install wasm-bindgen-cli --version "$want"
+fi
+
+cargo rustc --locked --profile web --lib --target wasm32-unknown-unknown --crate-type cdylib
+wasm=target/wasm32-unknown-unknown/web/safe_lirl.wasm
+rm -rf dist
+mkdir -p dist
+wasm-bindgen --target web --no-typescript --out-dir dist "$wasm"
+if command -v wasm-opt >/dev/null; then
+    if wasm-opt -Os --enable-bulk-memory --enable-nontrapping-float-to-int \
+        --enable-sign-ext --enable-mutable-globals --enable-reference-types --enable-multivalue \
+        dist/safe_lirl_bg.wasm -o dist/safe_lirl_bg.opt.wasm; then
+        mv dist/safe_lirl_bg.opt.wasm dist/safe_lirl_bg.wasm
+    else
+        echo "web: wasm-opt failed; keeping the wasm-bindgen output" >&2
+        rm -f dist/safe_lirl_bg.opt.wasm
+    fi
+fi
+cp assets/web/index.html dist/index.html
+raw=$(stat -c %s dist/safe_lirl_bg.wasm)
+gz=$(gzip -9 -c dist/safe_lirl_bg.wasm | wc -c)
+echo "web: dist/ built; safe_lirl_bg.wasm $raw bytes raw, $gz bytes gzip -9"
