@@ -26,8 +26,8 @@ use std::time::Instant;
 use glam::Vec2;
 use safe_lirl::figures::{Figure, FigureRenderer};
 use safe_lirl::render::{
-    Arrow, Camera, Colour, FrameRenderer, GpuContext, Robot, Scene, Tube, circle_polyline,
-    decode_png, encode_png, margin_colour,
+    Arrow, Camera, Colour, FrameRenderer, GpuContext, Mesh, Robot, Scene, Tube, circle_polyline,
+    decode_png, encode_png, margin_colour, tessellate,
 };
 use safe_lirl::sim::trace::{Sample, Trace};
 
@@ -490,9 +490,10 @@ fn vertex_buffer_grows_for_long_trails() {
     let (_g, gpu) = gpu();
     let mut fr = FrameRenderer::new(gpu, 160, 120).expect("frame renderer");
     let mut s = scene_safe(4.0 / 3.0);
-    // A zig-zag trail: every vertex gets a join disc.
+    // A zig-zag trail whose points are pixels apart (closer ones are thinned away), so every
+    // point stays and the mesh outgrows the initial buffer.
     s.trail = (0..40_000)
-        .map(|i| Vec2::new(i as f32 * 1e-4 - 2.0, if i % 2 == 0 { 0.0 } else { 0.05 }))
+        .map(|i| Vec2::new(i as f32 * 1e-4 - 2.0, if i % 2 == 0 { 0.0 } else { 0.5 }))
         .collect();
     fr.render(gpu, &s).expect("render long trail");
     assert!(fr.renderer.last_vertex_count() > 64 * 1024);
@@ -567,6 +568,49 @@ fn bench_frame_png_and_figures() {
         frame_ms.len(),
         fr.renderer.last_vertex_count()
     );
+    // The same frames split: tessellate + draw + wait for the GPU, then the copy to the
+    // readback buffer + map + unpadding on its own.
+    let (mut tess_ms, mut draw_ms, mut read_ms) = (Vec::new(), Vec::new(), Vec::new());
+    let mut mesh = Mesh::new();
+    for i in 1..=100 {
+        let s = realistic_scene(i);
+        let t = Instant::now();
+        tessellate(&mut mesh, &s, w, h);
+        tess_ms.push(t.elapsed().as_secs_f64() * 1e3);
+        let t = Instant::now();
+        let mut enc = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
+        fr.renderer.draw(
+            &gpu.device,
+            &gpu.queue,
+            &mut enc,
+            fr.target.view(),
+            (w, h),
+            &s,
+        );
+        gpu.queue.submit([enc.finish()]);
+        gpu.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .expect("poll");
+        draw_ms.push(t.elapsed().as_secs_f64() * 1e3);
+        let t = Instant::now();
+        let enc = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
+        last = fr
+            .target
+            .submit_and_read(&gpu.device, &gpu.queue, enc, Vec::new())
+            .expect("readback");
+        read_ms.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    eprintln!(
+        "1280x720 split: tessellation alone median {:.2} ms; tessellate+draw+GPU wait median \
+         {:.1} ms; readback (copy + map + unpad) median {:.1} ms",
+        median(tess_ms),
+        median(draw_ms),
+        median(read_ms)
+    );
     let mut empty_ms = Vec::new();
     let empty = Scene {
         grid: None,
@@ -578,7 +622,7 @@ fn bench_frame_png_and_figures() {
         empty_ms.push(t.elapsed().as_secs_f64() * 1e3);
     }
     eprintln!(
-        "1280x720 empty frame (clear + MSAA resolve + readback): median {:.1} ms",
+        "1280x720 empty frame (clear + readback): median {:.1} ms",
         median(empty_ms)
     );
     let mut png_ms = Vec::new();

@@ -1,5 +1,5 @@
-//! wgpu side of the renderer: a headless [`GpuContext`], the [`SceneRenderer`] (pipelines,
-//! buffers, MSAA target) and the [`Offscreen`] target that reads frames back to RGBA bytes.
+//! wgpu side of the renderer: a headless [`GpuContext`], the [`SceneRenderer`] (pipeline and
+//! buffers) and the [`Offscreen`] target that reads frames back to RGBA bytes.
 //!
 //! The drawing ([`SceneRenderer::draw`]) takes any target view, so the same renderer serves a
 //! window surface, a browser canvas or an [`Offscreen`] texture.
@@ -10,9 +10,6 @@ use bytemuck::{Pod, Zeroable};
 
 use super::scene::Scene;
 use super::tess::{Mesh, Vertex, tessellate};
-
-/// MSAA sample count of the scene renderer (fixed).
-pub const MSAA_SAMPLES: u32 = 4;
 
 /// Format of [`Offscreen`] scene frames.
 pub const SCENE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -137,9 +134,12 @@ struct Globals {
     _pad: [u32; 3],
 }
 
-/// Draws [`Scene`]s with 4× MSAA into any colour target of the format it was made for.
+/// Draws [`Scene`]s into any single-sample colour target of the format it was made for.
 ///
-/// Keeps its vertex buffer (grown on demand), uniform buffer and MSAA texture between frames.
+/// Edges are anti-aliased by the tessellation (one-pixel alpha fringes, see
+/// [`super::tess`]), so no multisampling is needed: on a CPU rasteriser such as lavapipe,
+/// 4× MSAA cost three times as much per frame. Keeps its vertex buffer (grown on demand) and
+/// uniform buffer between frames.
 pub struct SceneRenderer {
     format: wgpu::TextureFormat,
     pipeline: wgpu::RenderPipeline,
@@ -147,7 +147,6 @@ pub struct SceneRenderer {
     bind_group: wgpu::BindGroup,
     vertices: wgpu::Buffer,
     vertex_capacity: u64,
-    msaa: Option<(wgpu::Texture, wgpu::TextureView, (u32, u32))>,
     mesh: Mesh,
 }
 
@@ -196,11 +195,7 @@ impl SceneRenderer {
                 ..Default::default()
             },
             depth_stencil: None,
-            multisample: wgpu::MultisampleState {
-                count: MSAA_SAMPLES,
-                mask: !0,
-                alpha_to_coverage_enabled: false,
-            },
+            multisample: wgpu::MultisampleState::default(),
             fragment: Some(wgpu::FragmentState {
                 module: &shader,
                 entry_point: Some("fs_main"),
@@ -237,7 +232,6 @@ impl SceneRenderer {
             bind_group,
             vertices,
             vertex_capacity,
-            msaa: None,
             mesh: Mesh::new(),
         }
     }
@@ -261,9 +255,8 @@ impl SceneRenderer {
         self.mesh.vertices.len()
     }
 
-    /// Record one frame of `scene` into `encoder`: clears to the scene's background, draws with
-    /// 4× MSAA and resolves into `target_view` (a `size.0`×`size.1` single-sample view of
-    /// [`Self::format`]). Uploads happen through `queue` before the encoder is submitted.
+    /// Record one frame of `scene` into `encoder`: clears `target_view` (a `size.0`×`size.1`
+    /// single-sample view of [`Self::format`]) to the scene's background and draws into it. Uploads happen through `queue` before the encoder is submitted.
     pub fn draw(
         &mut self,
         device: &wgpu::Device,
@@ -291,27 +284,6 @@ impl SceneRenderer {
         };
         queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
 
-        if self.msaa.as_ref().is_none_or(|m| m.2 != (w, h)) {
-            let tex = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("scene msaa"),
-                size: wgpu::Extent3d {
-                    width: w,
-                    height: h,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: MSAA_SAMPLES,
-                dimension: wgpu::TextureDimension::D2,
-                format: self.format,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-                view_formats: &[],
-            });
-            let view = tex.create_view(&wgpu::TextureViewDescriptor::default());
-            self.msaa = Some((tex, view, (w, h)));
-        }
-        let Some((_, msaa_view, _)) = &self.msaa else {
-            return;
-        };
         let bg = scene.style.background.to_linear();
         let clear = if self.format.is_srgb() {
             bg
@@ -327,9 +299,9 @@ impl SceneRenderer {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("scene pass"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: msaa_view,
+                view: target_view,
                 depth_slice: None,
-                resolve_target: Some(target_view),
+                resolve_target: None,
                 ops: wgpu::Operations {
                     load: wgpu::LoadOp::Clear(wgpu::Color {
                         r: f64::from(clear[0]),
@@ -337,7 +309,7 @@ impl SceneRenderer {
                         b: f64::from(clear[2]),
                         a: f64::from(clear[3]),
                     }),
-                    store: wgpu::StoreOp::Discard,
+                    store: wgpu::StoreOp::Store,
                 },
             })],
             ..Default::default()

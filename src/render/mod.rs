@@ -6,11 +6,12 @@
 //!   [`Tube`], [`Robot`], [`Arrow`], [`Style`], [`margin_colour`]. No wgpu here: adapters from
 //!   the simulation state build a `Scene` each frame.
 //! - [`tess`] — CPU tessellation of a `Scene` into a coloured triangle list (thick lines as
-//!   quads with round-ish joins, discs, arrows); widths in pixels.
+//!   mitred strips, discs, arrows, convex polygons), anti-aliased by one-pixel alpha fringes;
+//!   widths in pixels.
 //! - [`from_trace`] — the adapter from a recorded run (trace + scenario) to a `Scene` per frame.
 //! - [`gpu`] — [`GpuContext`] (headless instance/adapter/device/queue, accepts lavapipe),
-//!   [`SceneRenderer`] (pipeline from `shaders/scene.wgsl`, 4× MSAA resolved into any target
-//!   view: window surface, canvas or [`Offscreen`]), [`Offscreen`] (texture + padded readback
+//!   [`SceneRenderer`] (pipeline from `shaders/scene.wgsl`, one sample per pixel into any
+//!   target view: window surface, canvas or [`Offscreen`]), [`Offscreen`] (texture + padded readback
 //!   to RGBA bytes), [`FrameRenderer`] (the two together), [`encode_png`] / [`decode_png`].
 //!
 //! Figures (egui_plot, live and headless) live in [`crate::figures`] and reuse [`GpuContext`]
@@ -37,7 +38,7 @@
 //! ```
 //!
 //! Rendering is deterministic: the same `Scene` on the same adapter gives the same bytes
-//! (fixed MSAA, no dithering, no time input).
+//! (one sample per pixel, no dithering, no time input).
 
 pub mod from_trace;
 pub mod gpu;
@@ -45,8 +46,8 @@ pub mod scene;
 pub mod tess;
 
 pub use gpu::{
-    FrameRenderer, GpuContext, MSAA_SAMPLES, Offscreen, RenderError, SCENE_FORMAT, SceneRenderer,
-    decode_png, encode_png, no_adapter_message,
+    FrameRenderer, GpuContext, Offscreen, RenderError, SCENE_FORMAT, SceneRenderer, decode_png,
+    encode_png, no_adapter_message,
 };
 pub use scene::{
     Arrow, Camera, Colour, Grid, MARGIN_AMBER, MARGIN_AMBER_AT, MARGIN_RED, MARGIN_SAFE, Robot,

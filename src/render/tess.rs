@@ -1,8 +1,12 @@
 //! CPU tessellation of a [`Scene`] into coloured triangles in world coordinates.
 //!
-//! Thick lines become one quad per segment plus a disc at each join that turns noticeably
-//! (round-ish joins); widths are given in pixels and converted with the camera's scale, so a
-//! line looks the same at every zoom. The output is a plain triangle list, drawn in order.
+//! Anti-aliasing is geometric, so one sample per pixel is enough: every shape drawn through
+//! [`Mesh::polyline`], [`Mesh::disc`], [`Mesh::convex_polygon`] or [`Mesh::arrow`] gets a fringe
+//! one pixel wide centred on its true edge, whose alpha falls linearly from the colour's to 0
+//! (the coverage of a one-pixel box filter). Thick lines are one continuous strip with mitred
+//! joins (no overlaps, so translucent lines stay even); widths are given in pixels and
+//! converted with the camera's scale, so a line looks the same at every zoom. The output is a
+//! plain triangle list, drawn in order.
 
 use bytemuck::{Pod, Zeroable};
 use glam::Vec2;
@@ -28,8 +32,18 @@ pub struct Mesh {
     mpp: f32,
 }
 
-/// Turns smaller than this (rad) get no join disc: the gap is far below a pixel.
-const JOIN_MIN_TURN: f32 = 0.12;
+/// Half the width of the anti-aliasing fringe (px): edges fade from −0.5 px to +0.5 px.
+const AA_HALF_PX: f32 = 0.5;
+
+/// Polyline points closer than this (px) to the previous kept point are dropped: a chord of
+/// a pixel deviates from any visible curve by far less than a pixel, and dense sub-pixel
+/// samples (a robot trail) would only add triangles and noisy join normals.
+const MIN_SPACING_PX: f32 = 1.0;
+
+/// Same colour, alpha 0 (the outer edge of a fringe).
+fn clear(colour: [f32; 4]) -> [f32; 4] {
+    [colour[0], colour[1], colour[2], 0.0]
+}
 
 impl Mesh {
     /// Empty mesh.
@@ -42,75 +56,131 @@ impl Mesh {
         self.vertices.clear();
     }
 
-    /// One triangle.
+    fn vertex(&mut self, p: Vec2, colour: [f32; 4]) {
+        self.vertices.push(Vertex {
+            pos: p.to_array(),
+            colour,
+        });
+    }
+
+    /// One triangle (hard edges: no anti-aliasing fringe).
     pub fn triangle(&mut self, a: Vec2, b: Vec2, c: Vec2, colour: [f32; 4]) {
         for p in [a, b, c] {
-            self.vertices.push(Vertex {
-                pos: p.to_array(),
-                colour,
-            });
+            self.vertex(p, colour);
         }
     }
 
-    /// A quadrilateral `a b c d` (in order around its boundary).
+    /// A quadrilateral `a b c d` (in order around its boundary; hard edges).
     pub fn quad(&mut self, a: Vec2, b: Vec2, c: Vec2, d: Vec2, colour: [f32; 4]) {
         self.triangle(a, b, c, colour);
         self.triangle(a, c, d, colour);
     }
 
-    /// A filled disc of world radius `r`.
+    /// A quadrilateral with a colour per corner (interpolated).
+    fn shaded_quad(&mut self, corners: [(Vec2, [f32; 4]); 4]) {
+        for k in [0, 1, 2, 0, 2, 3] {
+            self.vertex(corners[k].0, corners[k].1);
+        }
+    }
+
+    /// A filled convex polygon (either winding; a repeated closing point is ignored) with
+    /// anti-aliased edges.
+    pub fn convex_polygon(&mut self, points: &[Vec2], colour: [f32; 4]) {
+        let mut pts = dedup(points);
+        if pts.len() > 3 && is_closed(&pts) {
+            pts.pop();
+        }
+        let n = pts.len();
+        if n < 3 {
+            return;
+        }
+        let area2: f32 = (0..n).map(|i| pts[i].perp_dot(pts[(i + 1) % n])).sum();
+        if area2 == 0.0 || !area2.is_finite() {
+            return;
+        }
+        // Outward unit normal of edge i → i+1.
+        let side = area2.signum();
+        let edge_normal = |i: usize| -> Vec2 {
+            let d = (pts[(i + 1) % n] - pts[i]).normalize_or_zero();
+            Vec2::new(d.y, -d.x) * side
+        };
+        let aa = AA_HALF_PX * self.mpp;
+        let offsets: Vec<Vec2> = (0..n)
+            .map(|i| mitre(edge_normal((i + n - 1) % n), edge_normal(i)) * aa)
+            .collect();
+        let inner: Vec<Vec2> = pts.iter().zip(&offsets).map(|(p, o)| *p - *o).collect();
+        for i in 1..n - 1 {
+            self.triangle(inner[0], inner[i], inner[i + 1], colour);
+        }
+        let edge = clear(colour);
+        for i in 0..n {
+            let j = (i + 1) % n;
+            self.shaded_quad([
+                (inner[i], colour),
+                (pts[i] + offsets[i], edge),
+                (pts[j] + offsets[j], edge),
+                (inner[j], colour),
+            ]);
+        }
+    }
+
+    /// A filled disc of world radius `r` (anti-aliased).
     pub fn disc(&mut self, centre: Vec2, r: f32, colour: [f32; 4]) {
         let r_px = r / self.mpp.max(1e-9);
         let n = (r_px * 1.5).ceil().clamp(6.0, 48.0) as usize;
-        let mut prev = centre + Vec2::new(r, 0.0);
-        for i in 1..=n {
-            let a = i as f32 / n as f32 * std::f32::consts::TAU;
-            let next = if i == n {
-                centre + Vec2::new(r, 0.0)
-            } else {
+        let pts: Vec<Vec2> = (0..n)
+            .map(|i| {
+                let a = i as f32 / n as f32 * std::f32::consts::TAU;
                 centre + Vec2::new(a.cos(), a.sin()) * r
-            };
-            self.triangle(centre, prev, next, colour);
-            prev = next;
-        }
+            })
+            .collect();
+        self.convex_polygon(&pts, colour);
     }
 
-    /// A thick polyline of `width_px` pixels; `closed` joins the last point to the first.
+    /// A thick anti-aliased polyline of `width_px` pixels; `closed` joins the last point to
+    /// the first. Lines thinner than a pixel are drawn a pixel wide with proportionally less
+    /// alpha (the same coverage).
     pub fn polyline(&mut self, points: &[Vec2], width_px: f32, colour: [f32; 4], closed: bool) {
-        let pts = dedup(points);
-        if pts.len() < 2 || width_px <= 0.0 {
+        if !(width_px > 0.0 && width_px.is_finite()) {
             return;
         }
-        let hw = 0.5 * width_px * self.mpp;
+        let mut pts = thin(points, MIN_SPACING_PX * self.mpp);
+        let closed = closed && pts.len() > 2;
+        if closed && is_closed(&pts) {
+            pts.pop();
+        }
         let n = pts.len();
+        if n < 2 || (closed && n < 3) {
+            return;
+        }
+        let inner = (0.5 * width_px - AA_HALF_PX).abs() * self.mpp;
+        let outer = (0.5 * width_px + AA_HALF_PX) * self.mpp;
+        let core = [
+            colour[0],
+            colour[1],
+            colour[2],
+            colour[3] * width_px.min(1.0),
+        ];
+        let edge = clear(colour);
+        let normals = mitred_normals(&pts, closed);
+        let section = |i: usize| -> [Vec2; 4] {
+            let (p, m) = (pts[i], normals[i]);
+            [p + m * outer, p + m * inner, p - m * inner, p - m * outer]
+        };
         let seg_count = if closed { n } else { n - 1 };
         for i in 0..seg_count {
-            let a = pts[i];
-            let b = pts[(i + 1) % n];
-            let d = b - a;
-            let len = d.length();
-            if len <= 1e-9 {
-                continue;
-            }
-            let nrm = Vec2::new(-d.y, d.x) / len * hw;
-            self.quad(a + nrm, a - nrm, b - nrm, b + nrm, colour);
-        }
-        // Joins.
-        let (first, last) = if closed { (0, n) } else { (1, n - 1) };
-        for i in first..last {
-            let prev = pts[(i + n - 1) % n];
-            let cur = pts[i];
-            let next = pts[(i + 1) % n];
-            let d0 = (cur - prev).normalize_or_zero();
-            let d1 = (next - cur).normalize_or_zero();
-            let turn = d0.angle_to(d1).abs();
-            if turn >= JOIN_MIN_TURN {
-                self.disc(cur, hw, colour);
+            let a = section(i);
+            let b = section((i + 1) % n);
+            for (k, (c0, c1)) in [(edge, core), (core, core), (core, edge)]
+                .into_iter()
+                .enumerate()
+            {
+                self.shaded_quad([(a[k], c0), (a[k + 1], c1), (b[k + 1], c1), (b[k], c0)]);
             }
         }
     }
 
-    /// An arrow: shaft of `width_px` and a triangular head, all in `colour`.
+    /// An arrow: shaft of `width_px` and a triangular head, all in `colour` (anti-aliased).
     pub fn arrow(&mut self, arrow: &Arrow, width_px: f32, colour: [f32; 4]) {
         let len = arrow.vector.length();
         if !len.is_finite() || len < self.mpp {
@@ -128,7 +198,7 @@ impl Mesh {
             false,
         );
         let side = Vec2::new(-dir.y, dir.x) * head_hw;
-        self.triangle(tip, base + side, base - side, colour);
+        self.convex_polygon(&[tip, base + side, base - side], colour);
     }
 
     fn set_scale(&mut self, mpp: f32) {
@@ -137,16 +207,61 @@ impl Mesh {
 }
 
 fn dedup(points: &[Vec2]) -> Vec<Vec2> {
+    thin(points, 1e-7)
+}
+
+/// The finite points of `points` at least `min_dist` apart (consecutively); the last finite
+/// point is always kept (it replaces a kept point closer than `min_dist` to it).
+fn thin(points: &[Vec2], min_dist: f32) -> Vec<Vec2> {
+    let min2 = (min_dist * min_dist).max(1e-14);
     let mut out: Vec<Vec2> = Vec::with_capacity(points.len());
-    for p in points {
-        if !p.is_finite() {
-            continue;
-        }
-        if out.last().is_none_or(|q| q.distance_squared(*p) > 1e-14) {
+    let mut last = None;
+    for p in points.iter().filter(|p| p.is_finite()) {
+        last = Some(*p);
+        if out.last().is_none_or(|q| q.distance_squared(*p) > min2) {
             out.push(*p);
         }
     }
+    if let Some(p) = last
+        && out.last() != Some(&p)
+    {
+        if out.len() > 1 {
+            out.pop();
+        }
+        out.push(p);
+    }
     out
+}
+
+/// Mitred join direction between unit normals `n_in` and `n_out`: their bisector scaled so
+/// that an offset along it keeps distance 1 from both edges (limited to 4 at sharp turns).
+fn mitre(n_in: Vec2, n_out: Vec2) -> Vec2 {
+    let avg = (n_in + n_out).normalize_or_zero();
+    let avg = if avg == Vec2::ZERO { n_out } else { avg };
+    avg / avg.dot(n_out).max(0.25)
+}
+
+/// Left mitred normals (see [`mitre`]) at every point of a deduplicated polyline; `closed`
+/// wraps the last point to the first.
+fn mitred_normals(pts: &[Vec2], closed: bool) -> Vec<Vec2> {
+    let n = pts.len();
+    let seg_normal = |i: usize| -> Vec2 {
+        let t = (pts[(i + 1) % n] - pts[i % n]).normalize_or_zero();
+        Vec2::new(-t.y, t.x)
+    };
+    (0..n)
+        .map(|i| {
+            if closed {
+                mitre(seg_normal((i + n - 1) % n), seg_normal(i))
+            } else if i == 0 {
+                seg_normal(0)
+            } else if i == n - 1 {
+                seg_normal(n - 2)
+            } else {
+                mitre(seg_normal(i - 1), seg_normal(i))
+            }
+        })
+        .collect()
 }
 
 /// Whether a polyline is closed (its last point equals its first, within 1 µm).
@@ -166,35 +281,12 @@ pub fn offset_polyline(points: &[Vec2], d: f32) -> (Vec<Vec2>, Vec<Vec2>) {
     if closed && pts.len() > 1 {
         pts.pop();
     }
-    let n = pts.len();
-    if n < 2 {
+    if pts.len() < 2 {
         return (Vec::new(), Vec::new());
     }
-    let seg_normal = |i: usize| -> Vec2 {
-        let a = pts[i % n];
-        let b = pts[(i + 1) % n];
-        let t = (b - a).normalize_or_zero();
-        Vec2::new(-t.y, t.x)
-    };
-    let mut left = Vec::with_capacity(n + 1);
-    let mut right = Vec::with_capacity(n + 1);
-    for (i, p) in pts.iter().enumerate() {
-        let (n_in, n_out) = if closed {
-            (seg_normal((i + n - 1) % n), seg_normal(i))
-        } else if i == 0 {
-            (seg_normal(0), seg_normal(0))
-        } else if i == n - 1 {
-            (seg_normal(n - 2), seg_normal(n - 2))
-        } else {
-            (seg_normal(i - 1), seg_normal(i))
-        };
-        let avg = (n_in + n_out).normalize_or_zero();
-        let avg = if avg == Vec2::ZERO { n_out } else { avg };
-        let cos = avg.dot(n_out).max(0.25);
-        let off = avg * (d / cos);
-        left.push(*p + off);
-        right.push(*p - off);
-    }
+    let normals = mitred_normals(&pts, closed);
+    let mut left: Vec<Vec2> = pts.iter().zip(&normals).map(|(p, m)| *p + *m * d).collect();
+    let mut right: Vec<Vec2> = pts.iter().zip(&normals).map(|(p, m)| *p - *m * d).collect();
     if closed {
         left.push(left[0]);
         right.push(right[0]);
@@ -274,40 +366,21 @@ fn robot(mesh: &mut Mesh, robot: &Robot, scene: &Scene) {
     let ww = 0.16 * ha;
     // Wheels (outside the body, so the body's pixels stay symmetric about the pose).
     let wheel = style.robot_wheels.to_linear();
+    let rect =
+        |u0: f32, u1: f32, v0: f32, v1: f32| [at(u0, v0), at(u1, v0), at(u1, v1), at(u0, v1)];
     for side in [-1.0f32, 1.0] {
         let v = side * ha;
-        mesh.quad(
-            at(-wr, v - ww),
-            at(wr, v - ww),
-            at(wr, v + ww),
-            at(-wr, v + ww),
-            wheel,
-        );
+        mesh.convex_polygon(&rect(-wr, wr, v - ww, v + ww), wheel);
     }
     // Axle stub between body and wheels.
     let (bl, bw) = robot_body_half_extents(robot);
-    mesh.quad(
-        at(-0.05 * ha, -ha),
-        at(0.05 * ha, -ha),
-        at(0.05 * ha, ha),
-        at(-0.05 * ha, ha),
-        wheel,
-    );
+    mesh.convex_polygon(&rect(-0.05 * ha, 0.05 * ha, -ha, ha), wheel);
     // Body.
-    mesh.quad(
-        at(-bl, -bw),
-        at(bl, -bw),
-        at(bl, bw),
-        at(-bl, bw),
-        style.robot_body.to_linear(),
-    );
+    mesh.convex_polygon(&rect(-bl, bl, -bw, bw), style.robot_body.to_linear());
     // Heading mark: a nose in front of the body.
-    let nose = style.robot_heading.to_linear();
-    mesh.triangle(
-        at(bl + 0.65 * ha, 0.0),
-        at(bl, 0.4 * ha),
-        at(bl, -0.4 * ha),
-        nose,
+    mesh.convex_polygon(
+        &[at(bl + 0.65 * ha, 0.0), at(bl, 0.4 * ha), at(bl, -0.4 * ha)],
+        style.robot_heading.to_linear(),
     );
 }
 
