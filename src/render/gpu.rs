@@ -518,7 +518,9 @@ pub fn encode_png(w: u32, h: u32, rgba: &[u8]) -> Result<Vec<u8>, RenderError> {
         let mut enc = png::Encoder::new(&mut out, w, h);
         enc.set_color(png::ColorType::Rgba);
         enc.set_depth(png::BitDepth::Eight);
-        enc.set_compression(png::Compression::Fast);
+        // Up filter + fdeflate's ultra-fast mode: about twice as fast as adaptive filtering on
+        // rendered frames (flat colours, few edges), for files a little larger.
+        enc.set_compression(png::Compression::Fastest);
         let mut writer = enc
             .write_header()
             .map_err(|e| RenderError::Png(e.to_string()))?;
