@@ -17,7 +17,11 @@
 //!
 //! rewrites every reference from the current output; look at the new PNGs before committing.
 //!
-//! Benchmark (ignored by default): `cargo test --release --test render -- --ignored --nocapture`.
+//! Benchmark (ignored by default): `cargo test --release --test render -- --ignored --nocapture
+//! bench` (add `WGPU_BACKEND=vulkan` for lavapipe). It prints, for 1280×720 frames, the median
+//! render+readback time, then the same split into tessellation, draw + GPU wait and readback,
+//! and the PNG encode time on its own. The whole CLI render of the default run is timed with
+//! `time safe-lirl render --out DIR --size 1280x720 --fps 30 --quiet` (1500 frames).
 
 use std::path::{Path, PathBuf};
 use std::sync::{LazyLock, Mutex, MutexGuard};

@@ -35,10 +35,16 @@ pub struct Mesh {
 /// Half the width of the anti-aliasing fringe (px): edges fade from −0.5 px to +0.5 px.
 const AA_HALF_PX: f32 = 0.5;
 
-/// Polyline points closer than this (px) to the previous kept point are dropped: a chord of
-/// a pixel deviates from any visible curve by far less than a pixel, and dense sub-pixel
-/// samples (a robot trail) would only add triangles and noisy join normals.
-const MIN_SPACING_PX: f32 = 1.0;
+/// Polyline points closer than this (px) to the previous kept point are dropped: dense
+/// sub-pixel samples (a robot trail) would only add triangles and noisy join normals.
+const MIN_SPACING_PX: f32 = 0.5;
+
+/// Farthest (px) a simplified polyline may stray from the points it replaces: a long chord
+/// makes fat triangles, which a CPU rasteriser fills much faster than slivers.
+const SIMPLIFY_TOLERANCE_PX: f32 = 0.2;
+
+/// Most input segments one simplified segment may replace (bounds the work per point).
+const SIMPLIFY_MAX_RUN: usize = 48;
 
 /// Same colour, alpha 0 (the outer edge of a fringe).
 fn clear(colour: [f32; 4]) -> [f32; 4] {
@@ -149,6 +155,8 @@ impl Mesh {
         if closed && is_closed(&pts) {
             pts.pop();
         }
+        let keep = simplify(&[&pts], SIMPLIFY_TOLERANCE_PX * self.mpp);
+        let pts: Vec<Vec2> = keep.iter().map(|&i| pts[i]).collect();
         let n = pts.len();
         if n < 2 || (closed && n < 3) {
             return;
@@ -233,6 +241,48 @@ fn thin(points: &[Vec2], min_dist: f32) -> Vec<Vec2> {
     out
 }
 
+/// Squared distance from `p` to the segment `a b`.
+fn segment_distance2(p: Vec2, a: Vec2, b: Vec2) -> f32 {
+    let d = b - a;
+    let len2 = d.length_squared();
+    let t = if len2 > 0.0 {
+        ((p - a).dot(d) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    p.distance_squared(a + d * t)
+}
+
+/// Indices of the points kept when the polylines `lines` (all of one length) are simplified
+/// together: greedily, each kept chord runs as far as every skipped point of every line stays
+/// within `tol` of it (and at most [`SIMPLIFY_MAX_RUN`] points). First and last are kept.
+fn simplify(lines: &[&[Vec2]], tol: f32) -> Vec<usize> {
+    let n = lines.iter().map(|l| l.len()).min().unwrap_or(0);
+    if n < 3 {
+        return (0..n).collect();
+    }
+    let tol2 = tol * tol;
+    let mut keep = vec![0];
+    let (mut a, mut j) = (0, 2);
+    while j < n {
+        let fits = j - a <= SIMPLIFY_MAX_RUN
+            && (a + 1..j).all(|k| {
+                lines
+                    .iter()
+                    .all(|l| segment_distance2(l[k], l[a], l[j]) <= tol2)
+            });
+        if fits {
+            j += 1;
+        } else {
+            a = j - 1;
+            keep.push(a);
+            j = a + 2;
+        }
+    }
+    keep.push(n - 1);
+    keep
+}
+
 /// Mitred join direction between unit normals `n_in` and `n_out`: their bisector scaled so
 /// that an offset along it keeps distance 1 from both edges (limited to 4 at sharp turns).
 fn mitre(n_in: Vec2, n_out: Vec2) -> Vec2 {
@@ -302,6 +352,10 @@ fn tube(mesh: &mut Mesh, tube: &Tube, fill_alpha: u8, edge_darken: f32, edge_wid
     if left.len() < 2 {
         return;
     }
+    // Both sides simplified at the same indices, so the fill quads stay between them.
+    let keep = simplify(&[&left, &right], SIMPLIFY_TOLERANCE_PX * mesh.mpp);
+    let left: Vec<Vec2> = keep.iter().map(|&i| left[i]).collect();
+    let right: Vec<Vec2> = keep.iter().map(|&i| right[i]).collect();
     let base = margin_colour(tube.rho);
     let fill = base.with_alpha(fill_alpha).to_linear();
     for i in 0..left.len() - 1 {
