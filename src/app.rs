@@ -79,11 +79,10 @@ impl Runner {
         let ctx = self.ctx.clone();
         #[cfg(not(target_arch = "wasm32"))]
         {
-            let instance = wgpu::Instance::new(
-                wgpu::InstanceDescriptor::new_with_display_handle_from_env(Box::new(
-                    event_loop.owned_display_handle(),
-                )),
-            );
+            let instance =
+                wgpu::Instance::new(wgpu::InstanceDescriptor::new_with_display_handle_from_env(
+                    Box::new(event_loop.owned_display_handle()),
+                ));
             let gfx = pollster::block_on(Gfx::new(window, instance, ctx));
             let _ = self.proxy.send_event(UserEvent::Gfx(gfx));
         }
@@ -161,7 +160,6 @@ impl Gfx {
             scene,
         })
     }
-
 }
 
 impl Runner {

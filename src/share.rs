@@ -128,7 +128,10 @@ mod tests {
         let back = parse(&format!("#{f}")).unwrap();
         assert_eq!(back.controller, ControllerKind::Lit);
         assert_eq!(back.scenario, s);
-        assert_eq!(fragment("paper", &Scenario::paper(), ControllerKind::Proposed), "scenario=paper");
+        assert_eq!(
+            fragment("paper", &Scenario::paper(), ControllerKind::Proposed),
+            "scenario=paper"
+        );
         assert_eq!(parse("").unwrap().scenario, Scenario::paper());
     }
 

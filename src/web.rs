@@ -106,9 +106,7 @@ pub fn after_frame(app: &mut App, frames: u64) {
         }
         changed
     });
-    if changed
-        && let Some(history) = web_sys::window().and_then(|w| w.history().ok())
-    {
+    if changed && let Some(history) = web_sys::window().and_then(|w| w.history().ok()) {
         let _ = history.replace_state_with_url(&JsValue::NULL, "", Some(&format!("#{fragment}")));
     }
 }

@@ -119,9 +119,9 @@ impl GpuContext {
             })
             .await
             .map_err(|source| RenderError::Device {
-            adapter: adapter.get_info().name,
-            source,
-        })?;
+                adapter: adapter.get_info().name,
+                source,
+            })?;
         Ok(Self {
             instance,
             adapter,

@@ -446,11 +446,12 @@ fn ghost_robot(mesh: &mut Mesh, robot: &Robot, colour: [f32; 4]) {
     let at = |u: f32, v: f32| c + f * u + l * v;
     let (bl, _) = robot_body_half_extents(robot);
     let ha = robot.half_axle;
-    mesh.quad(at(-bl, -ha), at(bl, -ha), at(bl, ha), at(-bl, ha), colour);
-    mesh.triangle(
-        at(bl + 0.65 * ha, 0.0),
-        at(bl, 0.4 * ha),
-        at(bl, -0.4 * ha),
+    mesh.convex_polygon(
+        &[at(-bl, -ha), at(bl, -ha), at(bl, ha), at(-bl, ha)],
+        colour,
+    );
+    mesh.convex_polygon(
+        &[at(bl + 0.65 * ha, 0.0), at(bl, 0.4 * ha), at(bl, -0.4 * ha)],
         colour,
     );
 }

@@ -314,8 +314,17 @@ impl App {
         } else {
             16.0 / 9.0
         };
-        if self.run_scene.as_ref().is_none_or(|(a, _)| *a != aspect) {
-            let rs = RunScene::new(&self.sim.scenario, &self.sim.trace, aspect);
+        let now = self.sim.time();
+        let stale = self.run_scene.as_ref().is_none_or(|(a, rs)| {
+            *a != aspect || !rs.has_switches_of(&self.sim.trace) || now + 1.0 > rs.covers()
+        });
+        if stale {
+            // Paths cover the scenario and, for a run going on past it, a minute beyond now.
+            let mut s = self.sim.scenario.clone();
+            if now + 1.0 > s.duration {
+                s.duration = now + 60.0;
+            }
+            let rs = RunScene::new(&s, &self.sim.trace, aspect);
             self.run_scene = Some((aspect, rs));
         }
         let Some((_, rs)) = &self.run_scene else {

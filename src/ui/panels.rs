@@ -689,15 +689,15 @@ fn export_panel(app: &mut App, ui: &mut egui::Ui) {
         }
         if ui.button("Trace CSV").clicked() {
             match crate::output::trace_csv(&app.sim) {
-                Ok(csv) => app.requests.push(Request::Download("trace.csv".into(), csv)),
+                Ok(csv) => app
+                    .requests
+                    .push(Request::Download("trace.csv".into(), csv)),
                 Err(e) => app.notice = Some(format!("export failed: {e}")),
             }
         }
     });
     #[cfg(target_arch = "wasm32")]
-    ui.label(
-        RichText::new("The address bar holds a shareable link to these settings.").small(),
-    );
+    ui.label(RichText::new("The address bar holds a shareable link to these settings.").small());
 }
 
 fn plots_panel(app: &mut App, ui: &mut egui::Ui) {

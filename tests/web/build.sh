@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Build the browser version into dist/ (index.html, safe_lirl.js, safe_lirl_bg.wasm), ready for
 # any static host. Installs what it needs when missing: the wasm32 target (rustup) and
-# wasm-bindgen-cli at the exact version of the wasm-bindgen crate in Cargo.lock; wasm-opt
-# (Debian's binaryen) is used when present.
+# wasm-bindgen-cli at the exact version of the wasm-bindgen crate in Cargo.lock. (No wasm-opt:
+# Debian's binaryen 108 breaks wasm-bindgen's reference-type tables; the gzip size is in budget.)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 
@@ -21,16 +21,6 @@ wasm=target/wasm32-unknown-unknown/web/safe_lirl.wasm
 rm -rf dist
 mkdir -p dist
 wasm-bindgen --target web --no-typescript --out-dir dist "$wasm"
-if command -v wasm-opt >/dev/null; then
-    if wasm-opt -Os --enable-bulk-memory --enable-nontrapping-float-to-int \
-        --enable-sign-ext --enable-mutable-globals --enable-reference-types --enable-multivalue \
-        dist/safe_lirl_bg.wasm -o dist/safe_lirl_bg.opt.wasm; then
-        mv dist/safe_lirl_bg.opt.wasm dist/safe_lirl_bg.wasm
-    else
-        echo "web: wasm-opt failed; keeping the wasm-bindgen output" >&2
-        rm -f dist/safe_lirl_bg.opt.wasm
-    fi
-fi
 cp assets/web/index.html dist/index.html
 raw=$(stat -c %s dist/safe_lirl_bg.wasm)
 gz=$(gzip -9 -c dist/safe_lirl_bg.wasm | wc -c)
