@@ -39,6 +39,12 @@ pub struct Runner {
     pub error: Option<String>,
     last_frame: Option<web_time::Instant>,
     frames: u64,
+    /// Close after this many seconds of wall time and report frame times (benchmarks).
+    exit_after: Option<f64>,
+    opened: Option<web_time::Instant>,
+    /// Wall time between frames (ms), once the window is up.
+    frame_times: Vec<f64>,
+    sim_start: f64,
 }
 
 impl Runner {
@@ -52,7 +58,33 @@ impl Runner {
             error: None,
             last_frame: None,
             frames: 0,
+            exit_after: None,
+            opened: None,
+            frame_times: Vec::new(),
+            sim_start: 0.0,
         }
+    }
+
+    /// Frame-time report of a benchmark run: frames, mean and 95th percentile frame time,
+    /// simulated time per wall time.
+    fn report(&self) -> Option<String> {
+        let opened = self.opened?;
+        let mut ft = self.frame_times.clone();
+        if ft.is_empty() {
+            return None;
+        }
+        ft.sort_by(f64::total_cmp);
+        let mean = ft.iter().sum::<f64>() / ft.len() as f64;
+        let p95 = ft[((ft.len() as f64 * 0.95) as usize).min(ft.len() - 1)];
+        let wall = opened.elapsed().as_secs_f64();
+        Some(format!(
+            "frames: {} in {wall:.1} s, frame time mean {mean:.1} ms, p95 {p95:.1} ms; simulated {:.1} s → {:.1} s ({:.2}× real time); {}",
+            ft.len(),
+            self.sim_start,
+            self.app.sim.time(),
+            (self.app.sim.time() - self.sim_start) / wall,
+            self.app.adapter
+        ))
     }
 
     fn attributes() -> winit::window::WindowAttributes {
@@ -140,7 +172,15 @@ impl Gfx {
         config.present_mode = wgpu::PresentMode::AutoVsync;
         surface.configure(&gpu.device, &config);
         let egui_renderer =
-            egui_wgpu::Renderer::new(&gpu.device, format, egui_wgpu::RendererOptions::default());
+            // No dithering: on a software rasterizer it is a per-pixel cost for no visible gain.
+            egui_wgpu::Renderer::new(
+                &gpu.device,
+                format,
+                egui_wgpu::RendererOptions {
+                    dithering: false,
+                    ..Default::default()
+                },
+            );
         let egui_state = egui_winit::State::new(
             ctx,
             egui::ViewportId::ROOT,
@@ -175,6 +215,9 @@ impl Runner {
         if wall_dt > 0.0 {
             let ms = wall_dt * 1e3;
             self.app.frame_ms = Some(self.app.frame_ms.map_or(ms, |m| 0.9 * m + 0.1 * ms));
+            if self.exit_after.is_some() && self.frames > 2 {
+                self.frame_times.push(ms);
+            }
         }
         self.app.advance(wall_dt);
 
@@ -291,6 +334,8 @@ impl ApplicationHandler<UserEvent> for Runner {
         match event {
             UserEvent::Gfx(Ok(g)) => {
                 self.app.adapter = g.gpu.adapter_summary();
+                self.opened = Some(web_time::Instant::now());
+                self.sim_start = self.app.sim.time();
                 log::info!("window on {}", self.app.adapter);
                 g.window.request_redraw();
                 self.gfx = Some(g);
@@ -314,6 +359,11 @@ impl ApplicationHandler<UserEvent> for Runner {
             }
             WindowEvent::RedrawRequested => {
                 self.frame();
+                if let (Some(limit), Some(opened)) = (self.exit_after, self.opened)
+                    && opened.elapsed().as_secs_f64() > limit
+                {
+                    event_loop.exit();
+                }
                 if let Some(g) = &self.gfx {
                     g.window.request_redraw();
                 }
@@ -338,19 +388,22 @@ impl Runner {
 
 /// Open the window and run until it is closed. A machine without a display or a graphics
 /// adapter gets a one-line error (pointing to `run` and `render`).
+///
+/// With `exit_after` (wall seconds) it closes by itself then and returns a frame-time report.
 #[cfg(not(target_arch = "wasm32"))]
-pub fn run_native(app: App) -> Result<(), String> {
+pub fn run_native(app: App, exit_after: Option<f64>) -> Result<Option<String>, String> {
     let hint = "use `safe-lirl run` or `safe-lirl render` for headless runs";
     let event_loop = EventLoop::<UserEvent>::with_user_event()
         .build()
         .map_err(|e| format!("no display ({e}); {hint}"))?;
     let mut runner = Runner::new(app, event_loop.create_proxy());
+    runner.exit_after = exit_after;
     event_loop
         .run_app(&mut runner)
         .map_err(|e| format!("window event loop failed: {e}; {hint}"))?;
     match runner.error {
         Some(e) => Err(format!("{e}; {hint}")),
-        None => Ok(()),
+        None => Ok(runner.report()),
     }
 }
 

@@ -153,7 +153,7 @@ const SWITCH_COLOUR: Color32 = Color32::from_rgb(130, 80, 170);
 /// At most this many points per line (longer traces are strided, keeping the last sample).
 const MAX_POINTS: usize = 4000;
 /// The same for the small live plots (a few hundred pixels wide).
-const COMPACT_POINTS: usize = 800;
+const COMPACT_POINTS: usize = 300;
 
 fn strided(samples: &[Sample], budget: usize) -> impl Iterator<Item = &Sample> {
     let stride = samples.len().div_ceil(budget).max(1);

@@ -76,6 +76,16 @@ struct GuiArgs {
     /// Start playing at once.
     #[arg(long)]
     play: bool,
+    /// Simulated seconds per wall second (0.1 to 100), or `max`.
+    #[arg(long, default_value = "1")]
+    speed: String,
+    /// Simulate up to this time (s) before the window opens (runs on past the duration).
+    #[arg(long)]
+    start_at: Option<f64>,
+    /// Close after this many seconds and print a frame-time report (for benchmarks; the run
+    /// goes on past the scenario's duration).
+    #[arg(long)]
+    exit_after: Option<f64>,
 }
 
 #[derive(Args, Clone)]
@@ -219,13 +229,50 @@ fn gui(args: &GuiArgs) -> Result<u8, Failure> {
         None => scenario.controller,
     };
     let ghost = args.ghost.as_deref().map(parse_controller).transpose()?;
+    let bad = |flag: &str, value: &dyn std::fmt::Display, allowed: &str| Failure {
+        code: EXIT_BAD_INPUT,
+        message: format!("{flag} `{value}`: {allowed}"),
+    };
+    let (lo, hi) = safe_lirl::ui::SPEED_RANGE;
+    let speed = match args.speed.as_str() {
+        "max" => None,
+        s => match s.parse::<f64>() {
+            Ok(v) if (lo..=hi).contains(&v) => Some(v),
+            _ => return Err(bad("--speed", &s, &format!("must be {lo} to {hi}, or max"))),
+        },
+    };
+    if let Some(t) = args.start_at
+        && !(t.is_finite() && t >= 0.0)
+    {
+        return Err(bad("--start-at", &t, "must be a time ≥ 0 (s)"));
+    }
+    if let Some(t) = args.exit_after
+        && !(t.is_finite() && t > 0.0)
+    {
+        return Err(bad("--exit-after", &t, "must be > 0 (s)"));
+    }
     let mut app = safe_lirl::ui::App::new(scenario, kind);
     app.set_ghost(ghost);
+    match speed {
+        Some(v) => app.speed = v,
+        None => app.max_speed = true,
+    }
+    // A benchmark, or a start past the duration, runs on past the scenario's end.
+    if args.exit_after.is_some() || args.start_at.is_some_and(|t| t > app.scenario.duration) {
+        app.set_stop_at_duration(false);
+    }
+    if let Some(t) = args.start_at {
+        let dt = app.sim.scenario.dt;
+        app.step_n((t / dt).round() as usize);
+    }
     app.playing = args.play;
-    safe_lirl::app::run_native(app).map_err(|message| Failure {
+    let report = safe_lirl::app::run_native(app, args.exit_after).map_err(|message| Failure {
         code: EXIT_NO_WINDOW,
         message,
     })?;
+    if let Some(r) = report {
+        println!("{r}");
+    }
     Ok(0)
 }
 
@@ -540,6 +587,9 @@ fn main() -> ExitCode {
             controller: None,
             ghost: None,
             play: false,
+            speed: "1".into(),
+            start_at: None,
+            exit_after: None,
         }),
     };
     match result {

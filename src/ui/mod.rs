@@ -22,6 +22,10 @@ use crate::sim::{Simulation, Status};
 /// plots, the trail and memory stay bounded however long the app runs.
 pub const LIVE_TRACE_CAP: usize = 8192;
 
+/// The live scene draws the trail of this many recent simulated seconds (a long run's laps
+/// would pile up on each other and cost drawing time for nothing).
+pub const TRAIL_SECONDS: f64 = 60.0;
+
 /// Slowest and fastest speed on the speed slider (simulated seconds per wall second); "max"
 /// steps as fast as the frame budget allows.
 pub const SPEED_RANGE: (f64, f64) = (0.1, 100.0);
@@ -335,6 +339,15 @@ impl App {
             return Scene::new(rs.camera());
         };
         let mut scene = rs.frame(trace, last);
+        let since = trace.samples[last].t - TRAIL_SECONDS;
+        let recent = |samples: &[crate::sim::trace::Sample]| {
+            let from = samples.partition_point(|s| s.t < since);
+            samples[from..]
+                .iter()
+                .map(|s| glam::vec2(s.x as f32, s.y as f32))
+                .collect::<Vec<_>>()
+        };
+        scene.trail = recent(&trace.samples);
         if let Some(g) = &self.ghost
             && let Some(gs) = g.trace.samples.last()
         {
@@ -344,12 +357,7 @@ impl App {
                 gs.psi as f32,
                 0.3,
             ));
-            scene.ghost_trail = g
-                .trace
-                .samples
-                .iter()
-                .map(|s| glam::vec2(s.x as f32, s.y as f32))
-                .collect();
+            scene.ghost_trail = recent(&g.trace.samples);
         }
         if self.follow_camera
             && let Some(robot) = &scene.robot

@@ -20,7 +20,8 @@ cargo rustc --locked --profile web --lib --target wasm32-unknown-unknown --crate
 wasm=target/wasm32-unknown-unknown/web/safe_lirl.wasm
 rm -rf dist
 mkdir -p dist
-wasm-bindgen --target web --no-typescript --out-dir dist "$wasm"
+wasm-bindgen --target web --no-typescript --remove-name-section --remove-producers-section \
+    --out-dir dist "$wasm"
 cp assets/web/index.html dist/index.html
 raw=$(stat -c %s dist/safe_lirl_bg.wasm)
 gz=$(gzip -9 -c dist/safe_lirl_bg.wasm | wc -c)
