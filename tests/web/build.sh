@@ -5,6 +5,8 @@
 # Debian's binaryen 108 breaks wasm-bindgen's reference-type tables; the gzip size is in budget.)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
+# `cargo install` puts wasm-bindgen here.
+export PATH="${CARGO_HOME:-$HOME/.cargo}/bin:$PATH"
 
 if ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
     rustup target add wasm32-unknown-unknown
