@@ -67,6 +67,7 @@ impl Runner {
 
     /// Frame-time report of a benchmark run: frames, mean and 95th percentile frame time,
     /// simulated time per wall time.
+    #[cfg(not(target_arch = "wasm32"))]
     fn report(&self) -> Option<String> {
         let opened = self.opened?;
         let mut ft = self.frame_times.clone();
@@ -133,6 +134,18 @@ impl Runner {
     }
 }
 
+/// Why there is no adapter, in the platform's terms.
+fn adapter_missing(detail: &str) -> String {
+    if cfg!(target_arch = "wasm32") {
+        format!(
+            "this browser offers neither WebGPU nor WebGL2 to draw with (wgpu: {detail}); try \
+             a current Chrome, Edge or Firefox with hardware acceleration on"
+        )
+    } else {
+        no_adapter_message(detail)
+    }
+}
+
 impl Gfx {
     async fn new(
         window: Arc<Window>,
@@ -150,7 +163,7 @@ impl Gfx {
                 apply_limit_buckets: false,
             })
             .await
-            .map_err(|e| no_adapter_message(&e.to_string()))?;
+            .map_err(|e| adapter_missing(&e.to_string()))?;
         let gpu = GpuContext::request(instance, adapter)
             .await
             .map_err(|e| e.to_string())?;

@@ -242,7 +242,33 @@ fn run_panel(app: &mut App, ui: &mut egui::Ui) {
         ui.checkbox(&mut app.follow_camera, "follow robot");
     });
     if !app.adapter.is_empty() {
-        ui.label(RichText::new(format!("graphics: {}", app.adapter)).small());
+        ui.label(RichText::new(format!("graphics: {}", graphics_api(&app.adapter))).small())
+            .on_hover_text(&app.adapter);
+    }
+}
+
+/// The graphics API in use, by name (the browser build picks WebGPU, else WebGL2).
+fn graphics_api(adapter: &str) -> String {
+    let api = if adapter.contains("BrowserWebGpu") {
+        "WebGPU"
+    } else if cfg!(target_arch = "wasm32") && adapter.contains("Gl") {
+        "WebGL2"
+    } else if adapter.contains("Vulkan") {
+        "Vulkan"
+    } else if adapter.contains("Metal") {
+        "Metal"
+    } else if adapter.contains("Dx12") {
+        "Direct3D 12"
+    } else if adapter.contains("Gl") {
+        "OpenGL"
+    } else {
+        ""
+    };
+    let name = adapter.split(" (").next().unwrap_or(adapter);
+    if api.is_empty() {
+        adapter.to_string()
+    } else {
+        format!("{api} on {name}")
     }
 }
 

@@ -154,6 +154,30 @@ try {
   await p3.waitForFunction(() => document.getElementById("message").textContent.length > 0, null, { timeout: TIMEOUT });
   const msg = await p3.locator("#message").textContent();
   check(msg.includes("step1.lambda") && msg.includes("-1"), `bad link explained: ${msg}`);
+  await context.close();
+  context = undefined;
+
+  // 5. A browser with neither WebGPU nor WebGL2 gets a readable message.
+  const bare = mkdtempSync(join(tmpdir(), "safe-lirl-chromium-bare-"));
+  const noGpu = await chromium.launchPersistentContext(bare, {
+    executablePath: process.env.CHROMIUM ?? "/usr/bin/chromium",
+    headless: true,
+    args: [
+      "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+      "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-quic",
+      "--disable-3d-apis", "--disable-features=WebGPU",
+    ],
+  });
+  try {
+    const p4 = await noGpu.newPage();
+    await p4.goto(base);
+    await p4.waitForFunction(() => document.getElementById("message").textContent.length > 0, null, { timeout: TIMEOUT });
+    const text = await p4.locator("#message").textContent();
+    check(/WebGPU/.test(text) && /WebGL2/.test(text), `no WebGPU or WebGL2 explained: ${text}`);
+  } finally {
+    await noGpu.close();
+    rmSync(bare, { recursive: true, force: true });
+  }
 } catch (e) {
   console.log(`FAIL ${e.message ?? e}`);
   failures++;
