@@ -152,15 +152,13 @@ impl Gfx {
         instance: wgpu::Instance,
         ctx: egui::Context,
     ) -> Result<Gfx, String> {
-        let surface = instance
-            .create_surface(window.clone())
-            .map_err(|e| {
-                if cfg!(target_arch = "wasm32") {
-                    adapter_missing(&e.to_string())
-                } else {
-                    format!("cannot create a drawing surface: {e}")
-                }
-            })?;
+        let surface = instance.create_surface(window.clone()).map_err(|e| {
+            if cfg!(target_arch = "wasm32") {
+                adapter_missing(&e.to_string())
+            } else {
+                format!("cannot create a drawing surface: {e}")
+            }
+        })?;
         let adapter = instance
             .request_adapter(&wgpu::RequestAdapterOptions {
                 power_preference: wgpu::PowerPreference::HighPerformance,
