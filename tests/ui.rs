@@ -265,3 +265,27 @@ fn whole_ui_snapshot_at_t12_seed1() {
         &SnapshotOptions::new().max_failed_pixels(200),
     );
 }
+
+#[test]
+fn a_network_size_change_applies_at_reset_with_a_notice() {
+    let mut app = App::new(paper(&[]), ControllerKind::Proposed);
+    app.step_n(300);
+    let (mut h, _rs) = harness(app);
+    h.run();
+    h.get_by_label("Network sizes (reset)").click_accesskit();
+    h.run();
+    slider(&h, "critic neurons").set_value_accesskit(10.0);
+    h.run();
+    // Still the old run: a structural change waits for the reset.
+    assert_eq!(h.state().sim.step_index, 300);
+    h.get_by_label("Apply sizes and reset").click_accesskit();
+    h.run();
+    let app = h.state();
+    assert_eq!(app.sim.step_index, 0, "restarted at t = 0");
+    match &app.sim.controller {
+        Controller::Proposed(p) => assert_eq!(p.critic1.net.n_hidden(), 10),
+        Controller::Lit(_) => panic!("proposed expected"),
+    }
+    let notice = app.notice.clone().unwrap_or_default();
+    assert!(notice.contains("reset"), "{notice}");
+}
