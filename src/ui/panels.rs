@@ -239,7 +239,8 @@ fn run_panel(app: &mut App, ui: &mut egui::Ui) {
         ui.add(egui::DragValue::new(&mut app.draft.seed))
             .labelled_by(l.id)
             .on_hover_text("The run's one RNG seed (applies at reset)");
-        ui.checkbox(&mut app.follow_camera, "follow robot");
+        ui.checkbox(&mut app.follow_camera, "follow robot")
+            .on_hover_text("Camera follows the robot (else it fits every task's path)");
     });
     if !app.adapter.is_empty() {
         ui.label(RichText::new(format!("graphics: {}", graphics_api(&app.adapter))).small())
@@ -425,7 +426,12 @@ fn tuning_panel(app: &mut App, ui: &mut egui::Ui) {
         let pending = d.critic.neurons != app.scenario.critic.neurons
             || d.actor.neurons != app.scenario.actor.neurons
             || d.identifier.neurons != app.scenario.identifier.neurons;
-        if pending && ui.button("Apply sizes and reset").clicked() {
+        if pending
+            && ui
+                .button("Apply sizes and reset")
+                .on_hover_text("New networks need a new run: restarts at t = 0")
+                .clicked()
+        {
             app.reset();
         }
     });
@@ -442,7 +448,8 @@ fn reference_editor(ui: &mut egui::Ui, spec: &mut ReferenceSpec) {
     let mut pick = current;
     ui.horizontal(|ui| {
         for (i, k) in kinds.iter().enumerate() {
-            ui.selectable_value(&mut pick, i, *k);
+            ui.selectable_value(&mut pick, i, *k)
+                .on_hover_text("The reference r_d(t) of this task (SPEC 2.1); applies at reset");
         }
     });
     if pick != current {
@@ -484,7 +491,10 @@ fn reference_editor(ui: &mut egui::Ui, spec: &mut ReferenceSpec) {
         ui.horizontal(|ui| {
             let l = ui.label(name);
             ui.add(egui::DragValue::new(v).speed(0.01))
-                .labelled_by(l.id);
+                .labelled_by(l.id)
+                .on_hover_text(format!(
+                    "{name} of this task's reference (applies at reset)"
+                ));
         });
     };
     match spec {
@@ -548,7 +558,9 @@ fn tasks_panel(app: &mut App, ui: &mut egui::Ui) {
         for k in 0..n {
             let name = &app.sim.scenario.tasks[k].name;
             let text = format!("Switch to task {} ({name})", k + 1);
-            let b = ui.add_enabled(k != current, egui::Button::new(text));
+            let b = ui
+                .add_enabled(k != current, egui::Button::new(text))
+                .on_hover_text("A live task switch: the reference blends into this task (C², the schedule's blend time); the finished segment stores its Fisher anchor (eq. 30)");
             if b.clicked() {
                 let _ = app.switch_task(k);
             }
@@ -567,12 +579,15 @@ fn tasks_panel(app: &mut App, ui: &mut egui::Ui) {
         for (i, seg) in d.schedule.segments.iter_mut().enumerate() {
             let mut k = seg.task + 1;
             ui.add(egui::DragValue::new(&mut k).range(1..=tasks))
-                .labelled_by(task_l);
+                .labelled_by(task_l)
+                .on_hover_text("Which task runs in this segment");
             seg.task = k - 1;
             ui.add(egui::DragValue::new(&mut seg.start).speed(0.1))
-                .labelled_by(start_l);
+                .labelled_by(start_l)
+                .on_hover_text("Segment start (s): the previous segment's end");
             ui.add(egui::DragValue::new(&mut seg.end).speed(0.1))
-                .labelled_by(end_l);
+                .labelled_by(end_l)
+                .on_hover_text("Segment end (s)");
             if ui
                 .small_button("remove")
                 .on_hover_text("Remove this segment")
@@ -589,7 +604,11 @@ fn tasks_panel(app: &mut App, ui: &mut egui::Ui) {
         d.schedule.segments.remove(i);
     }
     ui.horizontal(|ui| {
-        if ui.button("+ segment").clicked() {
+        if ui
+            .button("+ segment")
+            .on_hover_text("Append a segment after the last one")
+            .clicked()
+        {
             let last = d.schedule.segments.last().cloned();
             if let Some(mut s) = last {
                 let len = s.end - s.start;
@@ -605,7 +624,8 @@ fn tasks_panel(app: &mut App, ui: &mut egui::Ui) {
                 .speed(0.5)
                 .suffix(" s"),
         )
-        .labelled_by(l.id);
+        .labelled_by(l.id)
+        .on_hover_text("Simulated duration (s); the segments must cover it");
     });
     for (i, task) in d.tasks.iter_mut().enumerate() {
         egui::CollapsingHeader::new(format!("Task {}: {}", i + 1, task.name))
@@ -613,7 +633,9 @@ fn tasks_panel(app: &mut App, ui: &mut egui::Ui) {
             .show(ui, |ui| {
                 ui.horizontal(|ui| {
                     let l = ui.label("name");
-                    ui.text_edit_singleline(&mut task.name).labelled_by(l.id);
+                    ui.text_edit_singleline(&mut task.name)
+                        .labelled_by(l.id)
+                        .on_hover_text("The task's name in outputs");
                 });
                 reference_editor(ui, &mut task.reference);
             });
@@ -624,10 +646,20 @@ fn tasks_panel(app: &mut App, ui: &mut egui::Ui) {
         || app.draft.seed != app.scenario.seed;
     if pending {
         ui.horizontal(|ui| {
-            if ui.button("Apply and reset").clicked() {
+            if ui
+                .button("Apply and reset")
+                .on_hover_text(
+                    "Restart at t = 0 with the edited tasks, schedule, duration and seed",
+                )
+                .clicked()
+            {
                 app.reset();
             }
-            if ui.button("Discard").clicked() {
+            if ui
+                .button("Discard")
+                .on_hover_text("Forget the draft edits")
+                .clicked()
+            {
                 app.draft = app.scenario.clone();
             }
         });
@@ -682,24 +714,37 @@ fn export_panel(app: &mut App, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
             let l = ui.label("folder");
             ui.text_edit_singleline(&mut app.export_dir)
-                .labelled_by(l.id);
+                .labelled_by(l.id)
+                .on_hover_text("Folder the exports are written to");
         });
         ui.horizontal(|ui| {
-            if ui.button("Scenario TOML").clicked() {
+            if ui
+                .button("Scenario TOML")
+                .on_hover_text("The scenario with every live edit and its step: `safe-lirl run` replays it exactly")
+                .clicked()
+            {
                 let r = app.write_scenario_export();
                 app.notice = Some(match r {
                     Ok(p) => format!("wrote {}", p.display()),
                     Err(e) => format!("export failed: {e}"),
                 });
             }
-            if ui.button("Trace CSV").clicked() {
+            if ui
+                .button("Trace CSV")
+                .on_hover_text("The recorded samples of this run (the columns of `run`'s trace.csv)")
+                .clicked()
+            {
                 let r = app.write_trace_export();
                 app.notice = Some(match r {
                     Ok(p) => format!("wrote {}", p.display()),
                     Err(e) => format!("export failed: {e}"),
                 });
             }
-            if ui.button("Screenshot PNG").clicked() {
+            if ui
+                .button("Screenshot PNG")
+                .on_hover_text("The scene at the view's size")
+                .clicked()
+            {
                 let dir = std::path::PathBuf::from(&app.export_dir);
                 let name = format!("scene-t{:08.3}.png", app.sim.time());
                 app.requests.push(Request::Screenshot(dir.join(name)));
@@ -708,12 +753,20 @@ fn export_panel(app: &mut App, ui: &mut egui::Ui) {
     }
     #[cfg(target_arch = "wasm32")]
     ui.horizontal(|ui| {
-        if ui.button("Scenario TOML").clicked() {
+        if ui
+                .button("Scenario TOML")
+                .on_hover_text("The scenario with every live edit and its step: `safe-lirl run` replays it exactly")
+                .clicked()
+            {
             let toml = app.export_scenario().to_toml().into_bytes();
             app.requests
                 .push(Request::Download("scenario.toml".into(), toml));
         }
-        if ui.button("Trace CSV").clicked() {
+        if ui
+                .button("Trace CSV")
+                .on_hover_text("The recorded samples of this run (the columns of `run`'s trace.csv)")
+                .clicked()
+            {
             match crate::output::trace_csv(&app.sim) {
                 Ok(csv) => app
                     .requests
@@ -730,7 +783,7 @@ fn plots_panel(app: &mut App, ui: &mut egui::Ui) {
     ui.horizontal_wrapped(|ui| {
         ui.label("Plots:");
         for (fig, on) in &mut app.plots.shown {
-            ui.checkbox(on, fig.short_name());
+            ui.checkbox(on, fig.short_name()).on_hover_text(fig.title());
         }
     });
     let shown: Vec<Figure> = app
