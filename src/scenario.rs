@@ -60,6 +60,16 @@ impl ControllerKind {
         ControllerKind::NoSvd,
         ControllerKind::Nominal,
     ];
+    /// The live-tunable keys this ablation pins to zero (SPEC 2.2: ablations are settings).
+    pub fn ablated_keys(self) -> &'static [&'static str] {
+        match self {
+            ControllerKind::NoBarrier => &["step1.lambda", "step2.lambda"],
+            ControllerKind::NoLl => &["lifelong.lambda_w", "lifelong.lambda_v"],
+            ControllerKind::NoSvd => &["svd.delta0"],
+            ControllerKind::Proposed | ControllerKind::Lit | ControllerKind::Nominal => &[],
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             ControllerKind::Proposed => "proposed",

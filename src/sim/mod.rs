@@ -77,17 +77,10 @@ pub struct Snapshot {
 pub fn effective_scenario(scenario: &Scenario, kind: ControllerKind) -> Scenario {
     let mut s = scenario.clone();
     s.controller = kind;
-    match kind {
-        ControllerKind::NoBarrier => {
-            s.step1.lambda = 0.0;
-            s.step2.lambda = 0.0;
+    for key in kind.ablated_keys() {
+        if let Some(v) = s.live_value_mut(key) {
+            *v = 0.0;
         }
-        ControllerKind::NoLl => {
-            s.lifelong.lambda_w = 0.0;
-            s.lifelong.lambda_v = 0.0;
-        }
-        ControllerKind::NoSvd => s.svd.delta0 = 0.0,
-        ControllerKind::Proposed | ControllerKind::Lit | ControllerKind::Nominal => {}
     }
     s
 }

@@ -33,16 +33,6 @@ pub const SPEED_RANGE: (f64, f64) = (0.1, 100.0);
 /// Wall time per frame the app may spend stepping (s); beyond it the owed time is dropped.
 pub const STEP_BUDGET_S: f64 = 0.025;
 
-/// Every controller, in the order the Run panel lists them.
-pub const CONTROLLERS: [ControllerKind; 6] = [
-    ControllerKind::Proposed,
-    ControllerKind::Lit,
-    ControllerKind::NoBarrier,
-    ControllerKind::NoLl,
-    ControllerKind::NoSvd,
-    ControllerKind::Nominal,
-];
-
 /// Something the app asks of the window that holds the GPU or the file system.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Request {

@@ -1,7 +1,7 @@
 //! The panels of the interactive simulator: Run, Tuning, Tasks, Readouts, Export, the scene
 //! view and the live plots (the same egui_plot code as the headless figures).
 
-use super::{App, CONTROLLERS, Request, SPEED_RANGE};
+use super::{App, Request, SPEED_RANGE};
 use crate::figures::{self, Figure};
 use crate::scenario::{LIVE_TUNABLES, LiveEdit, ReferenceSpec, Tunable};
 use crate::sim::Status;
@@ -163,7 +163,7 @@ fn controller_combo(ui: &mut egui::Ui, id: &str, current: &mut Option<super::Con
             if id == "Ghost" {
                 ui.selectable_value(current, None, "none");
             }
-            for k in CONTROLLERS {
+            for k in super::ControllerKind::ALL {
                 ui.selectable_value(current, Some(k), k.name());
             }
         });
@@ -355,24 +355,12 @@ fn readouts(app: &App, ui: &mut egui::Ui) {
     .on_hover_text("Integral Bellman errors of steps 1 and 2 (eq. 14, 25)");
 }
 
-/// Whether `kind`'s ablation pins this key (the slider still edits the live value, but the
-/// running controller keeps its ablated setting).
-fn ablated(kind: super::ControllerKind, key: &str) -> bool {
-    use super::ControllerKind as K;
-    match kind {
-        K::NoBarrier => key == "step1.lambda" || key == "step2.lambda",
-        K::NoLl => key.starts_with("lifelong.lambda"),
-        K::NoSvd => key == "svd.delta0",
-        _ => false,
-    }
-}
-
 fn tunable_slider(app: &mut App, ui: &mut egui::Ui, t: &Tunable) {
     let Some(mut v) = app.live.live_value(t.key) else {
         return;
     };
     let before = v;
-    let pinned = ablated(app.kind, t.key);
+    let pinned = app.kind.ablated_keys().contains(&t.key);
     let label = if pinned {
         format!("{} (ablated)", t.label)
     } else {
