@@ -226,7 +226,27 @@ pub struct LiveEdit {
     pub switch_task: Option<usize>,
 }
 
+/// What a [`LiveEdit`] does.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum EditAction<'a> {
+    /// Set a live-tunable key.
+    Set(&'a str, f64),
+    /// Switch to a task now.
+    SwitchTask(usize),
+}
+
 impl LiveEdit {
+    /// Its action, or why it is malformed (neither or both kinds given).
+    pub fn action(&self) -> Result<EditAction<'_>, ScenarioError> {
+        match (&self.set, self.value, self.switch_task) {
+            (Some(key), Some(value), None) => Ok(EditAction::Set(key, value)),
+            (None, None, Some(task)) => Ok(EditAction::SwitchTask(task)),
+            _ => Err(ScenarioError(
+                "a live edit is either `set` and `value`, or `switch_task`".into(),
+            )),
+        }
+    }
+
     /// Set a live-tunable key to `value` at `step`.
     pub fn set(step: usize, key: &str, value: f64) -> LiveEdit {
         LiveEdit {
@@ -733,6 +753,59 @@ pub struct RbfGrid {
     pub width: f64,
 }
 
+/// The live-tunable keys and the fields behind them, as [`Scenario::live_value`] and
+/// [`Scenario::live_value_mut`] (one table for both).
+macro_rules! live_fields {
+    ($($key:literal => $($field:ident).+),* $(,)?) => {
+        impl Scenario {
+            /// The field behind a live-tunable key ([`LIVE_TUNABLES`]); `None` for any other.
+            pub fn live_value_mut(&mut self, key: &str) -> Option<&mut f64> {
+                Some(match key {
+                    $($key => &mut self.$($field).+,)*
+                    _ => return None,
+                })
+            }
+
+            /// The current value of a live-tunable key.
+            pub fn live_value(&self, key: &str) -> Option<f64> {
+                Some(match key {
+                    $($key => self.$($field).+,)*
+                    _ => return None,
+                })
+            }
+        }
+    };
+}
+
+live_fields! {
+    "step1.lambda" => step1.lambda,
+    "step2.lambda" => step2.lambda,
+    "step1.gamma" => step1.gamma,
+    "step2.gamma" => step2.gamma,
+    "step1.q" => step1.q,
+    "step1.r" => step1.r,
+    "step2.q" => step2.q,
+    "step2.r" => step2.r,
+    "critic.beta_w" => critic.beta_w,
+    "critic.beta_v" => critic.beta_v,
+    "critic.leak_w" => critic.leak_w,
+    "critic.leak_v" => critic.leak_v,
+    "actor.beta_w" => actor.beta_w,
+    "actor.beta_v" => actor.beta_v,
+    "actor.leak_w" => actor.leak_w,
+    "actor.leak_v" => actor.leak_v,
+    "lifelong.lambda_w" => lifelong.lambda_w,
+    "lifelong.lambda_v" => lifelong.lambda_v,
+    "svd.delta0" => svd.delta0,
+    "method.window" => method.window,
+    "constraints.tube1.initial" => constraints.tube1.initial,
+    "constraints.tube1.final" => constraints.tube1.r#final,
+    "constraints.tube1.rate" => constraints.tube1.rate,
+    "constraints.tube2.initial" => constraints.tube2.initial,
+    "constraints.tube2.final" => constraints.tube2.r#final,
+    "constraints.tube2.rate" => constraints.tube2.rate,
+}
+
 impl Scenario {
     /// The built-in default scenario.
     pub fn paper() -> Scenario {
@@ -777,64 +850,25 @@ impl Scenario {
         toml::to_string(self).expect("a scenario always serializes")
     }
 
-    /// The field behind a live-tunable key ([`LIVE_TUNABLES`]); `None` for any other key.
-    pub fn live_value_mut(&mut self, key: &str) -> Option<&mut f64> {
-        let c = &mut self.constraints;
-        Some(match key {
-            "step1.lambda" => &mut self.step1.lambda,
-            "step2.lambda" => &mut self.step2.lambda,
-            "step1.gamma" => &mut self.step1.gamma,
-            "step2.gamma" => &mut self.step2.gamma,
-            "step1.q" => &mut self.step1.q,
-            "step1.r" => &mut self.step1.r,
-            "step2.q" => &mut self.step2.q,
-            "step2.r" => &mut self.step2.r,
-            "critic.beta_w" => &mut self.critic.beta_w,
-            "critic.beta_v" => &mut self.critic.beta_v,
-            "critic.leak_w" => &mut self.critic.leak_w,
-            "critic.leak_v" => &mut self.critic.leak_v,
-            "actor.beta_w" => &mut self.actor.beta_w,
-            "actor.beta_v" => &mut self.actor.beta_v,
-            "actor.leak_w" => &mut self.actor.leak_w,
-            "actor.leak_v" => &mut self.actor.leak_v,
-            "lifelong.lambda_w" => &mut self.lifelong.lambda_w,
-            "lifelong.lambda_v" => &mut self.lifelong.lambda_v,
-            "svd.delta0" => &mut self.svd.delta0,
-            "method.window" => &mut self.method.window,
-            "constraints.tube1.initial" => &mut c.tube1.initial,
-            "constraints.tube1.final" => &mut c.tube1.r#final,
-            "constraints.tube1.rate" => &mut c.tube1.rate,
-            "constraints.tube2.initial" => &mut c.tube2.initial,
-            "constraints.tube2.final" => &mut c.tube2.r#final,
-            "constraints.tube2.rate" => &mut c.tube2.rate,
-            _ => return None,
-        })
-    }
-
-    /// The current value of a live-tunable key.
-    pub fn live_value(&self, key: &str) -> Option<f64> {
-        self.clone().live_value_mut(key).map(|v| *v)
-    }
-
     /// Set a live-tunable key, keeping the scenario valid: an unknown key or a value the
     /// validation refuses leaves the scenario unchanged and says why in one line. (The
     /// initial-state check is not repeated: a live edit happens after t = 0.)
     pub fn set_live(&mut self, key: &str, value: f64) -> Result<(), ScenarioError> {
-        let mut next = self.clone();
-        let Some(slot) = next.live_value_mut(key) else {
+        let Some(slot) = self.live_value_mut(key) else {
             return Err(err(
                 key,
                 value,
                 "is not a live-tunable key (see LIVE_TUNABLES)",
             ));
         };
-        *slot = value;
-        next.edits.clear();
-        next.validate_fields()?;
-        let edits = std::mem::take(&mut self.edits);
-        *self = next;
-        self.edits = edits;
-        Ok(())
+        let old = std::mem::replace(slot, value);
+        let checked = self.validate_fields();
+        if checked.is_err()
+            && let Some(slot) = self.live_value_mut(key)
+        {
+            *slot = old;
+        }
+        checked
     }
 
     /// Number of steps in the IRL window.
@@ -876,19 +910,19 @@ impl Scenario {
                 ));
             }
             prev = e.step;
-            match (&e.set, e.value, e.switch_task) {
-                (Some(key), Some(value), None) => replay
+            match e.action() {
+                Ok(EditAction::Set(key, value)) => replay
                     .set_live(key, value)
                     .map_err(|x| ScenarioError(format!("{f}: {}", x.0)))?,
-                (None, None, Some(task)) if task < self.tasks.len() => {}
-                (None, None, Some(task)) => {
+                Ok(EditAction::SwitchTask(task)) if task < self.tasks.len() => {}
+                Ok(EditAction::SwitchTask(task)) => {
                     return Err(err(
                         &format!("{f}.switch_task"),
                         task,
                         &format!("must name a task 0..{}", self.tasks.len()),
                     ));
                 }
-                _ => {
+                Err(_) => {
                     return Err(ScenarioError(format!(
                         "field `{f}`: give either `set` and `value`, or `switch_task`"
                     )));
@@ -1323,4 +1357,26 @@ pub fn apply_set(doc: &mut toml::Table, set: &str) -> Result<(), ScenarioError> 
     }
     *cur = value;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_live_tunable_has_a_field_and_set_live_keeps_the_scenario_valid() {
+        let mut s = Scenario::paper();
+        for t in LIVE_TUNABLES {
+            let v = s.live_value(t.key).unwrap_or_else(|| panic!("{}", t.key));
+            assert_eq!(s.live_value_mut(t.key).map(|x| *x), Some(v), "{}", t.key);
+        }
+        assert_eq!(s.live_value("seed"), None);
+        s.set_live("step1.lambda", 0.3).unwrap();
+        assert_eq!(s.step1.lambda, 0.3);
+        let before = s.clone();
+        let e = s.set_live("step1.lambda", -1.0).unwrap_err().to_string();
+        assert!(e.contains("step1.lambda") && e.contains("-1"), "{e}");
+        assert_eq!(s, before, "a refused value leaves the scenario unchanged");
+        assert!(s.set_live("seed", 2.0).is_err());
+    }
 }

@@ -27,7 +27,7 @@ pub mod reference;
 pub mod svd;
 pub mod trace;
 
-use crate::scenario::{ControllerKind, LiveEdit, OnViolation, Scenario, ScenarioError};
+use crate::scenario::{ControllerKind, EditAction, LiveEdit, OnViolation, Scenario, ScenarioError};
 use barrier::TubeGenerator;
 use controller::{Command, Controller, StepInput};
 use identifier::Identifier;
@@ -209,15 +209,15 @@ impl Simulation {
             step: self.step_index,
             ..edit.clone()
         };
-        match (&edit.set, edit.value, edit.switch_task) {
-            (Some(key), Some(value), None) => {
+        match edit.action()? {
+            EditAction::Set(key, value) => {
                 self.scenario.set_live(key, value)?;
                 self.scenario = effective_scenario(&self.scenario, self.kind);
                 self.controller.retune(&self.scenario);
                 self.tube1 = TubeGenerator::from(&self.scenario.constraints.tube1);
                 self.tube2 = TubeGenerator::from(&self.scenario.constraints.tube2);
             }
-            (None, None, Some(task)) => {
+            EditAction::SwitchTask(task) => {
                 if task >= self.scenario.tasks.len() {
                     return Err(ScenarioError(format!(
                         "switch_task = {task}: must name a task 0..{}",
@@ -229,11 +229,6 @@ impl Simulation {
                         "switch_task = {task}: already the current task, or the run is over"
                     )));
                 }
-            }
-            _ => {
-                return Err(ScenarioError(
-                    "a live edit is either `set` and `value`, or `switch_task`".into(),
-                ));
             }
         }
         self.edits.push(now);

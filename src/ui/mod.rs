@@ -15,7 +15,7 @@ pub mod scene_view;
 
 use crate::render::Scene;
 use crate::render::from_trace::RunScene;
-use crate::scenario::{ControllerKind, LiveEdit, Scenario, ScenarioError};
+use crate::scenario::{ControllerKind, EditAction, LiveEdit, Scenario, ScenarioError};
 use crate::sim::{Simulation, Status};
 
 /// The live trace keeps at most this many samples (it halves its resolution when full), so the
@@ -147,7 +147,6 @@ impl App {
         match next.validate() {
             Ok(()) => {
                 self.scenario = next.clone();
-                self.live = next.clone();
                 self.draft = next;
                 self.restart();
                 self.notice = Some("reset: t = 0 with the current settings".into());
@@ -202,7 +201,7 @@ impl App {
                 if let Some(g) = &mut self.ghost {
                     let _ = g.apply(&edit);
                 }
-                if let (Some(key), Some(value)) = (&edit.set, edit.value) {
+                if let Ok(EditAction::Set(key, value)) = edit.action() {
                     let _ = self.live.set_live(key, value);
                 }
             }
