@@ -2,6 +2,7 @@
 //! browser build. Each frame: advance the simulation clock, run the egui panels, draw the scene
 //! into its texture, draw egui onto the surface, present.
 
+use crate::render::gpu::{encode_egui, upload_egui_textures};
 use crate::render::{GpuContext, no_adapter_message};
 use crate::ui::App;
 use crate::ui::scene_view::SceneView;
@@ -274,38 +275,21 @@ impl Runner {
             &mut self.app,
             ppp,
         );
-        // Order across ids does not matter; within an id the deltas are applied in order.
-        #[allow(clippy::iter_over_hash_type)]
-        for (id, deltas) in &output.textures_delta.set {
-            for delta in deltas {
-                g.egui_renderer.update_texture(device, queue, *id, delta);
-            }
-        }
+        upload_egui_textures(&mut g.egui_renderer, device, queue, &output.textures_delta);
         let screen = egui_wgpu::ScreenDescriptor {
             size_in_pixels: [g.config.width, g.config.height],
             pixels_per_point: ppp,
         };
-        let user = g
-            .egui_renderer
-            .update_buffers(device, queue, &mut encoder, &prims, &screen);
-        {
-            let mut pass = encoder
-                .begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("egui"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    ..Default::default()
-                })
-                .forget_lifetime();
-            g.egui_renderer.render(&mut pass, &prims, &screen);
-        }
+        let user = encode_egui(
+            &mut g.egui_renderer,
+            device,
+            queue,
+            &mut encoder,
+            &view,
+            wgpu::Color::BLACK,
+            &prims,
+            &screen,
+        );
         queue.submit(user.into_iter().chain([encoder.finish()]));
         g.window.pre_present_notify();
         queue.present(frame);

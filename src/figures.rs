@@ -8,6 +8,7 @@
 use egui::{Color32, Stroke};
 use egui_plot::{Corner, Legend, Line, LineStyle, Plot, PlotPoints, Points, VLine};
 
+use crate::render::gpu::{encode_egui, upload_egui_textures};
 use crate::render::{GpuContext, Offscreen, RenderError, encode_png};
 use crate::sim::trace::{Sample, Trace};
 
@@ -476,14 +477,7 @@ impl FigureRenderer {
         };
 
         for d in &deltas {
-            // Order across ids does not matter; within an id the deltas are applied in order.
-            #[allow(clippy::iter_over_hash_type)]
-            for (id, images) in &d.set {
-                for image in images {
-                    self.renderer
-                        .update_texture(&gpu.device, &gpu.queue, *id, image);
-                }
-            }
+            upload_egui_textures(&mut self.renderer, &gpu.device, &gpu.queue, d);
         }
         let ppp = output.pixels_per_point;
         let prims = ctx.tessellate(output.shapes, ppp);
@@ -496,31 +490,16 @@ impl FigureRenderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("figure"),
             });
-        let user = self.renderer.update_buffers(
+        let user = encode_egui(
+            &mut self.renderer,
             &gpu.device,
             &gpu.queue,
             &mut encoder,
+            target.view(),
+            wgpu::Color::WHITE,
             &prims,
             &screen_desc,
         );
-        {
-            let mut pass = encoder
-                .begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("figure pass"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: target.view(),
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    ..Default::default()
-                })
-                .forget_lifetime();
-            self.renderer.render(&mut pass, &prims, &screen_desc);
-        }
         let rgba = target.submit_and_read(&gpu.device, &gpu.queue, encoder, user)?;
         for d in &deltas {
             for id in &d.free {

@@ -47,6 +47,56 @@ pub enum RenderError {
     Png(String),
 }
 
+/// Upload egui's new and changed textures (`delta.set`) to `renderer`. (Freeing `delta.free`
+/// is the caller's, after the frame that still uses them is submitted.)
+pub fn upload_egui_textures(
+    renderer: &mut egui_wgpu::Renderer,
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    delta: &egui::TexturesDelta,
+) {
+    // Order across ids does not matter; within an id the deltas are applied in order.
+    #[allow(clippy::iter_over_hash_type)]
+    for (id, images) in &delta.set {
+        for image in images {
+            renderer.update_texture(device, queue, *id, image);
+        }
+    }
+}
+
+/// Record egui's tessellated `prims` into `encoder`, drawn onto `view` cleared to `clear`.
+/// Returns the renderer's own command buffers, to submit before `encoder`.
+#[allow(clippy::too_many_arguments)]
+pub fn encode_egui(
+    renderer: &mut egui_wgpu::Renderer,
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    encoder: &mut wgpu::CommandEncoder,
+    view: &wgpu::TextureView,
+    clear: wgpu::Color,
+    prims: &[egui::ClippedPrimitive],
+    screen: &egui_wgpu::ScreenDescriptor,
+) -> Vec<wgpu::CommandBuffer> {
+    let user = renderer.update_buffers(device, queue, encoder, prims, screen);
+    let mut pass = encoder
+        .begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("egui"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(clear),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            ..Default::default()
+        })
+        .forget_lifetime();
+    renderer.render(&mut pass, prims, screen);
+    user
+}
+
 /// The one-line message shown when no wgpu adapter exists (`detail` is wgpu's reason).
 pub fn no_adapter_message(detail: &str) -> String {
     let detail = detail.replace(['\n', '\r'], " ");
