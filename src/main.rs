@@ -197,6 +197,20 @@ fn simulate(scenario: &Scenario, kind: ControllerKind) -> (Simulation, Summary) 
     (sim, summary)
 }
 
+/// Run each of `kinds` on `scenario`, one thread each, in the order given.
+fn simulate_all(scenario: &Scenario, kinds: &[ControllerKind]) -> Vec<(Simulation, Summary)> {
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = kinds
+            .iter()
+            .map(|&kind| scope.spawn(move || simulate(scenario, kind)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("a simulation thread panicked"))
+            .collect()
+    })
+}
+
 fn run(args: &RunArgs) -> Result<u8, Failure> {
     let scenario = load(&args.common)?;
     let kind = match &args.controller {
@@ -291,19 +305,7 @@ fn exit_for(sim: &Simulation) -> u8 {
 
 fn compare(args: &CommonArgs) -> Result<u8, Failure> {
     let scenario = load(args)?;
-    let results: Vec<(Simulation, Summary)> = std::thread::scope(|scope| {
-        let handles: Vec<_> = ControllerKind::ALL
-            .iter()
-            .map(|&kind| {
-                let scenario = &scenario;
-                scope.spawn(move || simulate(scenario, kind))
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().expect("a simulation thread panicked"))
-            .collect()
-    });
+    let results = simulate_all(&scenario, &ControllerKind::ALL);
     let mut code = 0;
     for (sim, summary) in &results {
         let dir = args.out.join(sim.kind.name());
@@ -411,19 +413,7 @@ mod render {
                     .collect::<Vec<_>>(),
             );
         }
-        let runs: Vec<(Simulation, Summary)> = std::thread::scope(|scope| {
-            let handles: Vec<_> = kinds
-                .iter()
-                .map(|&k| {
-                    let s = &scenario;
-                    scope.spawn(move || simulate(s, k))
-                })
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().expect("a simulation thread panicked"))
-                .collect()
-        });
+        let runs = simulate_all(&scenario, &kinds);
         let code = runs.iter().map(|(sim, _)| exit_for(sim)).max().unwrap_or(0);
         let out = &common.out;
         let fig_dir = out.join("figures");
