@@ -85,7 +85,11 @@ impl Runner {
             self.sim_start,
             self.app.sim.time(),
             (self.app.sim.time() - self.sim_start) / wall,
-            self.app.adapter
+            self.app
+                .adapter
+                .as_ref()
+                .map(crate::render::gpu::adapter_summary)
+                .unwrap_or_default()
         ))
     }
 
@@ -334,10 +338,10 @@ impl ApplicationHandler<UserEvent> for Runner {
     fn user_event(&mut self, event_loop: &ActiveEventLoop, event: UserEvent) {
         match event {
             UserEvent::Gfx(Ok(g)) => {
-                self.app.adapter = g.gpu.adapter_summary();
+                self.app.adapter = Some(g.gpu.adapter.get_info());
                 self.opened = Some(web_time::Instant::now());
                 self.sim_start = self.app.sim.time();
-                log::info!("window on {}", self.app.adapter);
+                log::info!("window on {}", g.gpu.adapter_summary());
                 g.window.request_redraw();
                 self.gfx = Some(g);
             }

@@ -24,38 +24,53 @@ const ESCAPE: &AsciiSet = &CONTROLS
     .add(b'{')
     .add(b'}');
 
+/// The built-in scenario a link starts from: a fragment lists only what differs from it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Base {
+    pub name: String,
+    pub scenario: Scenario,
+}
+
+impl Base {
+    /// The built-in scenario `name`, if there is one.
+    pub fn builtin(name: &str) -> Option<Base> {
+        let scenario = Scenario::from_toml_str(scenario::builtin(name)?, &[]).ok()?;
+        Some(Base {
+            name: name.to_string(),
+            scenario,
+        })
+    }
+
+    /// The fragment (without `#`) for `live` (a scenario derived from this base) and
+    /// `controller`.
+    pub fn fragment(&self, live: &Scenario, controller: ControllerKind) -> String {
+        let reference = &self.scenario;
+        let mut parts = vec![format!("scenario={}", enc(&self.name))];
+        if reference.seed != live.seed {
+            parts.push(format!("seed={}", live.seed));
+        }
+        if reference.controller != controller {
+            parts.push(format!("controller={}", controller.name()));
+        }
+        for t in LIVE_TUNABLES {
+            if let Some(v) = live.live_value(t.key)
+                && Some(v) != reference.live_value(t.key)
+            {
+                parts.push(format!("{}={}", t.key, v));
+            }
+        }
+        parts.join("&")
+    }
+}
+
 /// What a fragment configures.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Shared {
     /// The built-in scenario it starts from.
-    pub base: String,
+    pub base: Base,
     /// The scenario with the fragment's values applied (validated).
     pub scenario: Scenario,
     pub controller: ControllerKind,
-}
-
-/// The fragment (without `#`) for `live` (a scenario derived from the built-in `base`) and
-/// `controller`: only what differs from `base` is written.
-pub fn fragment(base: &str, live: &Scenario, controller: ControllerKind) -> String {
-    let reference = scenario::builtin(base).and_then(|t| Scenario::from_toml_str(t, &[]).ok());
-    let mut parts = vec![format!("scenario={}", enc(base))];
-    let default_seed = reference.as_ref().map(|r| r.seed);
-    if default_seed != Some(live.seed) {
-        parts.push(format!("seed={}", live.seed));
-    }
-    if reference.as_ref().map(|r| r.controller) != Some(controller) {
-        parts.push(format!("controller={}", controller.name()));
-    }
-    for t in LIVE_TUNABLES {
-        let v = live.live_value(t.key);
-        let r = reference.as_ref().and_then(|r| r.live_value(t.key));
-        if let Some(v) = v
-            && Some(v) != r
-        {
-            parts.push(format!("{}={}", t.key, v));
-        }
-    }
-    parts.join("&")
 }
 
 fn enc(s: &str) -> String {
@@ -103,6 +118,8 @@ pub fn parse(fragment: &str) -> Result<Shared, ScenarioError> {
     }
     let text = scenario::builtin(&base).unwrap_or(scenario::PAPER_TOML);
     let scenario = Scenario::from_toml_str(text, &sets)?;
+    let base = Base::builtin(&base)
+        .ok_or_else(|| ScenarioError(format!("link: built-in scenario `{base}` is invalid")))?;
     Ok(Shared {
         controller: controller.unwrap_or(scenario.controller),
         base,
@@ -120,7 +137,8 @@ mod tests {
         s.seed = 7;
         s.set_live("step1.lambda", 0.3).unwrap();
         s.set_live("constraints.tube1.rate", 0.125).unwrap();
-        let f = fragment("paper", &s, ControllerKind::Lit);
+        let paper = Base::builtin("paper").unwrap();
+        let f = paper.fragment(&s, ControllerKind::Lit);
         assert_eq!(
             f,
             "scenario=paper&seed=7&controller=lit&step1.lambda=0.3&constraints.tube1.rate=0.125"
@@ -129,7 +147,7 @@ mod tests {
         assert_eq!(back.controller, ControllerKind::Lit);
         assert_eq!(back.scenario, s);
         assert_eq!(
-            fragment("paper", &Scenario::paper(), ControllerKind::Proposed),
+            paper.fragment(&Scenario::paper(), ControllerKind::Proposed),
             "scenario=paper"
         );
         assert_eq!(parse("").unwrap().scenario, Scenario::paper());
@@ -139,7 +157,7 @@ mod tests {
     fn escaped_values_and_other_keys_are_set_overrides() {
         let f = "scenario=forgetting&tasks.1.reference=%7Bkind%3D%22line%22%2Cstart%3D%5B0%2C0%5D%2Cheading%3D0%2Cspeed%3D0.5%7D";
         let s = parse(f).unwrap();
-        assert_eq!(s.base, "forgetting");
+        assert_eq!(s.base.name, "forgetting");
         assert!(matches!(
             s.scenario.tasks[1].reference,
             scenario::ReferenceSpec::Line { .. }

@@ -14,6 +14,8 @@ use wasm_bindgen::prelude::*;
 const CANVAS_ID: &str = "safe-lirl";
 
 thread_local! {
+    /// The built-in scenario the page's link derives from (set at start).
+    static BASE: RefCell<Option<share::Base>> = const { RefCell::new(None) };
     /// The fragment last written to the address bar.
     static LAST_FRAGMENT: RefCell<String> = const { RefCell::new(String::new()) };
 }
@@ -49,15 +51,11 @@ pub fn show_error(message: &str) {
     web_sys::console::error_1(&JsValue::from_str(&format!("safe-lirl: error: {message}")));
 }
 
-/// Which browser graphics API the adapter summary names.
-fn backend(adapter: &str) -> &'static str {
-    if adapter.contains("BrowserWebGpu") {
-        "WebGPU"
-    } else if adapter.contains("Gl") {
-        "WebGL2"
-    } else {
-        "starting"
-    }
+/// The graphics API in use, or "starting" before the GPU is up.
+fn backend(app: &App) -> &'static str {
+    app.adapter
+        .as_ref()
+        .map_or("starting", |i| crate::render::gpu::graphics_api(i.backend))
 }
 
 /// After each frame: the status line, the first-frame report, downloads, the link.
@@ -66,7 +64,7 @@ pub fn after_frame(app: &mut App, frames: u64) {
         hide("loading");
         web_sys::console::log_1(&JsValue::from_str(&format!(
             "safe-lirl: first frame on {}",
-            backend(&app.adapter)
+            backend(app)
         )));
     }
     let sim = &app.sim;
@@ -83,8 +81,8 @@ pub fn after_frame(app: &mut App, frames: u64) {
         "playing": app.playing,
         "diverged": matches!(sim.status, Status::Diverged { .. }),
         "violations": sim.metrics.whole.violations,
-        "backend": backend(&app.adapter),
-        "adapter": app.adapter,
+        "backend": backend(app),
+        "adapter": app.adapter.as_ref().map(crate::render::gpu::adapter_summary),
         "real_time_factor": app.real_time_factor,
     });
     set_text("status", &status.to_string());
@@ -97,7 +95,13 @@ pub fn after_frame(app: &mut App, frames: u64) {
             }
         }
     }
-    let fragment = share::fragment(&app.base_name, &app.live, app.kind);
+    let Some(fragment) = BASE.with(|b| {
+        b.borrow()
+            .as_ref()
+            .map(|base| base.fragment(&app.live, app.kind))
+    }) else {
+        return;
+    };
     let changed = LAST_FRAGMENT.with(|last| {
         let mut last = last.borrow_mut();
         let changed = *last != fragment;
@@ -134,7 +138,7 @@ pub fn start() {
     match share::parse(&hash) {
         Ok(shared) => {
             let mut app = App::new(shared.scenario, shared.controller);
-            app.base_name = shared.base;
+            BASE.with(|b| *b.borrow_mut() = Some(shared.base));
             app.playing = true;
             if let Err(e) = crate::app::run_web(app) {
                 show_error(&e);

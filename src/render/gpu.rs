@@ -182,8 +182,25 @@ impl GpuContext {
 
     /// "name (backend, device type)" of the adapter, for logs and reports.
     pub fn adapter_summary(&self) -> String {
-        let i = self.adapter.get_info();
-        format!("{} ({:?}, {:?})", i.name, i.backend, i.device_type)
+        adapter_summary(&self.adapter.get_info())
+    }
+}
+
+/// "name (backend, device type)" of an adapter.
+pub fn adapter_summary(info: &wgpu::AdapterInfo) -> String {
+    format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type)
+}
+
+/// The graphics API a backend is, by name (in the browser, `Gl` is WebGL2).
+pub fn graphics_api(backend: wgpu::Backend) -> &'static str {
+    match backend {
+        wgpu::Backend::BrowserWebGpu => "WebGPU",
+        wgpu::Backend::Gl if cfg!(target_arch = "wasm32") => "WebGL2",
+        wgpu::Backend::Gl => "OpenGL",
+        wgpu::Backend::Vulkan => "Vulkan",
+        wgpu::Backend::Metal => "Metal",
+        wgpu::Backend::Dx12 => "Direct3D 12",
+        wgpu::Backend::Noop => "no-op",
     }
 }
 

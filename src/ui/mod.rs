@@ -83,12 +83,10 @@ pub struct App {
     pub requests: Vec<Request>,
     /// Where exports go (native).
     pub export_dir: String,
-    /// The graphics adapter in use, shown in the Run panel.
-    pub adapter: String,
+    /// The graphics adapter in use (once the window has one), shown in the Run panel.
+    pub adapter: Option<wgpu::AdapterInfo>,
     /// Which live plots are shown.
     pub plots: panels::PlotChoice,
-    /// The built-in scenario this one derives from (for shareable links).
-    pub base_name: String,
     run_scene: Option<(f32, RunScene)>,
 }
 
@@ -117,9 +115,8 @@ impl App {
             scene_size_px: [1, 1],
             requests: Vec::new(),
             export_dir: "safe-lirl-export".into(),
-            adapter: String::new(),
+            adapter: None,
             plots: panels::PlotChoice::default(),
-            base_name: "paper".into(),
             run_scene: None,
         }
     }

@@ -242,34 +242,10 @@ fn run_panel(app: &mut App, ui: &mut egui::Ui) {
         ui.checkbox(&mut app.follow_camera, "follow robot")
             .on_hover_text("Camera follows the robot (else it fits every task's path)");
     });
-    if !app.adapter.is_empty() {
-        ui.label(RichText::new(format!("graphics: {}", graphics_api(&app.adapter))).small())
-            .on_hover_text(&app.adapter);
-    }
-}
-
-/// The graphics API in use, by name (the browser build picks WebGPU, else WebGL2).
-fn graphics_api(adapter: &str) -> String {
-    let api = if adapter.contains("BrowserWebGpu") {
-        "WebGPU"
-    } else if cfg!(target_arch = "wasm32") && adapter.contains("Gl") {
-        "WebGL2"
-    } else if adapter.contains("Vulkan") {
-        "Vulkan"
-    } else if adapter.contains("Metal") {
-        "Metal"
-    } else if adapter.contains("Dx12") {
-        "Direct3D 12"
-    } else if adapter.contains("Gl") {
-        "OpenGL"
-    } else {
-        ""
-    };
-    let name = adapter.split(" (").next().unwrap_or(adapter);
-    if api.is_empty() {
-        adapter.to_string()
-    } else {
-        format!("{api} on {name}")
+    if let Some(info) = &app.adapter {
+        let api = crate::render::gpu::graphics_api(info.backend);
+        ui.label(RichText::new(format!("graphics: {api} on {}", info.name)).small())
+            .on_hover_text(crate::render::gpu::adapter_summary(info));
     }
 }
 
