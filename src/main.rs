@@ -494,7 +494,7 @@ mod render {
                     break;
                 };
                 let rgba = frames
-                    .render(gpu, &scene.frame(&sim.trace, idx))
+                    .render(gpu, &scene.frame(&sim.trace, idx, f64::INFINITY))
                     .map_err(|e| Failure {
                         code: 1,
                         message: e.to_string(),
@@ -538,7 +538,7 @@ mod render {
                 break;
             };
             let mut rgba = frames
-                .render(gpu, &scene.frame(&sim.trace, idx))
+                .render(gpu, &scene.frame(&sim.trace, idx, f64::INFINITY))
                 .map_err(|e| Failure {
                     code: 1,
                     message: e.to_string(),

@@ -123,8 +123,9 @@ impl RunScene {
         self.camera
     }
 
-    /// The scene at recorded sample `index` of `trace`.
-    pub fn frame(&self, trace: &Trace, index: usize) -> Scene {
+    /// The scene at recorded sample `index` of `trace`, with the trail of the last
+    /// `trail_seconds` (`f64::INFINITY`: the whole run so far).
+    pub fn frame(&self, trace: &Trace, index: usize, trail_seconds: f64) -> Scene {
         let s = &trace.samples[index];
         let mut scene = Scene::new(self.camera);
         scene.grid = Some(Grid { spacing: 1.0 });
@@ -136,10 +137,7 @@ impl RunScene {
             .filter(|(k, _)| *k != s.task)
             .map(|(_, p)| p.clone())
             .collect();
-        scene.trail = trace.samples[..=index]
-            .iter()
-            .map(|s| vec2(s.x as f32, s.y as f32))
-            .collect();
+        scene.trail = trail(&trace.samples[..=index], s.t - trail_seconds);
         scene.tube = Some(Tube {
             centreline: self.tube_centreline(s.task, s.t),
             kappa1: s.kappa1 as f32,
@@ -166,6 +164,15 @@ impl RunScene {
         scene.task_switches = self.switches.clone();
         scene
     }
+}
+
+/// The positions of the samples recorded at or after time `since` (m).
+pub fn trail(samples: &[Sample], since: f64) -> Vec<Vec2> {
+    let from = samples.partition_point(|s| s.t < since);
+    samples[from..]
+        .iter()
+        .map(|s| vec2(s.x as f32, s.y as f32))
+        .collect()
 }
 
 /// The recorded sample nearest to time `t`.

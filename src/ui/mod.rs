@@ -324,16 +324,8 @@ impl App {
         let Some(last) = trace.samples.len().checked_sub(1) else {
             return Scene::new(rs.camera());
         };
-        let mut scene = rs.frame(trace, last);
+        let mut scene = rs.frame(trace, last, TRAIL_SECONDS);
         let since = trace.samples[last].t - TRAIL_SECONDS;
-        let recent = |samples: &[crate::sim::trace::Sample]| {
-            let from = samples.partition_point(|s| s.t < since);
-            samples[from..]
-                .iter()
-                .map(|s| glam::vec2(s.x as f32, s.y as f32))
-                .collect::<Vec<_>>()
-        };
-        scene.trail = recent(&trace.samples);
         if let Some(g) = &self.ghost
             && let Some(gs) = g.trace.samples.last()
         {
@@ -343,7 +335,7 @@ impl App {
                 gs.psi as f32,
                 0.3,
             ));
-            scene.ghost_trail = recent(&g.trace.samples);
+            scene.ghost_trail = crate::render::from_trace::trail(&g.trace.samples, since);
         }
         if self.follow_camera
             && let Some(robot) = &scene.robot
