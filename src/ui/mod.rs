@@ -352,25 +352,29 @@ impl App {
     }
 }
 
-#[cfg(not(target_arch = "wasm32"))]
 impl App {
-    fn export_path(&self, name: &str) -> anyhow::Result<std::path::PathBuf> {
-        let dir = std::path::PathBuf::from(&self.export_dir);
-        std::fs::create_dir_all(&dir)?;
-        Ok(dir.join(name))
-    }
-
-    /// Write [`App::export_scenario`] as `scenario.toml` into the export folder.
-    pub fn write_scenario_export(&self) -> anyhow::Result<std::path::PathBuf> {
-        let path = self.export_path("scenario.toml")?;
-        std::fs::write(&path, self.export_scenario().to_toml())?;
-        Ok(path)
-    }
-
-    /// Write the main run's (bounded) trace as `trace.csv` into the export folder.
-    pub fn write_trace_export(&self) -> anyhow::Result<std::path::PathBuf> {
-        let path = self.export_path("trace.csv")?;
-        crate::output::write_trace_csv(&self.sim, &path)?;
-        Ok(path)
+    /// Hand an exported file to the user: written into the export folder natively, offered as
+    /// a download in the browser. The notice says what happened.
+    pub fn export_file(&mut self, name: &str, bytes: anyhow::Result<Vec<u8>>) {
+        let bytes = match bytes {
+            Ok(b) => b,
+            Err(e) => {
+                self.notice = Some(format!("export failed: {e}"));
+                return;
+            }
+        };
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let dir = std::path::PathBuf::from(&self.export_dir);
+            let path = dir.join(name);
+            let written = std::fs::create_dir_all(&dir).and_then(|()| std::fs::write(&path, bytes));
+            self.notice = Some(match written {
+                Ok(()) => format!("wrote {}", path.display()),
+                Err(e) => format!("export failed: {}: {e}", path.display()),
+            });
+        }
+        #[cfg(target_arch = "wasm32")]
+        self.requests
+            .push(Request::Download(name.to_string(), bytes));
     }
 }

@@ -1,7 +1,7 @@
 //! The panels of the interactive simulator: Run, Tuning, Tasks, Readouts, Export, the scene
 //! view and the live plots (the same egui_plot code as the headless figures).
 
-use super::{App, Request, SPEED_RANGE};
+use super::{App, SPEED_RANGE};
 use crate::figures::{self, Figure};
 use crate::scenario::{LIVE_TUNABLES, LiveEdit, ReferenceSpec, Tunable};
 use crate::sim::Status;
@@ -674,69 +674,38 @@ fn export_panel(app: &mut App, ui: &mut egui::Ui) {
         .small(),
     );
     #[cfg(not(target_arch = "wasm32"))]
-    {
-        ui.horizontal(|ui| {
-            let l = ui.label("folder");
-            ui.text_edit_singleline(&mut app.export_dir)
-                .labelled_by(l.id)
-                .on_hover_text("Folder the exports are written to");
-        });
-        ui.horizontal(|ui| {
-            if ui
-                .button("Scenario TOML")
-                .on_hover_text("The scenario with every live edit and its step: `safe-lirl run` replays it exactly")
-                .clicked()
-            {
-                let r = app.write_scenario_export();
-                app.notice = Some(match r {
-                    Ok(p) => format!("wrote {}", p.display()),
-                    Err(e) => format!("export failed: {e}"),
-                });
-            }
-            if ui
-                .button("Trace CSV")
-                .on_hover_text("The recorded samples of this run (the columns of `run`'s trace.csv)")
-                .clicked()
-            {
-                let r = app.write_trace_export();
-                app.notice = Some(match r {
-                    Ok(p) => format!("wrote {}", p.display()),
-                    Err(e) => format!("export failed: {e}"),
-                });
-            }
-            if ui
-                .button("Screenshot PNG")
-                .on_hover_text("The scene at the view's size")
-                .clicked()
-            {
-                let dir = std::path::PathBuf::from(&app.export_dir);
-                let name = format!("scene-t{:08.3}.png", app.sim.time());
-                app.requests.push(Request::Screenshot(dir.join(name)));
-            }
-        });
-    }
-    #[cfg(target_arch = "wasm32")]
     ui.horizontal(|ui| {
+        let l = ui.label("folder");
+        ui.text_edit_singleline(&mut app.export_dir)
+            .labelled_by(l.id)
+            .on_hover_text("Folder the exports are written to");
+    });
+    ui.horizontal(|ui| {
+        let scenario_tip =
+            "The scenario with every live edit and its step: `safe-lirl run` replays it exactly";
         if ui
-                .button("Scenario TOML")
-                .on_hover_text("The scenario with every live edit and its step: `safe-lirl run` replays it exactly")
-                .clicked()
-            {
+            .button("Scenario TOML")
+            .on_hover_text(scenario_tip)
+            .clicked()
+        {
             let toml = app.export_scenario().to_toml().into_bytes();
-            app.requests
-                .push(Request::Download("scenario.toml".into(), toml));
+            app.export_file("scenario.toml", Ok(toml));
         }
+        let trace_tip = "The recorded samples of this run (the columns of `run`'s trace.csv)";
+        if ui.button("Trace CSV").on_hover_text(trace_tip).clicked() {
+            let csv = crate::output::trace_csv(&app.sim);
+            app.export_file("trace.csv", csv);
+        }
+        #[cfg(not(target_arch = "wasm32"))]
         if ui
-                .button("Trace CSV")
-                .on_hover_text("The recorded samples of this run (the columns of `run`'s trace.csv)")
-                .clicked()
-            {
-            match crate::output::trace_csv(&app.sim) {
-                Ok(csv) => app
-                    .requests
-                    .push(Request::Download("trace.csv".into(), csv)),
-                Err(e) => app.notice = Some(format!("export failed: {e}")),
-            }
+            .button("Screenshot PNG")
+            .on_hover_text("The scene at the view's size")
+            .clicked()
+        {
+            let dir = std::path::PathBuf::from(&app.export_dir);
+            let name = format!("scene-t{:08.3}.png", app.sim.time());
+            app.requests
+                .push(super::Request::Screenshot(dir.join(name)));
         }
     });
     #[cfg(target_arch = "wasm32")]
