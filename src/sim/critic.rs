@@ -252,22 +252,10 @@ impl Critic {
 
     /// ‖θ − θ*‖ to the anchor of `task`, if stored.
     pub fn anchor_distance(&self, task: usize) -> Option<f64> {
+        let squared =
+            |x: &[f64], y: &[f64]| -> f64 { x.iter().zip(y).map(|(x, y)| (x - y) * (x - y)).sum() };
         self.memory.anchor(task).map(|a| {
-            let dw: f64 = self
-                .net
-                .w
-                .iter()
-                .zip(&a.w)
-                .map(|(x, y)| (x - y) * (x - y))
-                .sum();
-            let dv: f64 = self
-                .net
-                .v
-                .iter()
-                .zip(&a.v)
-                .map(|(x, y)| (x - y) * (x - y))
-                .sum();
-            (dw + dv).sqrt()
+            (squared(self.net.w.as_slice(), &a.w) + squared(self.net.v.as_slice(), &a.v)).sqrt()
         })
     }
 }

@@ -94,6 +94,13 @@ impl App {
     /// An app running `kind` on `scenario` (validated), paused at t = 0.
     pub fn new(scenario: Scenario, kind: ControllerKind) -> App {
         let sim = Self::build(&scenario, kind, true);
+        // The window starts from the scenario itself; its recorded edits are `run`'s to replay.
+        let notice = (!scenario.edits.is_empty()).then(|| {
+            format!(
+                "the scenario's {} recorded edits are not replayed here (`safe-lirl run` replays them)",
+                scenario.edits.len()
+            )
+        });
         App {
             live: scenario.clone(),
             draft: scenario.clone(),
@@ -110,7 +117,7 @@ impl App {
             owed: 0.0,
             real_time_factor: None,
             frame_ms: None,
-            notice: None,
+            notice,
             scene_texture: None,
             scene_size_px: [1, 1],
             requests: Vec::new(),
