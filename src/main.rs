@@ -26,13 +26,17 @@ const EXIT_NO_WINDOW: u8 = 4;
 wheeled robot follows a reference inside constraint tubes that shrink over time, actor-critic \
 networks learn online from the integral Bellman error, a barrier keeps the errors in the tubes \
 and a Fisher-information penalty keeps the critic from forgetting earlier tasks.\n\n\
-Without a subcommand it opens the interactive window on the built-in paper scenario (`gui`).\n\n\
+Without a subcommand it opens the interactive window (`gui`, whose options it takes).\n\n\
 Exit codes: 0 a completed run (violations are results), 2 bad input, 3 a diverged run, 4 no \
-display or graphics adapter for the window."
+display or graphics adapter for the window.",
+    args_conflicts_with_subcommands = true
 )]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// Without a subcommand: the window, with `gui`'s options.
+    #[command(flatten)]
+    gui: GuiArgs,
 }
 
 #[derive(Subcommand)]
@@ -58,15 +62,8 @@ enum Command {
 
 #[derive(Args, Clone)]
 struct GuiArgs {
-    /// Scenario file, or a built-in name: paper (default), paper-literal, forgetting.
-    #[arg(long, default_value = "paper")]
-    scenario: String,
-    /// Seed of the run's one RNG (overrides the scenario's `seed`).
-    #[arg(long)]
-    seed: Option<u64>,
-    /// Override a scenario value by its dotted TOML key (repeatable), as for `run`.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    sets: Vec<String>,
+    #[command(flatten)]
+    input: ScenarioArgs,
     /// Controller: proposed, lit, no-barrier, no-ll, no-svd, nominal (default: the scenario's).
     #[arg(long)]
     controller: Option<String>,
@@ -112,8 +109,9 @@ struct RenderArgs {
     ablations: bool,
 }
 
+/// Which scenario, with which seed and overrides.
 #[derive(Args, Clone)]
-struct CommonArgs {
+struct ScenarioArgs {
     /// Scenario file, or a built-in name: paper (default), paper-literal, forgetting.
     #[arg(long, default_value = "paper")]
     scenario: String,
@@ -124,6 +122,12 @@ struct CommonArgs {
     /// --set initial_pose=[1,2,0.4] --set tasks.1.plant.mass=14 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
+}
+
+#[derive(Args, Clone)]
+struct CommonArgs {
+    #[command(flatten)]
+    input: ScenarioArgs,
     /// Output folder.
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -165,7 +169,7 @@ impl From<anyhow::Error> for Failure {
     }
 }
 
-fn load(args: &CommonArgs) -> Result<Scenario, Failure> {
+fn load(args: &ScenarioArgs) -> Result<Scenario, Failure> {
     let mut sets = args.sets.clone();
     if let Some(seed) = args.seed {
         sets.push(format!("seed={seed}"));
@@ -212,7 +216,7 @@ fn simulate_all(scenario: &Scenario, kinds: &[ControllerKind]) -> Vec<(Simulatio
 }
 
 fn run(args: &RunArgs) -> Result<u8, Failure> {
-    let scenario = load(&args.common)?;
+    let scenario = load(&args.common.input)?;
     let kind = match &args.controller {
         Some(name) => parse_controller(name)?,
         None => scenario.controller,
@@ -231,13 +235,7 @@ fn run(args: &RunArgs) -> Result<u8, Failure> {
 }
 
 fn gui(args: &GuiArgs) -> Result<u8, Failure> {
-    let scenario = load(&CommonArgs {
-        scenario: args.scenario.clone(),
-        seed: args.seed,
-        sets: args.sets.clone(),
-        out: PathBuf::from("out"),
-        quiet: true,
-    })?;
+    let scenario = load(&args.input)?;
     let kind = match &args.controller {
         Some(name) => parse_controller(name)?,
         None => scenario.controller,
@@ -304,7 +302,7 @@ fn exit_for(sim: &Simulation) -> u8 {
 }
 
 fn compare(args: &CommonArgs) -> Result<u8, Failure> {
-    let scenario = load(args)?;
+    let scenario = load(&args.input)?;
     let results = simulate_all(&scenario, &ControllerKind::ALL);
     let mut code = 0;
     for (sim, summary) in &results {
@@ -392,7 +390,7 @@ mod render {
                 args.fps
             )));
         }
-        let scenario = load(common)?;
+        let scenario = load(&common.input)?;
         let kind = match &args.run.controller {
             Some(name) => parse_controller(name)?,
             None => scenario.controller,
@@ -570,17 +568,7 @@ fn main() -> ExitCode {
         Some(Command::Compare(args)) => compare(&args),
         Some(Command::Render(args)) => render::render(&args),
         Some(Command::Gui(args)) => gui(&args),
-        None => gui(&GuiArgs {
-            scenario: "paper".into(),
-            seed: None,
-            sets: Vec::new(),
-            controller: None,
-            ghost: None,
-            play: false,
-            speed: "1".into(),
-            start_at: None,
-            exit_after: None,
-        }),
+        None => gui(&cli.gui),
     };
     match result {
         Ok(code) => ExitCode::from(code),
