@@ -2,7 +2,7 @@
 //! Ā = U(I + δ)ΣWᵀ with δ uniform in [−δ0, δ0], drawn from the run's RNG.
 
 use crate::scenario::SvdPath;
-use crate::sim::network::{modified_jacobian_diagonal, modified_jacobian_general};
+use crate::sim::network::{RankOrder, modified_jacobian_diagonal, modified_jacobian_general};
 use nalgebra::DMatrix;
 use rand::{Rng, RngExt};
 
@@ -10,7 +10,8 @@ use rand::{Rng, RngExt};
 pub struct SvdNoise {
     pub delta0: f64,
     pub path: SvdPath,
-    delta: std::cell::RefCell<Vec<f64>>,
+    /// The random words of one Jacobian's δ, and δ itself.
+    scratch: std::cell::RefCell<(Vec<u64>, Vec<f64>)>,
 }
 
 impl SvdNoise {
@@ -18,29 +19,71 @@ impl SvdNoise {
         SvdNoise {
             delta0,
             path,
-            delta: Default::default(),
+            scratch: Default::default(),
         }
     }
 
     /// Ā of the diagonal Jacobian diag(a) into `out` (a copy of `a` when δ0 = 0). `order` is
     /// this Jacobian's own rank order, kept by the caller between steps.
-    pub fn apply(&self, a: &[f64], rng: &mut impl Rng, order: &mut Vec<usize>, out: &mut [f64]) {
+    pub fn apply(&self, a: &[f64], rng: &mut impl Rng, order: &mut RankOrder, out: &mut [f64]) {
         if self.delta0 == 0.0 {
             out.copy_from_slice(a);
             return;
         }
-        let mut delta = self.delta.borrow_mut();
-        delta.clear();
-        delta.extend((0..a.len()).map(|_| rng.random_range(-self.delta0..=self.delta0)));
+        let mut scratch = self.scratch.borrow_mut();
+        let (words, delta) = &mut *scratch;
+        uniform_block(rng, self.delta0, a.len(), words, delta);
         match self.path {
-            SvdPath::Diagonal => modified_jacobian_diagonal(a, &delta, order, out),
+            SvdPath::Diagonal => modified_jacobian_diagonal(a, delta, order, out),
             SvdPath::General => {
                 let abar =
-                    modified_jacobian_general(&DMatrix::from_diagonal(&a.to_vec().into()), &delta);
+                    modified_jacobian_general(&DMatrix::from_diagonal(&a.to_vec().into()), delta);
                 for (i, o) in out.iter_mut().enumerate() {
                     *o = abar[(i, i)];
                 }
             }
+        }
+    }
+}
+
+/// `n` values uniform in [−δ0, δ0] into `out`: exactly what `n` calls of
+/// `rng.random_range(-δ0..=δ0)` give, from one block of `n` words (rand's mapping of a word:
+/// its top 52 bits as a mantissa in [1, 2), minus 1, times the width 2δ0, plus −δ0).
+fn uniform_block(
+    rng: &mut impl Rng,
+    delta0: f64,
+    n: usize,
+    words: &mut Vec<u64>,
+    out: &mut Vec<f64>,
+) {
+    words.resize(n, 0);
+    rng.fill(&mut words[..]);
+    let width = delta0 - -delta0;
+    out.clear();
+    out.extend(words.iter().map(|w| {
+        let unit = f64::from_bits((w >> 12) | (1023 << 52)) - 1.0;
+        unit * width + -delta0
+    }));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    /// The block draw is the run's RNG stream, value for value, as `random_range` draws it one
+    /// by one (so the noise is the same however it is drawn), including across block refills.
+    #[test]
+    fn block_draws_equal_one_by_one_draws() {
+        let (mut a, mut b) = (ChaCha8Rng::seed_from_u64(4), ChaCha8Rng::seed_from_u64(4));
+        let (mut words, mut block) = (Vec::new(), Vec::new());
+        for n in [22usize, 20, 1, 7, 64, 33, 22] {
+            let _: u32 = a.random();
+            let _: u32 = b.random();
+            uniform_block(&mut a, 0.06, n, &mut words, &mut block);
+            let single: Vec<f64> = (0..n).map(|_| b.random_range(-0.06..=0.06)).collect();
+            assert_eq!(block, single, "n = {n}");
         }
     }
 }
