@@ -3,7 +3,7 @@
 //! (Lemma 1) on E_a = ½‖u_e‖².
 
 use crate::scenario::NetSpec;
-use crate::sim::network::{Hidden, TwoLayerNet};
+use crate::sim::network::{Hidden, RankOrder, TwoLayerNet};
 use crate::sim::svd::SvdNoise;
 use rand::Rng;
 
@@ -15,7 +15,7 @@ pub struct Actor {
     /// The learned command at the last φ.
     pub output: Vec<f64>,
     abar: Vec<f64>,
-    order: Vec<usize>,
+    order: RankOrder,
     back: Vec<f64>,
 }
 

@@ -1,6 +1,8 @@
 //! The IRL window (eq. 10-11): a ring buffer of the last T/dt + 1 samples of φ(ζ̄) and the
 //! instantaneous cost h, the discounted integral reward p (eq. 14, 25) by the trapezoid rule.
 
+use crate::sim::network::dot;
+
 /// Ring buffer over [t − T, t].
 #[derive(Clone, Debug, PartialEq)]
 pub struct IrlWindow {
@@ -72,12 +74,8 @@ impl IrlWindow {
     pub fn integral_reward(&self) -> f64 {
         // Oldest first: h[head..len] then the wrapped part h[..head].
         let (newer, older) = self.h[..self.len].split_at(self.head);
-        older
-            .iter()
-            .chain(newer)
-            .zip(&self.weights)
-            .map(|(h, w)| w * h)
-            .sum()
+        let (w_older, w_newer) = self.weights.split_at(older.len());
+        dot(older, w_older) + dot(newer, w_newer)
     }
 }
 

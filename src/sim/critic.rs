@@ -5,7 +5,7 @@
 use crate::scenario::{BellmanScaling, NetSpec};
 use crate::sim::bellman::IrlWindow;
 use crate::sim::lifelong::Memory;
-use crate::sim::network::{Features, Hidden, TwoLayerNet};
+use crate::sim::network::{Features, Hidden, RankOrder, TwoLayerNet, dot};
 use crate::sim::svd::SvdNoise;
 use nalgebra::DMatrix;
 use rand::Rng;
@@ -28,8 +28,8 @@ pub struct Critic {
     kappa_bar: DMatrix<f64>,
     abar_now: Vec<f64>,
     abar_old: Vec<f64>,
-    order_now: Vec<usize>,
-    order_old: Vec<usize>,
+    order_now: RankOrder,
+    order_old: RankOrder,
     grad_phi: Vec<f64>,
     grad_phi_zero: Vec<f64>,
 }
@@ -121,12 +121,14 @@ impl Critic {
         jac_quad_zero: &[f64],
         out: &mut [f64],
     ) {
+        // Only the error part of ∇_φ V̂ reaches ζ (∂φ/∂ζ is zero on the context and κ).
+        let n_err = self.features.n_err();
         self.net.hidden(phi, &mut self.hidden_now);
         self.net
-            .input_gradient(&self.hidden_now, 0, &mut self.grad_phi);
+            .input_gradient(&self.hidden_now, 0, &mut self.grad_phi[..n_err]);
         self.net.hidden(phi_zero, &mut self.hidden_zero);
         self.net
-            .input_gradient(&self.hidden_zero, 0, &mut self.grad_phi_zero);
+            .input_gradient(&self.hidden_zero, 0, &mut self.grad_phi_zero[..n_err]);
         let nz = self.features.n_z;
         let mut g0 = [0.0; 4];
         self.features.chain(jac_lin, jac_quad, &self.grad_phi, out);
@@ -187,7 +189,6 @@ impl Critic {
         );
         let old = &self.window.oldest_phi()[..n_in];
         let phi = &phi[..n_in];
-        let mut kb2 = 0.0;
         for (((col, a_now), a_old), wk) in self
             .kappa_bar
             .as_mut_slice()
@@ -200,9 +201,10 @@ impl Critic {
             let c_old = s * a_old * wk;
             for ((x, p), o) in col.iter_mut().zip(phi).zip(old) {
                 *x = p * c_now - o * c_old;
-                kb2 += *x * *x;
             }
         }
+        let kb = self.kappa_bar.as_slice();
+        let kb2 = dot(kb, kb);
         self.memory
             .accumulate(&self.delta_sigma, self.kappa_bar.as_slice());
         // Ŵ' = −β_w Δσ̂/(1 + Δσ̂ᵀΔσ̂) ε̂ − c_w Ŵ − O_w ⊙ (Ŵ − Ŵ*), and likewise for V̂.

@@ -12,6 +12,29 @@ pub fn sigmoid(x: f64) -> f64 {
     1.0 / (1.0 + (-x).exp())
 }
 
+/// Σ aᵢbᵢ in four interleaved partial sums: the additions pipeline instead of waiting on one
+/// another (a long dot product is otherwise one chain of dependent adds). Rounding is that of
+/// the four-way split, the same on every run.
+#[inline]
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut lanes = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for l in 0..4 {
+            lanes[l] += x[l] * y[l];
+        }
+    }
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail
+}
+
 /// A two-layer network: hidden layer V̂ (n_in × N), output layer Ŵ (N × m), no biases.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TwoLayerNet {
@@ -88,7 +111,8 @@ impl TwoLayerNet {
         }
     }
 
-    /// ∂y_j/∂φ = V̂ (σ' ⊙ Ŵ[:, j]) (exact chain rule through both layers).
+    /// ∂y_j/∂φ = V̂ (σ' ⊙ Ŵ[:, j]) (exact chain rule through both layers), for the first
+    /// `out.len()` inputs.
     pub fn input_gradient(&self, hidden: &Hidden, j: usize, out: &mut [f64]) {
         let n = self.n_hidden();
         let (v, w) = (self.v.as_slice(), &self.w.as_slice()[j * n..(j + 1) * n]);
@@ -122,29 +146,79 @@ impl TwoLayerNet {
 // input count of the built-in scenarios (5, 7, 8), so the inner loops over the inputs unroll
 // at a constant length; the arithmetic is the same for every count.
 
-/// s = σ(V̂ᵀφ), σ' = s(1 − s), with V̂ column-major n_in × N.
+/// s = σ(V̂ᵀφ), σ' = s(1 − s), with V̂ column-major n_in × N. In three passes, so the
+/// exponentials of different neurons overlap instead of waiting on one another's division.
 #[inline(always)]
 fn hidden_pass(v: &[f64], n_in: usize, phi: &[f64], out: &mut Hidden) {
     let phi = &phi[..n_in];
-    for ((col, s_k), ds_k) in v.chunks_exact(n_in).zip(&mut out.s).zip(&mut out.ds) {
+    // Four neurons at a time, each summed over its inputs in order.
+    const B: usize = 4;
+    let blocks = v.chunks_exact(B * n_in);
+    let rest = blocks.remainder();
+    let mut s_blocks = out.s.chunks_exact_mut(B);
+    for (block, s_b) in blocks.zip(&mut s_blocks) {
+        let mut acc = [0.0; B];
+        for (i, p) in phi.iter().enumerate() {
+            for (l, a) in acc.iter_mut().enumerate() {
+                *a += block[l * n_in + i] * p;
+            }
+        }
+        for (s_k, a) in s_b.iter_mut().zip(acc) {
+            *s_k = -a;
+        }
+    }
+    for (col, s_k) in rest.chunks_exact(n_in).zip(s_blocks.into_remainder()) {
         let x: f64 = col.iter().zip(phi).map(|(a, b)| a * b).sum();
-        let s = sigmoid(x);
+        *s_k = -x;
+    }
+    for s_k in &mut out.s {
+        *s_k = s_k.exp();
+    }
+    for (s_k, ds_k) in out.s.iter_mut().zip(&mut out.ds) {
+        let s = 1.0 / (1.0 + *s_k);
         *s_k = s;
         *ds_k = s * (1.0 - s);
     }
 }
 
-/// V̂ (σ' ⊙ w) for one output column w of Ŵ.
+/// The first `out.len()` rows of V̂ (σ' ⊙ w) for one output column w of Ŵ.
 #[inline(always)]
 fn input_gradient_pass(v: &[f64], n_in: usize, w: &[f64], hidden: &Hidden, out: &mut [f64]) {
-    let out = &mut out[..n_in];
-    out.iter_mut().for_each(|o| *o = 0.0);
+    // The sums stay in registers for the row counts the error parts have (2, 3, 4, 6).
+    match out.len().min(n_in) {
+        2 => input_gradient_rows::<2>(v, n_in, w, hidden, out),
+        3 => input_gradient_rows::<3>(v, n_in, w, hidden, out),
+        4 => input_gradient_rows::<4>(v, n_in, w, hidden, out),
+        6 => input_gradient_rows::<6>(v, n_in, w, hidden, out),
+        rows => {
+            let out = &mut out[..rows];
+            out.iter_mut().for_each(|o| *o = 0.0);
+            for ((col, ds), wk) in v.chunks_exact(n_in).zip(&hidden.ds).zip(w) {
+                let c = ds * wk;
+                for (o, vik) in out.iter_mut().zip(&col[..rows]) {
+                    *o += vik * c;
+                }
+            }
+        }
+    }
+}
+
+#[inline(always)]
+fn input_gradient_rows<const R: usize>(
+    v: &[f64],
+    n_in: usize,
+    w: &[f64],
+    hidden: &Hidden,
+    out: &mut [f64],
+) {
+    let mut acc = [0.0; R];
     for ((col, ds), wk) in v.chunks_exact(n_in).zip(&hidden.ds).zip(w) {
         let c = ds * wk;
-        for (o, vik) in out.iter_mut().zip(col) {
+        for (o, vik) in acc.iter_mut().zip(&col[..R]) {
             *o += vik * c;
         }
     }
+    out[..R].copy_from_slice(&acc);
 }
 
 /// The input map φ(ζ̄) of one backstepping step: error part by the scenario's `input_map`,
@@ -162,6 +236,14 @@ impl Features {
         match self.map {
             InputMap::Quadratic => 2 * self.n_z + self.n_ctx + 1,
             _ => self.n_z + self.n_ctx + 1,
+        }
+    }
+
+    /// Length of φ's error part (the inputs ∂φ/∂ζ is non-zero on).
+    pub fn n_err(&self) -> usize {
+        match self.map {
+            InputMap::Quadratic => 2 * self.n_z,
+            _ => self.n_z,
         }
     }
 
@@ -213,7 +295,8 @@ impl Features {
         match self.map {
             InputMap::Squashed => {
                 for i in 0..nz {
-                    let s = sigmoid(z[i]);
+                    // σ(0) = ½ exactly: φ at ζ = 0 (`eval_zero`) needs no exp.
+                    let s = if z[i] == 0.0 { 0.5 } else { sigmoid(z[i]) };
                     phi[i] = s;
                     jac_lin[i] = s * (1.0 - s);
                 }
@@ -263,29 +346,36 @@ pub fn modified_jacobian_general(a: &DMatrix<f64>, delta: &[f64]) -> DMatrix<f64
     u * DMatrix::from_diagonal(&sigma) * vt
 }
 
+/// A diagonal Jacobian's entries ranked by |a| descending, as (|a|, index) pairs: kept between
+/// steps so the next ranking starts from this one.
+pub type RankOrder = Vec<(f64, usize)>;
+
 /// The same Ā for a diagonal Jacobian A = diag(a) (element-wise activations): its SVD is a
 /// sort by |a_i|, so Ā = diag(a_i (1 + δ_rank(i))). Written into `out`; `order` is the
-/// caller's rank order from its previous call (any permutation, or empty).
+/// caller's ranking from its previous call (any permutation, or empty).
 pub fn modified_jacobian_diagonal(
     a: &[f64],
     delta: &[f64],
-    order: &mut Vec<usize>,
+    order: &mut RankOrder,
     out: &mut [f64],
 ) {
     if order.len() != a.len() {
         order.clear();
-        order.extend(0..a.len());
+        order.extend((0..a.len()).map(|i| (0.0, i)));
     }
-    // Insertion sort by |a| descending, starting from the caller's previous order: the
-    // activations change little per step, so it is nearly sorted already.
+    for (key, i) in order.iter_mut() {
+        *key = a[*i].abs();
+    }
+    // Insertion sort by |a| descending, starting from the previous order: the activations
+    // change little per step, so it is nearly sorted already. Ties keep their previous order.
     for i in 1..order.len() {
         let mut j = i;
-        while j > 0 && a[order[j - 1]].abs() < a[order[j]].abs() {
+        while j > 0 && order[j - 1].0 < order[j].0 {
             order.swap(j - 1, j);
             j -= 1;
         }
     }
-    for (rank, &i) in order.iter().enumerate() {
+    for (rank, &(_, i)) in order.iter().enumerate() {
         out[i] = a[i] * (1.0 + delta[rank]);
     }
 }
@@ -372,7 +462,12 @@ mod tests {
             modified_jacobian_diagonal(&a, &delta, &mut Vec::new(), &mut fast);
             // A stale order from an earlier call (here reversed) gives the same Ā.
             let mut warm = vec![0.0; n];
-            modified_jacobian_diagonal(&a, &delta, &mut (0..n).rev().collect(), &mut warm);
+            modified_jacobian_diagonal(
+                &a,
+                &delta,
+                &mut (0..n).rev().map(|i| (0.0, i)).collect(),
+                &mut warm,
+            );
             assert_eq!(warm, fast);
             for i in 0..n {
                 for j in 0..n {
