@@ -317,36 +317,7 @@ fn compare(args: &CommonArgs) -> Result<u8, Failure> {
     output::write_comparison(&rows, &title, &args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
     if !args.quiet {
-        println!(
-            "{:<11} {:>8} {:>8} {:>10} {:>7} {:>10} {:>7} {:>8} {:>8} {:>5} {:>10}",
-            "controller",
-            "IAE ζ1",
-            "IAE ζ2",
-            "cost(fb)",
-            "vs lit",
-            "cost(all)",
-            "vs lit",
-            "‖ζ1‖/κ1",
-            "‖ζ2‖/κ2",
-            "viol",
-            "revisit IAE"
-        );
-        for r in &rows {
-            println!(
-                "{:<11} {:>8.4} {:>8.4} {:>10.4} {:>7.3} {:>10.4} {:>7.3} {:>8.3} {:>8.3} {:>5} {:>10.4}",
-                r.controller,
-                r.iae,
-                r.iae_velocity,
-                r.cumulative_cost_feedback,
-                r.cost_feedback_vs_lit,
-                r.cumulative_cost,
-                r.cost_vs_lit,
-                r.max_tube_ratio_1,
-                r.max_tube_ratio_2,
-                r.violations,
-                r.last_segment_iae
-            );
-        }
+        print!("{}", output::comparison_console(&rows));
         println!(
             "wrote {}/comparison.csv, comparison.md and one folder per controller",
             args.out.display()

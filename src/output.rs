@@ -255,31 +255,138 @@ pub fn comparison(summaries: &[Summary]) -> Vec<ComparisonRow> {
         .collect()
 }
 
-/// The comparison as a Markdown table.
+/// One column of the comparison table: its header, its cell for a row, and whether the
+/// console table shows it (`comparison.md` shows every column).
+struct Column {
+    header: &'static str,
+    cell: fn(&ComparisonRow) -> String,
+    console: bool,
+}
+
+fn or_dash(x: Option<f64>) -> String {
+    x.map_or("–".to_string(), |x| format!("{x:.3}"))
+}
+
+const COLUMNS: &[Column] = &[
+    Column {
+        header: "controller",
+        cell: |r| r.controller.clone(),
+        console: true,
+    },
+    Column {
+        header: "IAE ζ1",
+        cell: |r| format!("{:.4}", r.iae),
+        console: true,
+    },
+    Column {
+        header: "IAE ζ2",
+        cell: |r| format!("{:.4}", r.iae_velocity),
+        console: true,
+    },
+    Column {
+        header: "cost (feedback)",
+        cell: |r| format!("{:.4}", r.cumulative_cost_feedback),
+        console: true,
+    },
+    Column {
+        header: "vs lit",
+        cell: |r| format!("{:.3}", r.cost_feedback_vs_lit),
+        console: true,
+    },
+    Column {
+        header: "cost (whole)",
+        cell: |r| format!("{:.4}", r.cumulative_cost),
+        console: true,
+    },
+    Column {
+        header: "vs lit",
+        cell: |r| format!("{:.3}", r.cost_vs_lit),
+        console: true,
+    },
+    Column {
+        header: "IAE vs lit",
+        cell: |r| format!("{:.3}", r.iae_vs_lit),
+        console: false,
+    },
+    Column {
+        header: "max ‖ζ1‖/κ1",
+        cell: |r| format!("{:.3}", r.max_tube_ratio_1),
+        console: true,
+    },
+    Column {
+        header: "max ‖ζ2‖/κ2",
+        cell: |r| format!("{:.3}", r.max_tube_ratio_2),
+        console: true,
+    },
+    Column {
+        header: "violations",
+        cell: |r| r.violations.to_string(),
+        console: true,
+    },
+    Column {
+        header: "first violation (s)",
+        cell: |r| or_dash(r.first_violation_time_s),
+        console: false,
+    },
+    Column {
+        header: "last-segment IAE",
+        cell: |r| format!("{:.4}", r.last_segment_iae),
+        console: true,
+    },
+    Column {
+        header: "critic ↔ anchor",
+        cell: |r| or_dash(r.last_segment_critic_distance_to_anchor),
+        console: false,
+    },
+];
+
+/// `comparison.md`: every column, as a Markdown table under `title`.
 pub fn comparison_markdown(rows: &[ComparisonRow], title: &str) -> String {
-    let mut s = format!(
-        "## {title}\n\n| controller | IAE ζ1 | IAE ζ2 | cost (feedback) | vs lit | cost (whole) | vs lit | IAE vs lit | max ‖ζ1‖/κ1 | max ‖ζ2‖/κ2 | violations | first violation (s) | last-segment IAE | critic ↔ anchor |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
-    );
+    let line = |cells: Vec<String>| format!("| {} |\n", cells.join(" | "));
+    let mut s = format!("## {title}\n\n");
+    s += &line(COLUMNS.iter().map(|c| c.header.to_string()).collect());
+    s += &format!("|{}|\n", vec!["---"; COLUMNS.len()].join("|"));
     for r in rows {
-        s += &format!(
-            "| {} | {:.4} | {:.4} | {:.4} | {:.3} | {:.4} | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} | {:.4} | {} |\n",
-            r.controller,
-            r.iae,
-            r.iae_velocity,
-            r.cumulative_cost_feedback,
-            r.cost_feedback_vs_lit,
-            r.cumulative_cost,
-            r.cost_vs_lit,
-            r.iae_vs_lit,
-            r.max_tube_ratio_1,
-            r.max_tube_ratio_2,
-            r.violations,
-            r.first_violation_time_s
-                .map_or("–".to_string(), |t| format!("{t:.3}")),
-            r.last_segment_iae,
-            r.last_segment_critic_distance_to_anchor
-                .map_or("–".to_string(), |d| format!("{d:.3}")),
-        );
+        s += &line(COLUMNS.iter().map(|c| (c.cell)(r)).collect());
+    }
+    s
+}
+
+/// The table `compare` prints: the console columns, aligned (names left, numbers right).
+pub fn comparison_console(rows: &[ComparisonRow]) -> String {
+    let columns: Vec<&Column> = COLUMNS.iter().filter(|c| c.console).collect();
+    let table: Vec<Vec<String>> =
+        std::iter::once(columns.iter().map(|c| c.header.to_string()).collect())
+            .chain(
+                rows.iter()
+                    .map(|r| columns.iter().map(|c| (c.cell)(r)).collect()),
+            )
+            .collect();
+    let widths: Vec<usize> = (0..columns.len())
+        .map(|j| {
+            table
+                .iter()
+                .map(|row| row[j].chars().count())
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    let mut s = String::new();
+    for row in &table {
+        let cells: Vec<String> = row
+            .iter()
+            .zip(&widths)
+            .enumerate()
+            .map(|(j, (cell, &w))| {
+                if j == 0 {
+                    format!("{cell:<w$}")
+                } else {
+                    format!("{cell:>w$}")
+                }
+            })
+            .collect();
+        s += cells.join("  ").trim_end();
+        s.push('\n');
     }
     s
 }
