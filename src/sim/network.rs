@@ -151,25 +151,16 @@ impl TwoLayerNet {
 #[inline(always)]
 fn hidden_pass(v: &[f64], n_in: usize, phi: &[f64], out: &mut Hidden) {
     let phi = &phi[..n_in];
-    // Four neurons at a time, each summed over its inputs in order.
-    const B: usize = 4;
-    let blocks = v.chunks_exact(B * n_in);
+    // −V̂ᵀφ four neurons at a time (then the rest one by one), each summed over its inputs in
+    // order.
+    let blocks = v.chunks_exact(4 * n_in);
     let rest = blocks.remainder();
-    let mut s_blocks = out.s.chunks_exact_mut(B);
+    let mut s_blocks = out.s.chunks_exact_mut(4);
     for (block, s_b) in blocks.zip(&mut s_blocks) {
-        let mut acc = [0.0; B];
-        for (i, p) in phi.iter().enumerate() {
-            for (l, a) in acc.iter_mut().enumerate() {
-                *a += block[l * n_in + i] * p;
-            }
-        }
-        for (s_k, a) in s_b.iter_mut().zip(acc) {
-            *s_k = -a;
-        }
+        neg_pre_activations::<4>(block, n_in, phi, s_b);
     }
     for (col, s_k) in rest.chunks_exact(n_in).zip(s_blocks.into_remainder()) {
-        let x: f64 = col.iter().zip(phi).map(|(a, b)| a * b).sum();
-        *s_k = -x;
+        neg_pre_activations::<1>(col, n_in, phi, std::slice::from_mut(s_k));
     }
     for s_k in &mut out.s {
         *s_k = s_k.exp();
@@ -181,32 +172,44 @@ fn hidden_pass(v: &[f64], n_in: usize, phi: &[f64], out: &mut Hidden) {
     }
 }
 
+/// −V̂ᵀφ for the B neurons whose input weights are the columns of `block`, into `out`.
+#[inline(always)]
+fn neg_pre_activations<const B: usize>(block: &[f64], n_in: usize, phi: &[f64], out: &mut [f64]) {
+    let mut acc = [0.0; B];
+    for (i, p) in phi.iter().enumerate() {
+        for (l, a) in acc.iter_mut().enumerate() {
+            *a += block[l * n_in + i] * p;
+        }
+    }
+    for (o, a) in out.iter_mut().zip(acc) {
+        *o = -a;
+    }
+}
+
 /// The first `out.len()` rows of V̂ (σ' ⊙ w) for one output column w of Ŵ.
 #[inline(always)]
 fn input_gradient_pass(v: &[f64], n_in: usize, w: &[f64], hidden: &Hidden, out: &mut [f64]) {
-    // The sums stay in registers for the row counts the error parts have (2, 3, 4, 6).
+    // The sums stay in registers for the row counts the error parts have (2, 3, 4, 6); any
+    // other count goes row by row.
     match out.len().min(n_in) {
-        2 => input_gradient_rows::<2>(v, n_in, w, hidden, out),
-        3 => input_gradient_rows::<3>(v, n_in, w, hidden, out),
-        4 => input_gradient_rows::<4>(v, n_in, w, hidden, out),
-        6 => input_gradient_rows::<6>(v, n_in, w, hidden, out),
+        2 => input_gradient_rows::<2>(v, n_in, 0, w, hidden, out),
+        3 => input_gradient_rows::<3>(v, n_in, 0, w, hidden, out),
+        4 => input_gradient_rows::<4>(v, n_in, 0, w, hidden, out),
+        6 => input_gradient_rows::<6>(v, n_in, 0, w, hidden, out),
         rows => {
-            let out = &mut out[..rows];
-            out.iter_mut().for_each(|o| *o = 0.0);
-            for ((col, ds), wk) in v.chunks_exact(n_in).zip(&hidden.ds).zip(w) {
-                let c = ds * wk;
-                for (o, vik) in out.iter_mut().zip(&col[..rows]) {
-                    *o += vik * c;
-                }
+            for r in 0..rows {
+                input_gradient_rows::<1>(v, n_in, r, w, hidden, &mut out[r..]);
             }
         }
     }
 }
 
+/// Rows `first..first + R` of V̂ (σ' ⊙ w) into `out[..R]`.
 #[inline(always)]
 fn input_gradient_rows<const R: usize>(
     v: &[f64],
     n_in: usize,
+    first: usize,
     w: &[f64],
     hidden: &Hidden,
     out: &mut [f64],
@@ -214,7 +217,7 @@ fn input_gradient_rows<const R: usize>(
     let mut acc = [0.0; R];
     for ((col, ds), wk) in v.chunks_exact(n_in).zip(&hidden.ds).zip(w) {
         let c = ds * wk;
-        for (o, vik) in acc.iter_mut().zip(&col[..R]) {
+        for (o, vik) in acc.iter_mut().zip(&col[first..first + R]) {
             *o += vik * c;
         }
     }
@@ -400,6 +403,12 @@ mod tests {
         for j in 0..2 {
             let mut g = vec![0.0; 6];
             n.input_gradient(&h, j, &mut g);
+            // Fewer rows give the same leading entries, in registers (3) or row by row (5).
+            for rows in [3, 5] {
+                let mut first = vec![0.0; rows];
+                n.input_gradient(&h, j, &mut first);
+                assert_eq!(first, g[..rows], "{rows} rows");
+            }
             for i in 0..6 {
                 let eps = 1e-6;
                 let eval = |d: f64| {
