@@ -340,14 +340,25 @@ const COLUMNS: &[Column] = &[
     },
 ];
 
+/// The header row, then one row of cells per comparison row, for `columns`.
+fn cells(columns: &[&Column], rows: &[ComparisonRow]) -> Vec<Vec<String>> {
+    std::iter::once(columns.iter().map(|c| c.header.to_string()).collect())
+        .chain(
+            rows.iter()
+                .map(|r| columns.iter().map(|c| (c.cell)(r)).collect()),
+        )
+        .collect()
+}
+
 /// `comparison.md`: every column, as a Markdown table under `title`.
 pub fn comparison_markdown(rows: &[ComparisonRow], title: &str) -> String {
-    let line = |cells: Vec<String>| format!("| {} |\n", cells.join(" | "));
+    let columns: Vec<&Column> = COLUMNS.iter().collect();
     let mut s = format!("## {title}\n\n");
-    s += &line(COLUMNS.iter().map(|c| c.header.to_string()).collect());
-    s += &format!("|{}|\n", vec!["---"; COLUMNS.len()].join("|"));
-    for r in rows {
-        s += &line(COLUMNS.iter().map(|c| (c.cell)(r)).collect());
+    for (i, row) in cells(&columns, rows).iter().enumerate() {
+        s += &format!("| {} |\n", row.join(" | "));
+        if i == 0 {
+            s += &format!("|{}|\n", vec!["---"; columns.len()].join("|"));
+        }
     }
     s
 }
@@ -355,13 +366,7 @@ pub fn comparison_markdown(rows: &[ComparisonRow], title: &str) -> String {
 /// The table `compare` prints: the console columns, aligned (names left, numbers right).
 pub fn comparison_console(rows: &[ComparisonRow]) -> String {
     let columns: Vec<&Column> = COLUMNS.iter().filter(|c| c.console).collect();
-    let table: Vec<Vec<String>> =
-        std::iter::once(columns.iter().map(|c| c.header.to_string()).collect())
-            .chain(
-                rows.iter()
-                    .map(|r| columns.iter().map(|c| (c.cell)(r)).collect()),
-            )
-            .collect();
+    let table = cells(&columns, rows);
     let widths: Vec<usize> = (0..columns.len())
         .map(|j| {
             table
@@ -373,7 +378,7 @@ pub fn comparison_console(rows: &[ComparisonRow]) -> String {
         .collect();
     let mut s = String::new();
     for row in &table {
-        let cells: Vec<String> = row
+        let aligned: Vec<String> = row
             .iter()
             .zip(&widths)
             .enumerate()
@@ -385,7 +390,7 @@ pub fn comparison_console(rows: &[ComparisonRow]) -> String {
                 }
             })
             .collect();
-        s += cells.join("  ").trim_end();
+        s += aligned.join("  ").trim_end();
         s.push('\n');
     }
     s

@@ -205,8 +205,7 @@ impl Critic {
         }
         let kb = self.kappa_bar.as_slice();
         let kb2 = dot(kb, kb);
-        self.memory
-            .accumulate(&self.delta_sigma, self.kappa_bar.as_slice());
+        self.memory.accumulate(&self.delta_sigma, kb);
         // Ŵ' = −β_w Δσ̂/(1 + Δσ̂ᵀΔσ̂) ε̂ − c_w Ŵ − O_w ⊙ (Ŵ − Ŵ*), and likewise for V̂.
         let (bw, bv, cw, cv) = (
             self.spec.beta_w,
