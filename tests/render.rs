@@ -31,8 +31,9 @@ use std::time::Instant;
 use glam::Vec2;
 use safe_lirl::figures::{Figure, FigureRenderer, trace_colour};
 use safe_lirl::render::{
-    Arrow, Camera, Colour, FrameRenderer, GpuContext, Mesh, Robot, Scene, Tube, circle_polyline,
-    decode_png, encode_png, tessellate,
+    Arrow, Camera, Colour, Constraint, FrameRenderer, GpuContext, Mesh, Robot, Scene, SceneLayout,
+    TaskMark, Tube, ViewControl, circle_polyline, decode_png, encode_png, margin_colour,
+    tessellate,
 };
 use safe_lirl::sim::trace::{Sample, Trace};
 
@@ -96,7 +97,6 @@ fn scene_safe(aspect: f32) -> Scene {
     s.tube = Some(Tube {
         centreline: reference.clone(),
         kappa1: 0.5,
-        rho: 0.3,
     });
     s.trail = arc(-0.8, a, |x| R + 0.4 * (-(x + 0.8)).exp() * 0.5, 80);
     s.reference_point = Some(on_circle(a + 0.08, R));
@@ -116,7 +116,8 @@ fn scene_safe(aspect: f32) -> Scene {
     s
 }
 
-/// Frame 2: narrow tube (κ1 = 0.2) near amber, other tasks faint, task-switch markers.
+/// Frame 2: narrow tube (κ1 = 0.2), the constraint disk amber, other tasks faint, task-switch
+/// markers, a past task's trail, the target outline and a ghost outline.
 fn scene_amber(aspect: f32) -> Scene {
     let reference = circle_polyline(Vec2::ZERO, R, 256);
     let other = lemniscate(3.2, 200);
@@ -130,22 +131,46 @@ fn scene_amber(aspect: f32) -> Scene {
     s.tube = Some(Tube {
         centreline: reference.clone(),
         kappa1: 0.2,
-        rho: 0.75,
     });
     s.trail = arc(0.5, a, |x| R + 0.1 * (3.0 * x).sin(), 120);
-    s.task_switches = vec![on_circle(0.5, R), on_circle(1.6, R)];
+    s.task_switches = [(0.5, 5.0), (1.6, 12.0)]
+        .iter()
+        .enumerate()
+        .map(|(k, &(a, t))| TaskMark {
+            at: on_circle(a, R),
+            t,
+            task: k + 1,
+        })
+        .collect();
     s.reference_point = Some(on_circle(a + 0.05, R));
     s.nominal_arrow = Some(Arrow::from_command(p, robot.psi, 1.0, -0.5, 0.8));
     s.safety_arrow = Some(Arrow {
         from: p,
         vector: -on_circle(a, 0.6),
     });
+    // The constraint as it is: the disk about the reference point (ρ = 0.75, amber), the
+    // target outline at the reference pose, an earlier task's trail piece and a ghost outline.
+    let centre = on_circle(a + 0.05, R);
+    s.constraint = Some(Constraint {
+        centre,
+        heading: a + 0.05 + 1.5708,
+        kappa1: 0.2,
+        heading_error: Some(0.1),
+        point: p,
+        rho: 0.75,
+    });
+    s.target = Some(Robot::new(centre.x, centre.y, a + 0.05 + 1.5708, 0.3));
+    s.past_trails = vec![arc(-0.6, 0.5, |x| R + 0.25 * (2.0 * x).cos(), 60)];
+    let g = on_circle(a - 0.1, R - 0.1);
+    s.ghost = Some(Robot::new(g.x, g.y, a - 0.1 + 1.5708, 0.3));
+    s.ghost_trail = arc(0.5, a - 0.1, |x| R - 0.1 + 0.05 * (4.0 * x).sin(), 80);
     s.robot = Some(robot);
     s.reference = reference;
     s
 }
 
-/// Frame 3: follow camera, robot outside its tube (ρ > 1, red), big safety push.
+/// Frame 3: follow camera, robot outside its tube (ρ > 1, red; |e3| ≥ κ1: a cross), big safety
+/// push.
 fn scene_violation(_aspect: f32) -> Scene {
     let reference = circle_polyline(Vec2::ZERO, R, 256);
     let a = -0.9f32;
@@ -156,10 +181,18 @@ fn scene_violation(_aspect: f32) -> Scene {
     s.tube = Some(Tube {
         centreline: reference.clone(),
         kappa1: 0.2,
-        rho: 1.4,
     });
     s.trail = arc(-1.6, a, |x| R + 0.3 * (x + 1.6) / 0.7, 60);
     s.reference_point = Some(on_circle(a + 0.1, R));
+    // |e3| ≥ κ1: no position is allowed, the disk is a red cross.
+    s.constraint = Some(Constraint {
+        centre: on_circle(a + 0.1, R),
+        heading: a + 0.1 + 1.5708,
+        kappa1: 0.2,
+        heading_error: Some(0.3),
+        point: p,
+        rho: 1.4,
+    });
     s.nominal_arrow = Some(Arrow::from_command(p, robot.psi, 0.8, 0.0, 0.7));
     s.safety_arrow = Some(Arrow {
         from: p,
@@ -379,7 +412,6 @@ fn tube_half_width_matches_kappa_in_pixels() {
         s.tube = Some(Tube {
             centreline: circle_polyline(Vec2::ZERO, R, 512),
             kappa1: kappa,
-            rho: 0.1,
         });
         let rgba = fr.render(gpu, &s).expect("render");
         // Fill luminance: sample the band at the centreline (x = R).
@@ -400,18 +432,23 @@ fn tube_half_width_matches_kappa_in_pixels() {
         widths.push(half);
     }
     assert!(widths[1] < widths[0], "tube did not shrink: {widths:?}");
-    // The drawn fill follows the margin ratio: green when safe, amber near the edge, red out.
+    // The constraint disk's fill follows the margin ratio (the band is neutral context): green
+    // when safe, amber near the edge, red out.
     let fill_at = |fr: &mut FrameRenderer, rho: f32| {
         let mut s = Scene::new(cam);
         s.grid = None;
-        s.tube = Some(Tube {
-            centreline: circle_polyline(Vec2::ZERO, R, 512),
+        let centre = Vec2::new(R, 0.0);
+        s.constraint = Some(Constraint {
+            centre,
+            heading: 0.0,
             kappa1: 0.5,
+            heading_error: Some(0.0),
+            point: centre + Vec2::new(0.05, 0.0),
             rho,
         });
         let rgba = fr.render(gpu, &s).expect("render");
-        let cx = cam.world_to_pixel(Vec2::new(R, 0.0), w, h);
-        let i = ((h / 2) as usize * w as usize + cx.x as usize) * 4;
+        let p = cam.world_to_pixel(centre + Vec2::new(0.0, 0.25), w, h);
+        let i = (p.y as usize * w as usize + p.x as usize) * 4;
         [rgba[i] as i32, rgba[i + 1] as i32, rgba[i + 2] as i32]
     };
     let [r, g, b] = fill_at(&mut fr, 0.1);
@@ -507,6 +544,236 @@ fn zero_size_target_is_an_error() {
     assert!(e.to_string().contains("0x10"), "{e}");
 }
 
+// ---------------------------------------------------------------------------------------------
+// The constraint as it is, on real runs of the paper scenario.
+
+/// `assets/scenarios/<name>.toml` run to the end by `kind`.
+fn scenario_run(
+    name: &str,
+    kind: safe_lirl::scenario::ControllerKind,
+) -> safe_lirl::sim::Simulation {
+    let path = root().join(format!("assets/scenarios/{name}.toml"));
+    let s = safe_lirl::scenario::Scenario::from_file(&path, &[]).expect("a shipped scenario");
+    safe_lirl::batch::simulate(&s, kind).0
+}
+
+/// The paper scenario run to the end by `kind`.
+fn paper_run(kind: safe_lirl::scenario::ControllerKind) -> safe_lirl::sim::Simulation {
+    scenario_run("paper", kind)
+}
+
+/// Pixels of `rgba` (w×h) within `tol` per channel of `colour`, outside `skip` (min, max px).
+fn pixels_of(
+    rgba: &[u8],
+    w: u32,
+    colour: [u8; 3],
+    tol: u8,
+    skip: Option<(Vec2, Vec2)>,
+) -> Vec<Vec2> {
+    rgba.chunks_exact(4)
+        .enumerate()
+        .filter(|(_, p)| {
+            p[..3]
+                .iter()
+                .zip(&colour)
+                .all(|(a, b)| a.abs_diff(*b) <= tol)
+        })
+        .map(|(k, _)| Vec2::new((k as u32 % w) as f32 + 0.5, (k as u32 / w) as f32 + 0.5))
+        .filter(|p| skip.is_none_or(|(lo, hi)| !(p.cmpge(lo).all() && p.cmple(hi).all())))
+        .collect()
+}
+
+fn centroid(ps: &[Vec2]) -> Vec2 {
+    ps.iter().copied().sum::<Vec2>() / ps.len().max(1) as f32
+}
+
+/// The frame of `sim` at time `t` through a follow camera of `span` metres, its layout, and
+/// the sample drawn.
+fn run_frame(
+    fr: &mut FrameRenderer,
+    gpu: &GpuContext,
+    sim: &safe_lirl::sim::Simulation,
+    t: f64,
+    span: f32,
+) -> (Vec<u8>, SceneLayout, Sample) {
+    use safe_lirl::render::from_trace::{RunScene, nearest_index};
+    let (w, h) = fr.size();
+    let rs = RunScene::new(&sim.scenario, &sim.trace, w as f32 / h as f32);
+    let i = nearest_index(&sim.trace, t).expect("a sample");
+    let mut scene = rs.frame(&sim.trace, i, f64::INFINITY);
+    let s = sim.trace.samples[i].clone();
+    let view = ViewControl {
+        follow: true,
+        follow_span_m: span,
+        ..ViewControl::default()
+    };
+    scene.camera = view.camera(rs.camera(), Some(Vec2::new(s.x as f32, s.y as f32)));
+    let layout = SceneLayout::new(&scene, w, h);
+    (fr.render(gpu, &scene).expect("render"), layout, s)
+}
+
+/// The disk about the reference point, checked in pixels: the reference point's dot centred
+/// on the reference pose's pixel, the disk's edge at √(κ1² − e3²) × pixels per metre in the
+/// main view and in the magnifier, in the margin colour of ρ = ‖ζ1‖/κ1. Returns the pixel
+/// distance from the reference point to the robot.
+fn check_constraint_geometry(name: &str, rgba: &[u8], layout: &SceneLayout, s: &Sample) -> f32 {
+    let (w, _) = layout.size;
+    let style = safe_lirl::render::Style::default();
+    let inset = layout
+        .magnifier
+        .map(|m| (m.min_px, m.min_px + Vec2::splat(m.side_px as f32)));
+    let reference = Vec2::new(s.x_ref as f32, s.y_ref as f32);
+    let ref_px = layout.world_to_pixel(reference);
+    let dot = style.reference_point.0;
+    let dots = pixels_of(rgba, w, [dot[0], dot[1], dot[2]], 3, inset);
+    let near: Vec<Vec2> = dots
+        .into_iter()
+        .filter(|p| p.distance(ref_px) < 12.0)
+        .collect();
+    assert!(
+        near.len() >= 20,
+        "{name}: reference dot has {} px",
+        near.len()
+    );
+    let c = centroid(&near);
+    assert!(
+        c.distance(ref_px) <= 1.0,
+        "{name}: reference dot centred at {c:?}, the reference pose is at {ref_px:?} (±1 px)"
+    );
+    let r_m = ((s.kappa1 * s.kappa1 - s.e3 * s.e3).max(0.0)).sqrt() as f32;
+    let rho = (s.z1_norm / s.kappa1) as f32;
+    let edge = margin_colour(rho)
+        .lerp(Colour::rgb(0, 0, 0), style.constraint_edge_darken)
+        .0;
+    let edge = [edge[0], edge[1], edge[2]];
+    let ring = |pixels: Vec<Vec2>, centre: Vec2, ppm: f32, what: &str| {
+        let expect = r_m * ppm;
+        let ds: Vec<f32> = pixels
+            .iter()
+            .map(|p| p.distance(centre))
+            .filter(|d| (d - expect).abs() < 6.0)
+            .collect();
+        assert!(
+            ds.len() as f32 > 2.0 * expect,
+            "{name} ({what}): only {} disk-edge pixels for a radius of {expect:.1} px",
+            ds.len()
+        );
+        let mean = ds.iter().sum::<f32>() / ds.len() as f32;
+        assert!(
+            (mean - expect).abs() <= 1.0,
+            "{name} ({what}): disk edge at {mean:.2} px from the reference point, expected \
+             √(κ1² − e3²) × px/m = {r_m:.4} m × {ppm:.1} = {expect:.2} px (±1)"
+        );
+    };
+    let main: Vec<Vec2> = pixels_of(rgba, w, edge, 4, inset);
+    ring(main, ref_px, layout.pixels_per_metre, "main view");
+    if let Some(m) = layout.magnifier {
+        let all = pixels_of(rgba, w, edge, 4, None);
+        let lo = m.min_px;
+        let hi = lo + Vec2::splat(m.side_px as f32);
+        let inside: Vec<Vec2> = all
+            .into_iter()
+            .filter(|p| p.cmpge(lo).all() && p.cmple(hi).all())
+            .collect();
+        let ppm = m.camera.pixels_per_metre(m.side_px);
+        ring(inside, m.world_to_pixel(reference), ppm, "magnifier");
+    }
+    ref_px.distance(layout.world_to_pixel(Vec2::new(s.x as f32, s.y as f32)))
+}
+
+/// The constraint as it is, on the paper-literal scenario at t = 5 s, where `no-barrier`
+/// lags its reference point by 0.8 m (‖ζ1‖/κ1 ≈ 1.48: outside) and `proposed` stays inside
+/// (≈ 0.62); and `proposed` on the default scenario at t = 16 s, where the tube (κ1 ≈ 0.24 m)
+/// is thinner than the robot (R = 0.5 m) and the magnifier shows the disk.
+#[test]
+fn constraint_frames_no_barrier_lagging_and_proposed_inside() {
+    use safe_lirl::scenario::ControllerKind;
+    let (_g, gpu) = gpu();
+    let (w, h) = (480u32, 360u32);
+    let mut fr = FrameRenderer::new(gpu, w, h).expect("frame renderer");
+    let sim = scenario_run("paper-literal", ControllerKind::NoBarrier);
+    let (rgba, layout, s) = run_frame(&mut fr, gpu, &sim, 5.0, 3.0);
+    let rho = s.z1_norm / s.kappa1;
+    assert!(
+        rho > 1.0,
+        "no-barrier at 5 s: ρ = {rho:.3}, expected a violation"
+    );
+    assert!(
+        s.e1.abs() > 3.0 * s.e2.abs() && s.e1.abs() > 3.0 * s.e3.abs(),
+        "no-barrier at 5 s: the error is lag (e1 = {:.3} m, e2 = {:.3} m, e3 = {:.3} rad)",
+        s.e1,
+        s.e2,
+        s.e3
+    );
+    let apart = check_constraint_geometry("no-barrier t=5", &rgba, &layout, &s);
+    let r_px = ((s.kappa1 * s.kappa1 - s.e3 * s.e3).sqrt() as f32) * layout.pixels_per_metre;
+    assert!(
+        apart > r_px + 5.0,
+        "no-barrier: the robot {apart:.1} px from the reference point, outside the {r_px:.1} px disk"
+    );
+    check_golden("frame-no-barrier-lag-t5", w, h, &rgba);
+    let sim = scenario_run("paper-literal", ControllerKind::Proposed);
+    let (rgba, layout, s) = run_frame(&mut fr, gpu, &sim, 5.0, 3.0);
+    let rho = s.z1_norm / s.kappa1;
+    assert!(rho < 0.7, "proposed at 5 s: ρ = {rho:.3}");
+    let apart = check_constraint_geometry("proposed t=5", &rgba, &layout, &s);
+    let r_px = ((s.kappa1 * s.kappa1 - s.e3 * s.e3).sqrt() as f32) * layout.pixels_per_metre;
+    assert!(
+        apart < r_px,
+        "proposed: the robot {apart:.1} px from the reference point, inside the {r_px:.1} px disk"
+    );
+    check_golden("frame-proposed-inside-t5", w, h, &rgba);
+    let sim = paper_run(ControllerKind::Proposed);
+    let (rgba, layout, s) = run_frame(&mut fr, gpu, &sim, 16.0, 6.0);
+    assert!(
+        s.kappa1 < sim.scenario.plant.half_axle,
+        "the tube is thinner than the robot"
+    );
+    assert!(layout.magnifier.is_some(), "the magnifier is shown");
+    check_constraint_geometry("proposed t=16 (magnifier)", &rgba, &layout, &s);
+    check_golden("frame-proposed-magnifier-t16", w, h, &rgba);
+}
+
+#[test]
+fn task_marks_appear_once_reached_and_the_old_trail_is_faint() {
+    use safe_lirl::render::from_trace::RunScene;
+    let sim = paper_run(safe_lirl::scenario::ControllerKind::Proposed);
+    let tr = &sim.trace;
+    let first = *tr
+        .task_switches
+        .first()
+        .expect("the paper run switches task");
+    let rs = RunScene::new(&sim.scenario, tr, 4.0 / 3.0);
+    let before = tr.samples.partition_point(|s| s.t < first - 1.0);
+    let after = tr.samples.partition_point(|s| s.t < first + 5.0);
+    let a = rs.frame(tr, before, f64::INFINITY);
+    assert!(a.task_switches.is_empty(), "no mark before the switch");
+    assert!(a.past_trails.is_empty());
+    let b = rs.frame(tr, after, f64::INFINITY);
+    assert_eq!(b.task_switches.len(), 1);
+    assert!((f64::from(b.task_switches[0].t) - first).abs() < 1e-6);
+    assert_eq!(b.task_switches[0].task, tr.samples[after].task);
+    assert_eq!(
+        b.past_trails.len(),
+        1,
+        "the first task's trail is a past piece"
+    );
+    // The pieces share their boundary point and cover the trail once.
+    let past = &b.past_trails[0];
+    assert_eq!(past.last(), b.trail.first());
+    assert_eq!(past.len() + b.trail.len(), after + 2);
+    // The fit leaves room for the initial tube: the t = 0 band is inside the view.
+    let cam = rs.camera();
+    let (lo, hi) = cam.visible(4.0 / 3.0);
+    let k0 = tr.samples[0].kappa1 as f32;
+    for p in &a.reference {
+        assert!(
+            p.x - k0 >= lo.x && p.x + k0 <= hi.x && p.y - k0 >= lo.y && p.y + k0 <= hi.y,
+            "the initial band around {p:?} is clipped"
+        );
+    }
+}
+
 /// A realistic 1280×720 scene: reference, two other tasks, tube, 1500-point trail, robot,
 /// arrows, switch markers, grid.
 fn realistic_scene(i: usize) -> Scene {
@@ -527,7 +794,6 @@ fn realistic_scene(i: usize) -> Scene {
     s.tube = Some(Tube {
         centreline: s.reference.clone(),
         kappa1: 0.5 * (-(i as f32) / 200.0).exp() + 0.1,
-        rho: 0.5 + 0.3 * (i as f32 * 0.05).sin(),
     });
     s
 }

@@ -367,3 +367,143 @@ fn the_safety_panel_shows_the_learned_omega_cancelling_the_nominal_feedback() {
         h.get_by_label_contains("ω learned");
     }
 }
+
+/// The scene view's rectangle (points) and the pixel of world point `p` in it.
+fn scene_pos(h: &mut Harness<'static, App>, p: glam::Vec2) -> egui::Pos2 {
+    let rect = h
+        .state()
+        .view
+        .scene_rect
+        .expect("the scene view was laid out");
+    let [w, hh] = h.state().view.scene_size_px;
+    let cam = h.state_mut().camera(w as f32 / hh as f32);
+    let px = cam.world_to_pixel(p, w, hh);
+    rect.min + egui::vec2(px.x, px.y)
+}
+
+fn scene_camera(h: &mut Harness<'static, App>) -> safe_lirl::render::Camera {
+    let [w, hh] = h.state().view.scene_size_px;
+    h.state_mut().camera(w as f32 / hh as f32)
+}
+
+#[test]
+fn scroll_zooms_about_the_cursor_and_drag_pans_but_not_from_the_robot() {
+    let mut app = App::new(paper(&[]), ControllerKind::Proposed);
+    app.run.step_n(2000);
+    let (mut h, _rs) = harness(app);
+    h.run();
+    let rect = h.state().view.scene_rect.expect("scene laid out");
+    // A point of empty space a quarter of the way in from the view's top-left corner.
+    let at = rect.min + rect.size() * 0.25;
+    let [w, hh] = h.state().view.scene_size_px;
+    let to_px = |p: egui::Pos2| glam::vec2(p.x - rect.min.x, p.y - rect.min.y);
+    assert!(!h.state_mut().hit_robot(to_px(at), [w, hh]));
+    let before = scene_camera(&mut h);
+    let world = before.pixel_to_world(to_px(at), w, hh);
+    h.hover_at(at);
+    h.event(egui::Event::MouseWheel {
+        unit: egui::MouseWheelUnit::Point,
+        delta: egui::vec2(0.0, 120.0),
+        phase: egui::TouchPhase::Move,
+        source: egui::MouseWheelSource::Unknown,
+        modifiers: egui::Modifiers::NONE,
+    });
+    // egui smooths the scroll over a few frames.
+    h.run_steps(30);
+    let zoomed = scene_camera(&mut h);
+    assert!(
+        zoomed.half_height < 0.9 * before.half_height,
+        "scrolling up zooms in: half-height {} → {}",
+        before.half_height,
+        zoomed.half_height
+    );
+    let still = zoomed.world_to_pixel(world, w, hh);
+    assert!(
+        (still - to_px(at)).length() < 0.5,
+        "the point under the cursor stays there: {still:?} vs {:?}",
+        to_px(at)
+    );
+    // Drag on empty space: the world moves with the pointer.
+    h.drag_at(at);
+    h.run();
+    h.hover_at(at + egui::vec2(40.0, 0.0));
+    h.run();
+    h.drop_at(at + egui::vec2(40.0, 0.0));
+    h.run();
+    let panned = scene_camera(&mut h);
+    let moved = panned.world_to_pixel(world, w, hh) - to_px(at);
+    assert!(
+        (moved - glam::vec2(40.0, 0.0)).length() < 0.5,
+        "a 40 px drag moves the world 40 px: {moved:?}"
+    );
+    // A drag that starts on the robot does not pan (reserved for pushing the robot).
+    let robot = {
+        let s = h.state().run.sim().trace.samples.last().expect("samples");
+        glam::vec2(s.x as f32, s.y as f32)
+    };
+    let on_robot = scene_pos(&mut h, robot);
+    assert!(h.state_mut().hit_robot(to_px(on_robot), [w, hh]));
+    h.drag_at(on_robot);
+    h.run();
+    h.hover_at(on_robot + egui::vec2(30.0, 10.0));
+    h.run();
+    assert!(h.state().view.robot_drag, "the drag is the robot's");
+    h.drop_at(on_robot + egui::vec2(30.0, 10.0));
+    h.run();
+    assert_eq!(
+        scene_camera(&mut h),
+        panned,
+        "no pan from a drag on the robot"
+    );
+    assert!(!h.state().view.robot_drag);
+    // Fit view undoes zoom and pan.
+    h.get_by_label("Fit view").click();
+    h.run();
+    assert_eq!(scene_camera(&mut h), before);
+}
+
+#[test]
+fn the_ghost_readouts_appear_when_a_ghost_is_chosen() {
+    // The paper-literal scenario, where no-barrier leaves its tube at t = 3.72 s and proposed
+    // does not.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/scenarios/paper-literal.toml");
+    let scenario = Scenario::from_file(&path, &[]).expect("a shipped scenario");
+    let mut app = App::new(scenario, ControllerKind::Proposed);
+    app.run.step_n(100);
+    let (mut h, _rs) = harness(app);
+    h.run();
+    assert!(h.query_by_label("ghost ‖ζ1‖/κ1").is_none(), "no ghost yet");
+    h.state_mut().run.set_ghost(Some(ControllerKind::NoBarrier));
+    h.state_mut().run.step_n(5_000);
+    h.run();
+    h.get_by_label("ghost: no-barrier");
+    h.get_by_label("ghost ‖ζ1‖/κ1");
+    h.get_by_label("ghost ‖ζ2‖/κ2");
+    h.get_by_label("ghost violations");
+    // The values are the ghost's own: no-barrier (the ghost) leaves its tube, proposed does
+    // not.
+    let g = h.state().run.ghost().expect("ghost");
+    let (r1, _) = safe_lirl::ui::ghost::margins(g);
+    assert!(r1 > 1.0, "the ghost is outside: {r1}");
+    h.get_by_label(&format!("{r1:.3}"));
+    let m = &g.metrics.whole;
+    let first = m.first_violation_time_s.expect("the ghost violated");
+    h.get_by_label(&format!(
+        "{} steps, first at t = {first:.3} s",
+        m.violations
+    ));
+    assert_eq!(h.state().run.sim().metrics.whole.violations, 0);
+}
+
+/// Every glyph of the readouts' tooltip with R1⁻¹g1ᵀ∇b1 renders: the harness panics on a
+/// missing glyph (kittest's default policy), and the math font supplies these.
+#[test]
+fn math_glyphs_in_tooltips_render() {
+    let (mut h, _rs) = harness(App::new(paper(&[]), ControllerKind::Proposed));
+    h.run();
+    let label = h.get_by_label("Control parts: nominal + learned + safety");
+    label.hover();
+    h.run_steps(90);
+    h.get_by_label_contains("R1⁻¹g1ᵀ∇b1");
+}

@@ -1,8 +1,10 @@
 //! Scenes from a recorded run: the adapter from the simulation's trace and scenario to the
 //! pure-data [`Scene`] (the renderer never knows which controller ran).
 
-use super::scene::{Arrow, Camera, Grid, Robot, Scene, Tube};
+use super::constraint::Constraint;
+use super::scene::{Arrow, Camera, Grid, Robot, Scene, TaskMark, Tube};
 use crate::scenario::{ReferenceSpec, Scenario};
+use crate::sim::config::ErrorModel;
 use crate::sim::reference;
 use crate::sim::trace::{Sample, Trace};
 use glam::{Vec2, vec2};
@@ -43,15 +45,39 @@ fn period(spec: &ReferenceSpec) -> Option<f64> {
     }
 }
 
-/// What stays the same in every frame of a run: paths, camera, switch markers.
+/// How a frame draws what the trace does not fix: the robot's size and the magnifier.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameView {
+    /// Drawn size of the robot relative to its real size (1: the plant's axle 2R).
+    pub robot_scale: f32,
+    /// A magnifier inset around the robot when the tube is thinner than the drawn robot.
+    pub magnifier: bool,
+}
+
+impl Default for FrameView {
+    fn default() -> Self {
+        Self {
+            robot_scale: 1.0,
+            magnifier: true,
+        }
+    }
+}
+
+/// What stays the same in every frame of a run: paths, camera, switch markers, the robot's
+/// size and the error model.
 pub struct RunScene {
     paths: Vec<Vec<Vec2>>,
     /// Samples per period of each task's path, if it repeats.
     periods: Vec<Option<usize>>,
     camera: Camera,
-    switches: Vec<Vec2>,
+    switches: Vec<TaskMark>,
     /// Task switches the markers were made from.
     switch_count: usize,
+    /// The plant's half axle R (m): the robot's real drawn size.
+    half_axle: f32,
+    /// The look-ahead distance d (m) when ζ1 is the look-ahead point's error; `None` for the
+    /// robot-frame error (e1, e2, e3) (eq. 33).
+    look_ahead: Option<f32>,
 }
 
 impl RunScene {
@@ -68,15 +94,36 @@ impl RunScene {
         let switches = trace
             .task_switches
             .iter()
-            .filter_map(|t| sample_at(trace, *t))
-            .map(|s| vec2(s.x_ref as f32, s.y_ref as f32))
+            .filter_map(|&t| {
+                let at = sample_at(trace, t)?;
+                // The task switched to: that of the first sample after the switch.
+                let after = trace.samples.partition_point(|x| x.t <= t);
+                let task = trace.samples.get(after).map_or(at.task, |x| x.task);
+                Some(TaskMark {
+                    at: vec2(at.x_ref as f32, at.y_ref as f32),
+                    t: t as f32,
+                    task,
+                })
+            })
             .collect();
+        let half_axle = scenario.plant.half_axle as f32;
+        // The fit leaves room for the widest tube (κ1 at t = 0, so the first frame's band is not
+        // clipped) and for the robot drawn at its real size.
+        let tube = &scenario.constraints.tube1;
+        let kappa_max = tube.initial.max(tube.r#final) as f32;
+        let margin = kappa_max.max(1.2 * half_axle) + 0.15;
+        let look_ahead = match scenario.method.error_model {
+            ErrorModel::RobotFrame => None,
+            ErrorModel::LookAhead => Some(scenario.method.look_ahead_distance as f32),
+        };
         RunScene {
-            camera: Camera::fit(&all, 0.6, aspect),
+            camera: Camera::fit(&all, margin, aspect),
             paths,
             periods,
             switches,
             switch_count: trace.task_switches.len(),
+            half_axle,
+            look_ahead,
         }
     }
 
@@ -123,11 +170,55 @@ impl RunScene {
         self.camera
     }
 
+    /// The plant's half axle R (m), the robot's real size.
+    pub fn half_axle(&self) -> f32 {
+        self.half_axle
+    }
+
+    /// The robot of sample `s` drawn at `scale` times its real size.
+    pub fn robot(&self, s: &Sample, scale: f32) -> Robot {
+        Robot::new(s.x as f32, s.y as f32, s.psi as f32, self.half_axle * scale)
+    }
+
+    /// The step-1 constraint at sample `s`: the disk about the reference point and what it
+    /// measures (the robot's centre, or its look-ahead point).
+    pub fn constraint(&self, s: &Sample) -> Constraint {
+        let pos = vec2(s.x as f32, s.y as f32);
+        let (point, heading_error) = match self.look_ahead {
+            None => (pos, Some(s.e3 as f32)),
+            Some(d) => (
+                pos + vec2((s.psi as f32).cos(), (s.psi as f32).sin()) * d,
+                None,
+            ),
+        };
+        Constraint {
+            centre: vec2(s.x_ref as f32, s.y_ref as f32),
+            heading: s.psi_ref as f32,
+            kappa1: s.kappa1 as f32,
+            heading_error,
+            point,
+            rho: (s.z1_norm / s.kappa1) as f32,
+        }
+    }
+
     /// The scene at recorded sample `index` of `trace`, with the trail of the last
-    /// `trail_seconds` (`f64::INFINITY`: the whole run so far).
+    /// `trail_seconds` (`f64::INFINITY`: the whole run so far), the robot at its real size and
+    /// the magnifier when the tube is thinner than it.
     pub fn frame(&self, trace: &Trace, index: usize, trail_seconds: f64) -> Scene {
+        self.frame_with(trace, index, trail_seconds, &FrameView::default())
+    }
+
+    /// [`Self::frame`] with the robot's size and the magnifier as `view` says.
+    pub fn frame_with(
+        &self,
+        trace: &Trace,
+        index: usize,
+        trail_seconds: f64,
+        view: &FrameView,
+    ) -> Scene {
         let s = &trace.samples[index];
         let mut scene = Scene::new(self.camera);
+        scene.scale_bar = true;
         scene.grid = Some(Grid { spacing: 1.0 });
         let current = self.paths[s.task].clone();
         scene.other_references = self
@@ -137,16 +228,35 @@ impl RunScene {
             .filter(|(k, _)| *k != s.task)
             .map(|(_, p)| p.clone())
             .collect();
-        scene.trail = trail(&trace.samples[..=index], s.t - trail_seconds);
+        let reached: Vec<f64> = trace
+            .task_switches
+            .iter()
+            .copied()
+            .filter(|&t| t <= s.t)
+            .collect();
+        let (past, now) = trail_pieces(&trace.samples[..=index], s.t - trail_seconds, &reached);
+        scene.trail = now;
+        scene.past_trails = past;
         scene.tube = Some(Tube {
             centreline: self.tube_centreline(s.task, s.t),
             kappa1: s.kappa1 as f32,
-            rho: (s.z1_norm / s.kappa1) as f32,
         });
         scene.reference = current;
         scene.reference_point = Some(vec2(s.x_ref as f32, s.y_ref as f32));
         let pos = vec2(s.x as f32, s.y as f32);
-        scene.robot = Some(Robot::new(pos.x, pos.y, s.psi as f32, 0.3));
+        let robot = self.robot(s, view.robot_scale);
+        let constraint = self.constraint(s);
+        scene.target = Some(Robot::new(
+            s.x_ref as f32,
+            s.y_ref as f32,
+            s.psi_ref as f32,
+            robot.half_axle,
+        ));
+        if view.magnifier {
+            scene.magnifier = constraint.magnifier_for(&robot);
+        }
+        scene.constraint = Some(constraint);
+        scene.robot = Some(robot);
         scene.nominal_arrow = Some(Arrow::from_command(
             pos,
             s.psi as f32,
@@ -161,9 +271,46 @@ impl RunScene {
             s.omega_safety as f32,
             1.0,
         ));
-        scene.task_switches = self.switches.clone();
+        scene.task_switches = self
+            .switches
+            .iter()
+            .filter(|m| f64::from(m.t) <= s.t)
+            .copied()
+            .collect();
         scene
     }
+}
+
+/// The trail since `since`, split at the task switches `reached` (sorted): the pieces under
+/// earlier tasks and the piece since the last switch. Neighbouring pieces share their boundary
+/// sample, so the trail stays continuous.
+pub fn trail_pieces(
+    samples: &[Sample],
+    since: f64,
+    reached: &[f64],
+) -> (Vec<Vec<Vec2>>, Vec<Vec2>) {
+    let from = samples.partition_point(|s| s.t < since);
+    let samples = &samples[from..];
+    let mut past = Vec::new();
+    let mut start = 0;
+    for &t in reached {
+        let end = samples.partition_point(|s| s.t < t);
+        if end > start {
+            let stop = (end + 1).min(samples.len());
+            past.push(
+                samples[start..stop]
+                    .iter()
+                    .map(|s| vec2(s.x as f32, s.y as f32))
+                    .collect(),
+            );
+            start = end;
+        }
+    }
+    let now = samples[start..]
+        .iter()
+        .map(|s| vec2(s.x as f32, s.y as f32))
+        .collect();
+    (past, now)
 }
 
 /// The positions of the samples recorded at or after time `since` (m).

@@ -7,7 +7,7 @@
 use bytemuck::{Pod, Zeroable};
 
 use super::scene::Scene;
-use super::tess::{Mesh, Vertex, tessellate};
+use super::tess::{Mesh, Vertex, tessellate, tessellate_magnifier};
 
 /// Format of [`Offscreen`](super::Offscreen) scene frames.
 pub const SCENE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -227,9 +227,13 @@ pub struct SceneRenderer {
     pipeline: wgpu::RenderPipeline,
     globals: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
+    /// The magnifier inset's view (its own camera).
+    inset_globals: wgpu::Buffer,
+    inset_bind_group: wgpu::BindGroup,
     vertices: wgpu::Buffer,
     vertex_capacity: u64,
     mesh: Mesh,
+    inset_mesh: Mesh,
 }
 
 impl SceneRenderer {
@@ -291,20 +295,25 @@ impl SceneRenderer {
             multiview_mask: None,
             cache: None,
         });
-        let globals = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("scene globals"),
-            size: std::mem::size_of::<Globals>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("scene globals"),
-            layout: &bgl,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: globals.as_entire_binding(),
-            }],
-        });
+        let uniforms = |label: &'static str| {
+            let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: std::mem::size_of::<Globals>() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(label),
+                layout: &bgl,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: buffer.as_entire_binding(),
+                }],
+            });
+            (buffer, group)
+        };
+        let (globals, bind_group) = uniforms("scene globals");
+        let (inset_globals, inset_bind_group) = uniforms("magnifier globals");
         let vertex_capacity = 64 * 1024;
         let vertices = Self::vertex_buffer(device, vertex_capacity);
         Self {
@@ -312,9 +321,12 @@ impl SceneRenderer {
             pipeline,
             globals,
             bind_group,
+            inset_globals,
+            inset_bind_group,
             vertices,
             vertex_capacity,
             mesh: Mesh::new(),
+            inset_mesh: Mesh::new(),
         }
     }
 
@@ -332,9 +344,9 @@ impl SceneRenderer {
         self.format
     }
 
-    /// Number of vertices of the last frame drawn (for diagnostics).
+    /// Number of vertices of the last frame drawn, magnifier included (for diagnostics).
     pub fn last_vertex_count(&self) -> usize {
-        self.mesh.vertices.len()
+        self.mesh.vertices.len() + self.inset_mesh.vertices.len()
     }
 
     /// Record one frame of `scene` into `encoder`: clears `target_view` (a `size.0`×`size.1`
@@ -350,21 +362,40 @@ impl SceneRenderer {
     ) {
         let (w, h) = (size.0.max(1), size.1.max(1));
         tessellate(&mut self.mesh, scene, w, h);
+        let inset = tessellate_magnifier(&mut self.inset_mesh, scene, w, h);
         let n = self.mesh.vertices.len() as u64;
-        if n > self.vertex_capacity {
-            self.vertex_capacity = n.next_power_of_two();
+        let n_inset = self.inset_mesh.vertices.len() as u64;
+        let stride = std::mem::size_of::<Vertex>() as u64;
+        if n + n_inset > self.vertex_capacity {
+            self.vertex_capacity = (n + n_inset).next_power_of_two();
             self.vertices = Self::vertex_buffer(device, self.vertex_capacity);
         }
         if n > 0 {
             queue.write_buffer(&self.vertices, 0, bytemuck::cast_slice(&self.mesh.vertices));
         }
+        if n_inset > 0 {
+            queue.write_buffer(
+                &self.vertices,
+                n * stride,
+                bytemuck::cast_slice(&self.inset_mesh.vertices),
+            );
+        }
         let aspect = w as f32 / h as f32;
+        let encode_srgb = u32::from(!self.format.is_srgb());
         let globals = Globals {
             view_proj: scene.camera.view_proj(aspect).to_cols_array_2d(),
-            encode_srgb: u32::from(!self.format.is_srgb()),
+            encode_srgb,
             _pad: [0; 3],
         };
         queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
+        if let Some(m) = &inset {
+            let globals = Globals {
+                view_proj: m.camera.view_proj(1.0).to_cols_array_2d(),
+                encode_srgb,
+                _pad: [0; 3],
+            };
+            queue.write_buffer(&self.inset_globals, 0, bytemuck::bytes_of(&globals));
+        }
 
         let bg = scene.style.background.to_linear();
         let clear = if self.format.is_srgb() {
@@ -396,15 +427,23 @@ impl SceneRenderer {
             })],
             ..Default::default()
         });
-        if n > 0 {
+        if n + n_inset > 0 {
             pass.set_pipeline(&self.pipeline);
+            pass.set_vertex_buffer(0, self.vertices.slice(0..(n + n_inset) * stride));
+        }
+        if n > 0 {
             pass.set_bind_group(0, &self.bind_group, &[]);
-            pass.set_vertex_buffer(
-                0,
-                self.vertices
-                    .slice(0..n * std::mem::size_of::<Vertex>() as u64),
-            );
             pass.draw(0..n as u32, 0..1);
+        }
+        if let Some(m) = inset.filter(|_| n_inset > 0) {
+            // The inset: its own camera in its own square (integer pixels inside the target).
+            let side = m.side_px.min(w).min(h);
+            let x = (m.min_px.x.max(0.0) as u32).min(w - side);
+            let y = (m.min_px.y.max(0.0) as u32).min(h - side);
+            pass.set_viewport(x as f32, y as f32, side as f32, side as f32, 0.0, 1.0);
+            pass.set_scissor_rect(x, y, side, side);
+            pass.set_bind_group(0, &self.inset_bind_group, &[]);
+            pass.draw(n as u32..(n + n_inset) as u32, 0..1);
         }
     }
 }

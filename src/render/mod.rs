@@ -8,6 +8,11 @@
 //! - [`tess`] — CPU tessellation of a `Scene` into a coloured triangle list (thick lines as
 //!   mitred strips, discs, arrows, convex polygons), anti-aliased by one-pixel alpha fringes;
 //!   widths in pixels.
+//! - [`constraint`] — the step-1 constraint as it is: the disk of radius √(κ1² − e3²) about the
+//!   reference point, the heading wedge ψ_r ± κ1, the error vector, the target outline.
+//! - [`layout`] — [`SceneLayout`]: a frame's pixel geometry (world → pixel, scale bar,
+//!   magnifier inset, task-switch marks) for the renderer and for overlays that label it.
+//! - [`view`] — [`ViewControl`]: fit or follow with a span, zoom about the cursor, pan.
 //! - [`from_trace`] — the adapter from a recorded run (trace + scenario) to a `Scene` per frame.
 //! - [`gpu`] — [`GpuContext`] (headless instance/adapter/device/queue, accepts lavapipe),
 //!   [`SceneRenderer`] (pipeline from `shaders/scene.wgsl`, one sample per pixel into any
@@ -24,10 +29,11 @@
 //! scene.reference = reference.clone();                 // current task, Vec<glam::Vec2>
 //! scene.other_references = other_tasks;                // faint
 //! scene.trail = samples.iter().map(|s| vec2(s.x as f32, s.y as f32)).collect();
-//! scene.tube = Some(Tube { centreline: reference, kappa1: s.kappa1 as f32,
-//!                          rho: (s.z1_norm / s.kappa1) as f32 });
-//! scene.reference_point = Some(vec2(s.x_ref as f32, s.y_ref as f32));
-//! scene.robot = Some(Robot::new(s.x as f32, s.y as f32, s.psi as f32, 0.3));
+//! scene.tube = Some(Tube { centreline: reference, kappa1: s.kappa1 as f32 }); // faint
+//! scene.constraint = Some(Constraint { centre: vec2(s.x_ref as f32, s.y_ref as f32),
+//!     heading: s.psi_ref as f32, kappa1: s.kappa1 as f32, heading_error: Some(s.e3 as f32),
+//!     point: vec2(s.x as f32, s.y as f32), rho: (s.z1_norm / s.kappa1) as f32 });
+//! scene.robot = Some(Robot::new(s.x as f32, s.y as f32, s.psi as f32, 0.5)); // R = 0.5 m
 //! scene.nominal_arrow = Some(Arrow::from_command(pos, s.psi as f32,
 //!     s.v_nominal as f32, s.omega_nominal as f32, 1.0));
 //! scene.safety_arrow = Some(Arrow::from_command(pos, s.psi as f32,
@@ -40,16 +46,22 @@
 //! Rendering is deterministic: the same `Scene` on the same adapter gives the same bytes
 //! (one sample per pixel, no dithering, no time input).
 
+pub mod constraint;
 pub mod from_trace;
 pub mod gpu;
+pub mod layout;
 pub mod offscreen;
 pub mod scene;
 pub mod tess;
+pub mod view;
 
+pub use constraint::Constraint;
 pub use gpu::{GpuContext, RenderError, SCENE_FORMAT, SceneRenderer, no_adapter_message};
+pub use layout::{MagnifierLayout, ScaleBar, SceneLayout};
 pub use offscreen::{FrameRenderer, Offscreen, decode_png, encode_png};
 pub use scene::{
-    Arrow, Camera, Colour, Grid, MARGIN_AMBER, MARGIN_AMBER_AT, MARGIN_RED, MARGIN_SAFE, Robot,
-    Scene, Style, Tube, circle_polyline, margin_colour,
+    Arrow, Camera, Colour, Grid, MARGIN_AMBER, MARGIN_AMBER_AT, MARGIN_RED, MARGIN_SAFE, Magnifier,
+    Robot, Scene, Style, TaskMark, Tube, circle_polyline, margin_colour,
 };
-pub use tess::{Mesh, Vertex, robot_body_half_extents, tessellate};
+pub use tess::{Mesh, Vertex, robot_body_half_extents, tessellate, tessellate_magnifier};
+pub use view::ViewControl;

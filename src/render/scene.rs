@@ -5,6 +5,8 @@
 
 use glam::{Mat4, Vec2, Vec3};
 
+pub use super::constraint::Constraint;
+
 /// An sRGB colour with straight alpha, 8 bits per channel (what you would write in CSS).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Colour(pub [u8; 4]);
@@ -188,6 +190,14 @@ impl Camera {
         )
     }
 
+    /// The world point under pixel `p` of a `width`×`height` target (inverse of
+    /// [`Self::world_to_pixel`]).
+    pub fn pixel_to_world(&self, p: Vec2, width: u32, height: u32) -> Vec2 {
+        let mpp = self.metres_per_pixel(height);
+        let centre = Vec2::new(width as f32, height as f32) * 0.5;
+        self.centre + Vec2::new(p.x - centre.x, centre.y - p.y) * mpp
+    }
+
     /// The visible world rectangle `(min, max)` for `aspect` = width/height.
     pub fn visible(&self, aspect: f32) -> (Vec2, Vec2) {
         let half = Vec2::new(self.half_width(aspect), self.half_height);
@@ -195,15 +205,16 @@ impl Camera {
     }
 }
 
-/// The constraint tube around the current reference centreline.
+/// Faint context: the band of half-width κ1 around the current reference's path (where the
+/// constraint disk's edge would sweep if the reference carried it along the path at today's
+/// κ1). It is drawn in a neutral colour: the constraint itself is [`Constraint`], the disk
+/// about the reference point, which alone carries the margin colour.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Tube {
     /// Centreline polyline (m); closed if its last point equals its first.
     pub centreline: Vec<Vec2>,
     /// Half-width κ1 (m).
     pub kappa1: f32,
-    /// Margin ratio ρ = ‖ζ1‖/κ1 that colours the band (see [`margin_colour`]).
-    pub rho: f32,
 }
 
 /// Robot pose and drawing dimensions.
@@ -215,8 +226,8 @@ pub struct Robot {
     pub y: f32,
     /// Heading ψ (rad, from +x counter-clockwise).
     pub psi: f32,
-    /// Half the distance between the wheels as drawn (m). The real robot's is smaller; scale it
-    /// up so the robot reads at the scene's scale.
+    /// Half the distance between the wheels as drawn (m): the plant's R (real size) unless the
+    /// view exaggerates it.
     pub half_axle: f32,
     /// Wheel radius as drawn (m): half the wheel's drawn length.
     pub wheel_radius: f32,
@@ -287,14 +298,29 @@ pub struct Style {
     pub reference: Colour,
     /// Other tasks' reference paths (faint; keep opaque so overlaps do not darken).
     pub other_reference: Colour,
-    /// Travelled trail.
+    /// Travelled trail since the current task began.
     pub trail: Colour,
-    /// Alpha of the tube's fill (its colour comes from [`margin_colour`]).
-    pub tube_fill_alpha: u8,
-    /// How much the tube edge darkens the margin colour (0 = same, 1 = black).
-    pub tube_edge_darken: f32,
-    /// Reference point disc.
+    /// Trail travelled under earlier tasks (faint, so an old task's path outside the current
+    /// band is not read as a violation).
+    pub past_trail: Colour,
+    /// The faint κ1 band's fill (neutral: the margin colour belongs to the constraint disk).
+    pub tube_fill: Colour,
+    /// The faint κ1 band's edges.
+    pub tube_edge: Colour,
+    /// Alpha of the constraint disk's and the heading wedge's fill (colour: [`margin_colour`]).
+    pub constraint_fill_alpha: u8,
+    /// How much the constraint disk's edge darkens the margin colour (0 = same, 1 = black).
+    pub constraint_edge_darken: f32,
+    /// Reference point disc (the centre of the constraint disk).
     pub reference_point: Colour,
+    /// The target: the robot's outline at the reference pose.
+    pub target: Colour,
+    /// The error vector from the reference point to the constrained point.
+    pub error_vector: Colour,
+    /// The magnifier's frame (and the rectangle it magnifies in the main view).
+    pub magnifier_frame: Colour,
+    /// The scale bar.
+    pub scale_bar: Colour,
     /// Robot body (keep it unique in the scene: tests find the robot by this colour).
     pub robot_body: Colour,
     /// Robot wheels and axle.
@@ -307,7 +333,8 @@ pub struct Style {
     pub safety_arrow: Colour,
     /// Task-switch markers.
     pub task_switch: Colour,
-    /// Ghost robot (a second controller on the same reference) and its trail.
+    /// Ghost robot (a second controller on the same reference): its outline, trail and
+    /// optional constraint disk; the orange the plots use for the ghost run.
     pub ghost: Colour,
     /// Reference line width (px).
     pub reference_width_px: f32,
@@ -325,6 +352,16 @@ pub struct Style {
     pub reference_point_radius_px: f32,
     /// Task-switch marker radius (px).
     pub task_switch_radius_px: f32,
+    /// Constraint disk edge width (px).
+    pub constraint_edge_width_px: f32,
+    /// Radius of the heading wedge (px).
+    pub wedge_radius_px: f32,
+    /// Target outline and ghost outline width (px).
+    pub outline_width_px: f32,
+    /// Scale bar width (px).
+    pub scale_bar_width_px: f32,
+    /// Side of the magnifier inset as a fraction of the target's smaller side.
+    pub magnifier_fraction: f32,
 }
 
 impl Style {
@@ -350,6 +387,10 @@ impl Style {
             &mut self.arrow_width_px,
             &mut self.reference_point_radius_px,
             &mut self.task_switch_radius_px,
+            &mut self.constraint_edge_width_px,
+            &mut self.wedge_radius_px,
+            &mut self.outline_width_px,
+            &mut self.scale_bar_width_px,
         ] {
             *w *= k;
         }
@@ -364,17 +405,24 @@ impl Default for Style {
             grid_axes: Colour::rgb(190, 194, 202),
             reference: Colour::rgb(30, 30, 35),
             other_reference: Colour::rgb(195, 198, 205),
-            trail: Colour::rgb(120, 60, 170),
-            tube_fill_alpha: 90,
-            tube_edge_darken: 0.25,
+            trail: Colour::rgb(60, 100, 205),
+            past_trail: Colour::rgb(185, 198, 228),
+            tube_fill: Colour::rgba(120, 130, 150, 28),
+            tube_edge: Colour::rgb(200, 204, 214),
+            constraint_fill_alpha: 95,
+            constraint_edge_darken: 0.25,
             reference_point: Colour::rgb(230, 30, 120),
+            target: Colour::rgb(200, 20, 110),
+            error_vector: Colour::rgb(150, 10, 90),
+            magnifier_frame: Colour::rgb(60, 60, 70),
+            scale_bar: Colour::rgb(40, 40, 45),
             robot_body: Colour::rgb(40, 90, 200),
             robot_wheels: Colour::rgb(25, 25, 30),
             robot_heading: Colour::rgb(250, 200, 40),
             nominal_arrow: Colour::rgb(0, 150, 170),
-            safety_arrow: Colour::rgb(240, 90, 0),
-            task_switch: Colour::rgb(90, 40, 140),
-            ghost: Colour::rgb(150, 150, 150),
+            safety_arrow: Colour::rgb(125, 55, 185),
+            task_switch: Colour::rgb(70, 70, 80),
+            ghost: Colour::rgb(230, 110, 20),
             reference_width_px: 2.0,
             other_reference_width_px: 1.5,
             trail_width_px: 2.0,
@@ -383,6 +431,11 @@ impl Default for Style {
             arrow_width_px: 2.5,
             reference_point_radius_px: 4.0,
             task_switch_radius_px: 3.5,
+            constraint_edge_width_px: 2.0,
+            wedge_radius_px: 34.0,
+            outline_width_px: 1.75,
+            scale_bar_width_px: 3.0,
+            magnifier_fraction: 0.4,
         }
     }
 }
@@ -401,24 +454,59 @@ pub struct Scene {
     pub reference: Vec<Vec2>,
     /// Reference paths of the other tasks (drawn faint).
     pub other_references: Vec<Vec<Vec2>>,
-    /// Travelled trail of the robot.
+    /// Travelled trail of the robot since the current task began.
     pub trail: Vec<Vec2>,
-    /// Constraint tube around the current reference.
+    /// Trail pieces travelled under earlier tasks (drawn faint).
+    pub past_trails: Vec<Vec<Vec2>>,
+    /// Faint κ1 band around the current reference's path (context, not the constraint).
     pub tube: Option<Tube>,
+    /// The step-1 constraint as it is: the allowed disk about the reference point, the heading
+    /// wedge and the error vector.
+    pub constraint: Option<Constraint>,
     /// The reference point the robot is tracking now.
     pub reference_point: Option<Vec2>,
+    /// The target: the robot's outline at the reference pose.
+    pub target: Option<Robot>,
     /// The robot.
     pub robot: Option<Robot>,
     /// Commanded velocity, nominal part (drawn in `style.nominal_arrow`).
     pub nominal_arrow: Option<Arrow>,
     /// The safety term's push (drawn in `style.safety_arrow`).
     pub safety_arrow: Option<Arrow>,
-    /// World positions of task switches along the path.
-    pub task_switches: Vec<Vec2>,
-    /// A second controller's robot on the same reference (drawn in `style.ghost`).
+    /// Task switches reached so far, where the reference was when each happened.
+    pub task_switches: Vec<TaskMark>,
+    /// A second controller's robot on the same reference (an outline in `style.ghost`).
     pub ghost: Option<Robot>,
     /// The ghost's trail.
     pub ghost_trail: Vec<Vec2>,
+    /// The ghost's own constraint disk (an outline in `style.ghost`), if shown.
+    pub ghost_constraint: Option<Constraint>,
+    /// A magnified inset of the scene in the bottom-right corner (see [`Magnifier`]).
+    pub magnifier: Option<Magnifier>,
+    /// Draw a scale bar (bottom left; its geometry is [`crate::render::SceneLayout`]'s).
+    pub scale_bar: bool,
+}
+
+/// A task switch as the scene marks it: where the reference was, when, and the task it
+/// switched to (0-based).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TaskMark {
+    /// Reference point at the switch (m).
+    pub at: Vec2,
+    /// Time of the switch (s).
+    pub t: f32,
+    /// The task switched to (0-based index).
+    pub task: usize,
+}
+
+/// A second view of the scene at higher zoom, drawn in a framed square in the bottom-right
+/// corner (for when the tube is thinner than the robot).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Magnifier {
+    /// World point at the inset's centre (m).
+    pub centre: Vec2,
+    /// Half of the inset's visible height (m).
+    pub half_height: f32,
 }
 
 impl Default for Scene {
@@ -430,14 +518,20 @@ impl Default for Scene {
             reference: Vec::new(),
             other_references: Vec::new(),
             trail: Vec::new(),
+            past_trails: Vec::new(),
             tube: None,
+            constraint: None,
             reference_point: None,
+            target: None,
             robot: None,
             nominal_arrow: None,
             safety_arrow: None,
             task_switches: Vec::new(),
             ghost: None,
             ghost_trail: Vec::new(),
+            ghost_constraint: None,
+            magnifier: None,
+            scale_bar: false,
         }
     }
 }

@@ -11,7 +11,9 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Vec2;
 
-use super::scene::{Arrow, Colour, Robot, Scene, Tube, margin_colour};
+use super::constraint;
+use super::layout::{MagnifierLayout, ScaleBar, SceneLayout};
+use super::scene::{Arrow, Camera, Colour, Robot, Scene, Style, Tube};
 
 /// One vertex: world position (m) and linear RGBA colour (straight alpha).
 #[repr(C)]
@@ -212,6 +214,11 @@ impl Mesh {
     fn set_scale(&mut self, mpp: f32) {
         self.mpp = mpp;
     }
+
+    /// Metres per pixel of the target being tessellated for (pixel widths convert with it).
+    pub fn metres_per_pixel(&self) -> f32 {
+        self.mpp
+    }
 }
 
 fn dedup(points: &[Vec2]) -> Vec<Vec2> {
@@ -344,7 +351,7 @@ pub fn offset_polyline(points: &[Vec2], d: f32) -> (Vec<Vec2>, Vec<Vec2>) {
     (left, right)
 }
 
-fn tube(mesh: &mut Mesh, tube: &Tube, fill_alpha: u8, edge_darken: f32, edge_width_px: f32) {
+fn tube(mesh: &mut Mesh, tube: &Tube, style: &Style) {
     if !(tube.kappa1.is_finite() && tube.kappa1 > 0.0) {
         return;
     }
@@ -356,21 +363,17 @@ fn tube(mesh: &mut Mesh, tube: &Tube, fill_alpha: u8, edge_darken: f32, edge_wid
     let keep = simplify(&[&left, &right], SIMPLIFY_TOLERANCE_PX * mesh.mpp);
     let left: Vec<Vec2> = keep.iter().map(|&i| left[i]).collect();
     let right: Vec<Vec2> = keep.iter().map(|&i| right[i]).collect();
-    let base = margin_colour(tube.rho);
-    let fill = base.with_alpha(fill_alpha).to_linear();
+    let fill = style.tube_fill.to_linear();
     for i in 0..left.len() - 1 {
         mesh.quad(left[i], right[i], right[i + 1], left[i + 1], fill);
     }
-    let edge = base
-        .lerp(Colour::rgb(0, 0, 0), edge_darken)
-        .with_alpha(255)
-        .to_linear();
+    let edge = style.tube_edge.to_linear();
     let closed = is_closed(&left);
-    mesh.polyline(&left, edge_width_px, edge, closed);
-    mesh.polyline(&right, edge_width_px, edge, closed);
+    mesh.polyline(&left, style.tube_edge_width_px, edge, closed);
+    mesh.polyline(&right, style.tube_edge_width_px, edge, closed);
 }
 
-fn grid(mesh: &mut Mesh, scene: &Scene, spacing: f32, aspect: f32) {
+fn grid(mesh: &mut Mesh, scene: &Scene, camera: &Camera, spacing: f32, aspect: f32) {
     if !(spacing.is_finite() && spacing > 0.0) {
         return;
     }
@@ -380,8 +383,13 @@ fn grid(mesh: &mut Mesh, scene: &Scene, spacing: f32, aspect: f32) {
         spacing *= 2.0;
         steps += 1;
     }
+    // Zoomed in (a magnifier, a close view): finer lines, so the grid still gives the scale.
+    while spacing / mesh.mpp > 160.0 && steps < 40 {
+        spacing *= 0.5;
+        steps += 1;
+    }
     let style = &scene.style;
-    let (lo, hi) = scene.camera.visible(aspect);
+    let (lo, hi) = camera.visible(aspect);
     let pad = Vec2::splat(spacing);
     let (lo, hi) = (lo - pad, hi + pad);
     let minor = style.grid.to_linear();
@@ -438,49 +446,126 @@ fn robot(mesh: &mut Mesh, robot: &Robot, scene: &Scene) {
     );
 }
 
-/// The ghost robot: body and nose in one colour, under the main robot.
-fn ghost_robot(mesh: &mut Mesh, robot: &Robot, colour: [f32; 4]) {
-    let c = robot.position();
-    let f = Vec2::new(robot.psi.cos(), robot.psi.sin());
-    let l = Vec2::new(-f.y, f.x);
-    let at = |u: f32, v: f32| c + f * u + l * v;
-    let (bl, _) = robot_body_half_extents(robot);
-    let ha = robot.half_axle;
-    mesh.convex_polygon(
-        &[at(-bl, -ha), at(bl, -ha), at(bl, ha), at(-bl, ha)],
-        colour,
-    );
-    mesh.convex_polygon(
-        &[at(bl + 0.65 * ha, 0.0), at(bl, 0.4 * ha), at(bl, -0.4 * ha)],
-        colour,
-    );
-}
-
-/// Tessellate `scene` for a `width`×`height` pixel target into `mesh` (cleared first).
+/// Tessellate `scene` for a `width`×`height` pixel target into `mesh` (cleared first): the
+/// main view, with the scale bar and the frame of the region the magnifier shows. The
+/// magnifier's own content is [`tessellate_magnifier`]'s.
 ///
-/// Draw order: grid, other references, tube fill and edges, reference, task-switch markers,
-/// ghost trail and robot, trail, reference point, arrows, robot.
+/// Draw order: grid, other references, the faint κ1 band, reference, task-switch marks, past
+/// trails, trail, ghost trail, robot, target outline, ghost outline, constraint region (disk,
+/// wedge), arrows, error vector and reference point, scale bar.
 pub fn tessellate(mesh: &mut Mesh, scene: &Scene, width: u32, height: u32) {
     mesh.clear();
+    let layout = SceneLayout::new(scene, width, height);
+    content(mesh, scene, &scene.camera, width, height);
+    if let Some(m) = &layout.magnifier {
+        // Where the inset looks, framed in the main view.
+        let (lo, hi) = m.camera.visible(1.0);
+        mesh.polyline(
+            &[lo, Vec2::new(hi.x, lo.y), hi, Vec2::new(lo.x, hi.y)],
+            scene.style.outline_width_px,
+            scene.style.magnifier_frame.to_linear(),
+            true,
+        );
+    }
+    if scene.scale_bar {
+        draw_scale_bar(
+            mesh,
+            &layout.scale_bar,
+            &scene.camera,
+            (width, height),
+            &scene.style,
+        );
+    }
+}
+
+/// Tessellate the magnifier inset of `scene` into `mesh` (cleared first) in the inset's own
+/// world coordinates: the background, the scene through the inset's camera, its scale bar and
+/// a frame. `None` (and an empty mesh) when the scene has no magnifier or the target is too
+/// small for one; else the inset's layout (its camera and where it goes on the target).
+pub fn tessellate_magnifier(
+    mesh: &mut Mesh,
+    scene: &Scene,
+    width: u32,
+    height: u32,
+) -> Option<MagnifierLayout> {
+    mesh.clear();
+    let m = SceneLayout::new(scene, width, height).magnifier?;
+    let side = m.side_px;
+    mesh.set_scale(m.camera.metres_per_pixel(side));
+    let (lo, hi) = m.camera.visible(1.0);
+    let bg = scene.style.background.to_linear();
+    mesh.quad(lo, Vec2::new(hi.x, lo.y), hi, Vec2::new(lo.x, hi.y), bg);
+    content(mesh, scene, &m.camera, side, side);
+    // The bar in the inset's own pixels (its layout is in the target's).
+    let bar = ScaleBar {
+        metres: m.scale_bar.metres,
+        from_px: m.scale_bar.from_px - m.min_px,
+        to_px: m.scale_bar.to_px - m.min_px,
+    };
+    draw_scale_bar(mesh, &bar, &m.camera, (side, side), &scene.style);
+    let w = 1.5 * scene.style.outline_width_px;
+    let inset = Vec2::splat(0.5 * w * mesh.mpp);
+    let (lo, hi) = (lo + inset, hi - inset);
+    mesh.polyline(
+        &[lo, Vec2::new(hi.x, lo.y), hi, Vec2::new(lo.x, hi.y)],
+        w,
+        scene.style.magnifier_frame.to_linear(),
+        true,
+    );
+    Some(m)
+}
+
+/// A scale bar with end ticks on a light halo, from its pixel geometry on a `w`×`h` target
+/// seen through `camera`.
+fn draw_scale_bar(
+    mesh: &mut Mesh,
+    bar: &ScaleBar,
+    camera: &Camera,
+    (w, h): (u32, u32),
+    style: &Style,
+) {
+    let world = |p: Vec2| camera.pixel_to_world(p, w, h);
+    let tick = Vec2::new(0.0, 3.0 * style.scale_bar_width_px);
+    let lines = [
+        [bar.from_px, bar.to_px],
+        [bar.from_px - tick, bar.from_px],
+        [bar.to_px - tick, bar.to_px],
+    ];
+    let halo = style.background.with_alpha(220).to_linear();
+    for l in &lines {
+        mesh.polyline(
+            &[world(l[0]), world(l[1])],
+            style.scale_bar_width_px + 3.0,
+            halo,
+            false,
+        );
+    }
+    for l in &lines {
+        mesh.polyline(
+            &[world(l[0]), world(l[1])],
+            style.scale_bar_width_px,
+            style.scale_bar.to_linear(),
+            false,
+        );
+    }
+}
+
+/// Everything but the scale bar and the magnifier, seen through `camera` on a
+/// `width`×`height` target (sets the mesh's scale).
+fn content(mesh: &mut Mesh, scene: &Scene, camera: &Camera, width: u32, height: u32) {
     let aspect = width.max(1) as f32 / height.max(1) as f32;
-    mesh.set_scale(scene.camera.metres_per_pixel(height));
+    mesh.set_scale(camera.metres_per_pixel(height));
     let mpp = mesh.mpp;
     let style = &scene.style;
     if let Some(g) = scene.grid {
-        grid(mesh, scene, g.spacing, aspect);
+        grid(mesh, scene, camera, g.spacing, aspect);
     }
     let faint = style.other_reference.to_linear();
     for path in &scene.other_references {
         mesh.polyline(path, style.other_reference_width_px, faint, is_closed(path));
     }
     if let Some(t) = &scene.tube {
-        tube(
-            mesh,
-            t,
-            style.tube_fill_alpha,
-            style.tube_edge_darken,
-            style.tube_edge_width_px,
-        );
+        tube(mesh, t, style);
     }
     mesh.polyline(
         &scene.reference,
@@ -490,14 +575,13 @@ pub fn tessellate(mesh: &mut Mesh, scene: &Scene, width: u32, height: u32) {
     );
     let sw = style.task_switch.to_linear();
     let ring = style.background.to_linear();
-    for p in &scene.task_switches {
-        mesh.disc(*p, (style.task_switch_radius_px + 1.0) * mpp, ring);
-        mesh.disc(*p, style.task_switch_radius_px * mpp, sw);
+    for m in &scene.task_switches {
+        mesh.disc(m.at, (style.task_switch_radius_px + 1.0) * mpp, ring);
+        mesh.disc(m.at, style.task_switch_radius_px * mpp, sw);
     }
-    let ghost = style.ghost.to_linear();
-    mesh.polyline(&scene.ghost_trail, style.trail_width_px, ghost, false);
-    if let Some(g) = &scene.ghost {
-        ghost_robot(mesh, g, ghost);
+    let past = style.past_trail.to_linear();
+    for piece in &scene.past_trails {
+        mesh.polyline(piece, style.trail_width_px, past, false);
     }
     mesh.polyline(
         &scene.trail,
@@ -505,7 +589,43 @@ pub fn tessellate(mesh: &mut Mesh, scene: &Scene, width: u32, height: u32) {
         style.trail.to_linear(),
         false,
     );
-    if let Some(p) = scene.reference_point {
+    let ghost = style.ghost.to_linear();
+    mesh.polyline(
+        &scene.ghost_trail,
+        0.75 * style.trail_width_px,
+        ghost,
+        false,
+    );
+    if let Some(r) = &scene.robot {
+        robot(mesh, r, scene);
+    }
+    if let Some(t) = &scene.target {
+        constraint::robot_outline(mesh, t, style.target, style.outline_width_px);
+    }
+    if let Some(g) = &scene.ghost {
+        constraint::robot_outline(mesh, g, style.ghost, style.outline_width_px);
+    }
+    if let Some(c) = &scene.ghost_constraint {
+        constraint::draw_outline(mesh, c, style.ghost, style.outline_width_px);
+    }
+    if let Some(c) = &scene.constraint {
+        constraint::draw_region(mesh, c, style);
+    }
+    draw_arrow(
+        mesh,
+        scene.nominal_arrow.as_ref(),
+        style.arrow_width_px,
+        style.nominal_arrow,
+    );
+    draw_arrow(
+        mesh,
+        scene.safety_arrow.as_ref(),
+        style.arrow_width_px,
+        style.safety_arrow,
+    );
+    if let Some(c) = &scene.constraint {
+        constraint::draw_marks(mesh, c, style);
+    } else if let Some(p) = scene.reference_point {
         mesh.disc(p, (style.reference_point_radius_px + 1.5) * mpp, ring);
         mesh.disc(
             p,
@@ -513,14 +633,11 @@ pub fn tessellate(mesh: &mut Mesh, scene: &Scene, width: u32, height: u32) {
             style.reference_point.to_linear(),
         );
     }
-    if let Some(a) = &scene.nominal_arrow {
-        mesh.arrow(a, style.arrow_width_px, style.nominal_arrow.to_linear());
-    }
-    if let Some(a) = &scene.safety_arrow {
-        mesh.arrow(a, style.arrow_width_px, style.safety_arrow.to_linear());
-    }
-    if let Some(r) = &scene.robot {
-        robot(mesh, r, scene);
+}
+
+fn draw_arrow(mesh: &mut Mesh, arrow: Option<&Arrow>, width_px: f32, colour: Colour) {
+    if let Some(a) = arrow {
+        mesh.arrow(a, width_px, colour.to_linear());
     }
 }
 

@@ -13,6 +13,8 @@
 //! Rooms: [`run`] (the run state), [`panels`] (what the panels draw), [`scene_view`] (the wgpu
 //! scene as an egui texture).
 
+pub mod fonts;
+pub mod ghost;
 pub mod learning;
 pub mod panels;
 pub mod run;
@@ -22,8 +24,8 @@ pub mod tasks;
 
 pub use run::RunState;
 
-use crate::render::Scene;
-use crate::render::from_trace::RunScene;
+use crate::render::from_trace::{FrameView, RunScene};
+use crate::render::{Camera, Scene, ViewControl};
 use crate::scenario::{ControllerKind, LiveEdit, Scenario, ScenarioError};
 #[cfg(doc)]
 use crate::sim::Simulation;
@@ -59,8 +61,14 @@ pub enum Request {
 
 /// What only the views need: plots, camera, notices, textures and requests for the host.
 pub struct ViewState {
-    /// Camera follows the robot (else fits the whole scene).
-    pub follow_camera: bool,
+    /// The camera (fit or follow with a span, zoom, pan), the robot's drawn size and the
+    /// magnifier.
+    pub camera: ViewControl,
+    /// Draw the ghost's own constraint disk (an outline).
+    pub ghost_constraint: bool,
+    /// A drag that started on the robot is under way (not a pan: see
+    /// [`scene_view::SceneInput`]).
+    pub robot_drag: bool,
     /// Measured frame time (ms, smoothed), set by the window.
     pub frame_ms: Option<f64>,
     /// A one-line message for the user (an applied reset, a refused edit, an export).
@@ -69,6 +77,8 @@ pub struct ViewState {
     pub scene_texture: Option<(egui::TextureId, [u32; 2])>,
     /// The scene view's size in pixels, as the last layout wanted it.
     pub scene_size_px: [u32; 2],
+    /// Where the scene view was laid out last (egui points), for pointer input and overlays.
+    pub scene_rect: Option<egui::Rect>,
     /// Requests for the window (screenshots, downloads).
     pub requests: Vec<Request>,
     /// Where exports go (native).
@@ -102,11 +112,14 @@ impl App {
         App {
             run: RunState::new(scenario, kind),
             view: ViewState {
-                follow_camera: false,
+                camera: ViewControl::default(),
+                ghost_constraint: false,
+                robot_drag: false,
                 frame_ms: None,
                 notice,
                 scene_texture: None,
                 scene_size_px: [1, 1],
+                scene_rect: None,
                 requests: Vec::new(),
                 export_dir: "safe-lirl-export".into(),
                 adapter: None,
@@ -146,8 +159,9 @@ impl App {
         self.edit(&LiveEdit::switch_task(0, k))
     }
 
-    /// The scene to draw now, for a view of `aspect` = width / height.
-    pub fn scene(&mut self, aspect: f32) -> Scene {
+    /// The static part of the scene for a view of `aspect` = width / height, rebuilt when
+    /// the run, the aspect or the task switches change.
+    fn run_scene(&mut self, aspect: f32) -> &RunScene {
         let aspect = if aspect.is_finite() && aspect > 0.0 {
             aspect
         } else {
@@ -156,51 +170,93 @@ impl App {
         let sim = self.run.sim();
         let generation = self.run.generation();
         let now = sim.time();
-        let stale = self.view.run_scene.as_ref().is_none_or(|(a, g, rs)| {
-            *a != aspect
-                || *g != generation
-                || !rs.has_switches_of(&sim.trace)
-                || now + 1.0 > rs.covers()
+        let cached = self.view.run_scene.take().filter(|(a, g, rs)| {
+            *a == aspect
+                && *g == generation
+                && rs.has_switches_of(&sim.trace)
+                && now + 1.0 <= rs.covers()
         });
-        if stale {
+        let entry = cached.unwrap_or_else(|| {
             // Paths cover the scenario and, for a run going on past it, a minute beyond now.
             let mut s = sim.scenario.clone();
             if now + 1.0 > s.duration {
                 s.duration = now + 60.0;
             }
-            let rs = RunScene::new(&s, &sim.trace, aspect);
-            self.view.run_scene = Some((aspect, generation, rs));
-        }
-        let Some((_, _, rs)) = &self.view.run_scene else {
-            return Scene::default();
+            (aspect, generation, RunScene::new(&s, &sim.trace, aspect))
+        });
+        &self.view.run_scene.insert(entry).2
+    }
+
+    /// The camera the scene is drawn with now, for a view of `aspect` = width / height: fit
+    /// or follow, then the user's zoom and pan ([`ViewControl`]).
+    pub fn camera(&mut self, aspect: f32) -> Camera {
+        let robot = self
+            .run
+            .sim()
+            .trace
+            .samples
+            .last()
+            .map(|s| glam::vec2(s.x as f32, s.y as f32));
+        let fit = self.run_scene(aspect).camera();
+        self.view.camera.camera(fit, robot)
+    }
+
+    /// Whether pixel `p` of a scene view of `size` pixels is on the robot as drawn (a drag that
+    /// starts there is not a pan: it is reserved for pushing the robot).
+    pub fn hit_robot(&mut self, p: glam::Vec2, size: [u32; 2]) -> bool {
+        let camera = self.camera(size[0] as f32 / size[1].max(1) as f32);
+        let world = camera.pixel_to_world(p, size[0], size[1]);
+        let scale = self.view.camera.robot_scale;
+        let rs = self.run_scene(size[0] as f32 / size[1].max(1) as f32);
+        let half_axle = rs.half_axle() * scale;
+        let Some(s) = self.run.sim().trace.samples.last() else {
+            return false;
         };
+        let robot = crate::render::Robot::new(s.x as f32, s.y as f32, s.psi as f32, half_axle);
+        let (bl, _) = crate::render::robot_body_half_extents(&robot);
+        let d = world - robot.position();
+        let f = glam::vec2(robot.psi.cos(), robot.psi.sin());
+        let (u, v) = (d.dot(f), d.perp_dot(f));
+        // The body and the wheels, with a few pixels to spare.
+        let slack = 3.0 * camera.metres_per_pixel(size[1]);
+        u.abs() <= bl + robot.wheel_radius + slack && v.abs() <= half_axle * 1.16 + slack
+    }
+
+    /// The scene to draw now, for a view of `aspect` = width / height.
+    pub fn scene(&mut self, aspect: f32) -> Scene {
+        let camera = self.camera(aspect);
+        let view = FrameView {
+            robot_scale: self.view.camera.robot_scale,
+            magnifier: self.view.camera.magnifier,
+        };
+        let show_ghost_disk = self.view.ghost_constraint;
+        self.run_scene(aspect);
+        let Some((_, _, rs)) = &self.view.run_scene else {
+            return Scene::new(camera);
+        };
+        let sim = self.run.sim();
         let trace = &sim.trace;
         let Some(last) = trace.samples.len().checked_sub(1) else {
-            return Scene::new(rs.camera());
+            return Scene::new(camera);
         };
-        let mut scene = rs.frame(trace, last, TRAIL_SECONDS);
+        let mut scene = rs.frame_with(trace, last, TRAIL_SECONDS, &view);
+        scene.camera = camera;
         let since = trace.samples[last].t - TRAIL_SECONDS;
         if let Some(g) = self.run.ghost()
             && let Some(gs) = g.trace.samples.last()
         {
-            scene.ghost = Some(crate::render::Robot::new(
-                gs.x as f32,
-                gs.y as f32,
-                gs.psi as f32,
-                0.3,
-            ));
+            scene.ghost = Some(rs.robot(gs, view.robot_scale));
             scene.ghost_trail = crate::render::from_trace::trail(&g.trace.samples, since);
-        }
-        if self.view.follow_camera
-            && let Some(robot) = &scene.robot
-        {
-            scene.camera = crate::render::Camera::following(robot.position(), 2.0);
+            if show_ghost_disk {
+                scene.ghost_constraint = Some(rs.constraint(gs));
+            }
         }
         scene
     }
 
     /// Draw the whole UI (panels, scene view, plots) and handle keyboard shortcuts.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
+        fonts::install(ui.ctx());
         panels::shortcuts(self, ui.ctx());
         panels::show(self, ui);
     }

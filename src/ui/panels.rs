@@ -254,15 +254,14 @@ fn run_panel(app: &mut App, ui: &mut egui::Ui) {
         app.run.set_ghost(g);
     })
     .response
-    .on_hover_text("A second controller on the same reference, drawn in grey");
+    .on_hover_text("A second controller on the same reference, drawn as an orange outline");
     ui.horizontal(|ui| {
         let l = ui.label("Seed");
         ui.add(egui::DragValue::new(&mut app.run.draft_mut().seed))
             .labelled_by(l.id)
             .on_hover_text("The run's one RNG seed (applies at reset)");
-        ui.checkbox(&mut app.view.follow_camera, "follow robot")
-            .on_hover_text("Camera follows the robot (else it fits every task's path)");
     });
+    camera_controls(app, ui);
     if let Some(info) = &app.view.adapter {
         let api = crate::render::gpu::graphics_api(info.backend);
         ui.label(RichText::new(format!("graphics: {api} on {}", info.name)).small())
@@ -270,9 +269,46 @@ fn run_panel(app: &mut App, ui: &mut egui::Ui) {
     }
 }
 
-fn ratio_colour(r: f64) -> Color32 {
-    let c = crate::render::margin_colour(r as f32).0;
-    Color32::from_rgb(c[0], c[1], c[2])
+use super::ghost::ratio_colour;
+
+/// The camera: fit or follow with its span, zoom reset, the robot's drawn size, the magnifier
+/// and the ghost's disk.
+fn camera_controls(app: &mut App, ui: &mut egui::Ui) {
+    let v = &mut app.view.camera;
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut v.follow, "follow robot")
+            .on_hover_text("Camera follows the robot (else it fits every task's path)");
+        ui.add_enabled(
+            v.follow,
+            egui::Slider::new(&mut v.follow_span_m, 0.25..=20.0)
+                .logarithmic(true)
+                .suffix(" m")
+                .text("span"),
+        )
+        .on_hover_text("Visible height of the follow view");
+    });
+    ui.horizontal(|ui| {
+        if ui
+            .button("Fit view")
+            .on_hover_text("Undo zoom and pan (or double-click the scene)")
+            .clicked()
+        {
+            v.reset();
+        }
+        ui.label(format!("zoom ×{:.2}", v.zoom));
+        ui.checkbox(&mut v.magnifier, "magnifier")
+            .on_hover_text("An inset around the robot when the tube is thinner than the robot");
+    });
+    ui.horizontal(|ui| {
+        ui.add(
+            egui::Slider::new(&mut v.robot_scale, 0.1..=3.0)
+                .logarithmic(true)
+                .text("robot size ×"),
+        )
+        .on_hover_text("Drawn size of the robot; ×1 is its real size (axle 2R, the plant's R)");
+        ui.checkbox(&mut app.view.ghost_constraint, "ghost's disk")
+            .on_hover_text("Draw the ghost's own constraint disk as an orange outline");
+    });
 }
 
 fn readouts(app: &App, ui: &mut egui::Ui) {
@@ -286,13 +322,13 @@ fn readouts(app: &App, ui: &mut egui::Ui) {
         (0.0, 0.0)
     };
     egui::Grid::new("margins").num_columns(2).show(ui, |ui| {
-        ui.label("|ζ1|/κ1")
+        ui.label("‖ζ1‖/κ1")
             .on_hover_text("Position-error margin: 1 is the tube wall (eq. 3)");
         ui.label(
             RichText::new(format!("{r1:.3}  (κ1 = {:.3} m)", last.kappa1)).color(ratio_colour(r1)),
         );
         ui.end_row();
-        ui.label("|ζ2|/κ2")
+        ui.label("‖ζ2‖/κ2")
             .on_hover_text("Velocity-error margin: 1 is the tube wall (eq. 3)");
         ui.label(
             RichText::new(format!("{r2:.3}  (κ2 = {:.3})", last.kappa2)).color(ratio_colour(r2)),
@@ -315,6 +351,7 @@ fn readouts(app: &App, ui: &mut egui::Ui) {
         ));
         ui.end_row();
     });
+    super::ghost::readouts(app, ui);
     ui.label(RichText::new("Control parts: nominal + learned + safety").strong())
         .on_hover_text(
             "α̂ = α_nominal + actor (eq. 13) − (λ1/2)R1⁻¹g1ᵀ∇b1 (eq. 7); τ likewise (eq. 24, 18)",
@@ -519,21 +556,5 @@ fn plots_panel(app: &mut App, ui: &mut egui::Ui) {
 }
 
 fn scene_panel(app: &mut App, ui: &mut egui::Ui) {
-    let size = ui.available_size();
-    let ppp = ui.ctx().pixels_per_point();
-    let px = [
-        (size.x * ppp).round().max(1.0) as u32,
-        (size.y * ppp).round().max(1.0) as u32,
-    ];
-    app.view.scene_size_px = px;
-    match app.view.scene_texture {
-        Some((id, _)) => {
-            ui.add(egui::Image::new(egui::load::SizedTexture::new(id, size)));
-        }
-        None => {
-            ui.centered_and_justified(|ui| {
-                ui.label("scene: waiting for the renderer");
-            });
-        }
-    }
+    super::scene_view::show(app, ui);
 }

@@ -1,9 +1,82 @@
 //! The wgpu scene as an egui texture: the [`SceneRenderer`] draws the app's [`Scene`] into a
 //! texture of the scene view's size, which egui-wgpu shows as an image. The native window, the
-//! browser canvas and the UI tests all go through this.
+//! browser canvas and the UI tests all go through this; [`show`] lays the image out and turns
+//! the pointer into camera moves: scroll (or pinch, ctrl-scroll) zooms about the cursor, a drag
+//! on empty space pans, a double click goes back to the fit or follow view. A drag that starts
+//! on the robot ([`App::hit_robot`]) does not pan: it is reserved for pushing the robot
+//! ([`crate::ui::ViewState::robot_drag`] is set while it lasts).
+//!
+//! [`Scene`]: crate::render::Scene
 
 use super::App;
 use crate::render::{FrameRenderer, GpuContext, SCENE_FORMAT, SceneRenderer, Style, encode_png};
+use glam::Vec2;
+
+/// Zoom per point of scroll (a mouse wheel's notch is about 50 points: ×1.16).
+const ZOOM_PER_POINT: f32 = 0.003;
+
+/// The scene view in the central panel: the scene texture (once the window has drawn one) and
+/// its pointer input.
+pub fn show(app: &mut App, ui: &mut egui::Ui) {
+    let size = ui.available_size();
+    let ppp = ui.ctx().pixels_per_point();
+    let px = [
+        (size.x * ppp).round().max(1.0) as u32,
+        (size.y * ppp).round().max(1.0) as u32,
+    ];
+    app.view.scene_size_px = px;
+    let (rect, response) = ui.allocate_exact_size(size, egui::Sense::click_and_drag());
+    app.view.scene_rect = Some(rect);
+    match app.view.scene_texture {
+        Some((id, _)) => {
+            egui::Image::new(egui::load::SizedTexture::new(id, size)).paint_at(ui, rect);
+        }
+        None => {
+            ui.painter().text(
+                rect.center(),
+                egui::Align2::CENTER_CENTER,
+                "scene: waiting for the renderer",
+                egui::FontId::proportional(14.0),
+                ui.visuals().text_color(),
+            );
+        }
+    }
+    let to_px = |p: egui::Pos2| Vec2::new((p.x - rect.min.x) * ppp, (p.y - rect.min.y) * ppp);
+    let aspect = px[0] as f32 / px[1] as f32;
+    if response.hovered()
+        && let Some(pos) = response.hover_pos()
+    {
+        let (scroll, pinch) = ui.input(|i| (i.smooth_scroll_delta().y, i.zoom_delta()));
+        let factor = pinch * (scroll * ZOOM_PER_POINT).exp();
+        if factor != 1.0 {
+            let camera = app.camera(aspect);
+            let cursor = camera.pixel_to_world(to_px(pos), px[0], px[1]);
+            app.view.camera.zoom_about(camera, cursor, factor);
+        }
+    }
+    if response.drag_started() {
+        let origin = ui.input(|i| i.pointer.press_origin());
+        app.view.robot_drag = origin.is_some_and(|o| app.hit_robot(to_px(o), px));
+    }
+    if response.dragged() && !app.view.robot_drag {
+        let d = response.drag_delta() * ppp;
+        let camera = app.camera(aspect);
+        app.view
+            .camera
+            .pan_pixels(camera, Vec2::new(d.x, d.y), px[1]);
+    }
+    if response.drag_stopped() {
+        app.view.robot_drag = false;
+    }
+    if response.double_clicked() {
+        app.view.camera.reset();
+    }
+    response.on_hover_text(
+        "Scroll to zoom about the cursor, drag to pan, double-click to fit again. Disk: where \
+         the step-1 constraint allows the robot's centre given its heading error; wedge: the \
+         headings it allows; magenta outline: the reference pose; arrow: the error.",
+    );
+}
 
 struct Target {
     view: wgpu::TextureView,

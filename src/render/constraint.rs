@@ -1,0 +1,271 @@
+//! The step-1 constraint as it is, drawn about the reference point: ‖ζ1‖ < κ1(t) with
+//! ζ1 = (e1, e2, e3) (the robot-frame error model, eq. 33) allows the robot's position only
+//! inside the disk of radius √(κ1² − e3²) about the reference point, given the heading error
+//! e3 it has now, and its heading only inside the wedge ψ_r ± κ1. (With the look-ahead error
+//! model ζ1 is the look-ahead point minus the reference, so the disk has radius κ1 and holds
+//! that point.) [`Constraint`] is the data; [`draw_region`], [`draw_marks`] and
+//! [`draw_outline`] tessellate it.
+
+use glam::Vec2;
+
+use super::scene::{Arrow, Colour, Magnifier, Robot, Style, margin_colour};
+use super::tess::Mesh;
+
+/// The step-1 constraint at one instant (eq. 3 with the error of eq. 33), in world units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Constraint {
+    /// The reference point (m): the centre of the allowed disk.
+    pub centre: Vec2,
+    /// Reference heading ψ_r (rad).
+    pub heading: f32,
+    /// κ1(t), the bound on ‖ζ1‖ (eq. 3).
+    pub kappa1: f32,
+    /// Heading error e3 = ψ_r − ψ (rad) when it is part of ζ1 (robot-frame error model);
+    /// `None` when ζ1 is positional only (look-ahead).
+    pub heading_error: Option<f32>,
+    /// The point ζ1 measures (m): the robot's centre, or its look-ahead point.
+    pub point: Vec2,
+    /// Margin ratio ρ = ‖ζ1‖/κ1; colours the disk and the wedge ([`margin_colour`]).
+    pub rho: f32,
+}
+
+impl Constraint {
+    /// Radius of the allowed position disk (m): √(κ1² − e3²) (κ1 without a heading part);
+    /// `None` when |e3| ≥ κ1 (no position is allowed) or κ1 is not positive.
+    pub fn disk_radius(&self) -> Option<f32> {
+        let e3 = self.heading_error.unwrap_or(0.0);
+        let r2 = self.kappa1 * self.kappa1 - e3 * e3;
+        (self.kappa1 > 0.0 && r2 > 0.0 && r2.is_finite()).then(|| r2.sqrt())
+    }
+
+    /// The error vector from the reference point to the constrained point (m).
+    pub fn error(&self) -> Vec2 {
+        self.point - self.centre
+    }
+
+    /// The magnifier to show when the tube is thinner than `robot` as drawn (κ1 below its
+    /// half axle): centred between the reference point and the constrained point, showing both
+    /// and the disk with room to spare. `None` when the tube is wide enough to read.
+    pub fn magnifier_for(&self, robot: &Robot) -> Option<Magnifier> {
+        if !(self.kappa1.is_finite() && self.kappa1 < robot.half_axle) {
+            return None;
+        }
+        let err = self.error();
+        let reach = self.kappa1.max(0.5 * err.length()).max(1e-3);
+        Some(Magnifier {
+            centre: self.centre + 0.5 * err,
+            half_height: 1.6 * reach,
+        })
+    }
+}
+
+/// Colour of the disk's and wedge's fill and edge for margin ratio `rho`.
+fn colours(style: &Style, rho: f32) -> ([f32; 4], [f32; 4], [f32; 4]) {
+    let base = margin_colour(rho);
+    let fill = base.with_alpha(style.constraint_fill_alpha).to_linear();
+    let edge = base
+        .lerp(Colour::rgb(0, 0, 0), style.constraint_edge_darken)
+        .with_alpha(255)
+        .to_linear();
+    // The wedge's edges: darker still, so a measurement of the disk edge by colour sees only
+    // the disk.
+    let wedge = base
+        .lerp(
+            Colour::rgb(0, 0, 0),
+            0.5 * (1.0 + style.constraint_edge_darken),
+        )
+        .with_alpha(200)
+        .to_linear();
+    (fill, edge, wedge)
+}
+
+/// A circle of `r` about `c` as a closed polyline fine enough at `mpp` metres per pixel.
+fn circle(c: Vec2, r: f32, mpp: f32) -> Vec<Vec2> {
+    let n = ((r / mpp.max(1e-9)) * 1.2).ceil().clamp(16.0, 256.0) as usize;
+    (0..=n)
+        .map(|i| {
+            let a = if i == n {
+                0.0
+            } else {
+                i as f32 / n as f32 * std::f32::consts::TAU
+            };
+            c + Vec2::new(a.cos(), a.sin()) * r
+        })
+        .collect()
+}
+
+/// The allowed region: the disk (or a cross when no position is allowed) and the heading
+/// wedge, in the margin colour. [`draw_marks`] draws the error vector and the points on top
+/// (after the command arrows, so nothing hides them).
+pub fn draw_region(mesh: &mut Mesh, c: &Constraint, style: &Style) {
+    let mpp = mesh.metres_per_pixel();
+    let (fill, edge, wedge_edge) = colours(style, c.rho);
+    match c.disk_radius() {
+        Some(r) => {
+            mesh.disc(c.centre, r, fill);
+            mesh.polyline(
+                &circle(c.centre, r, mpp),
+                style.constraint_edge_width_px,
+                edge,
+                true,
+            );
+        }
+        None => {
+            // |e3| ≥ κ1: no position satisfies the constraint.
+            let d = 2.5 * style.reference_point_radius_px * mpp;
+            for s in [1.0f32, -1.0] {
+                mesh.polyline(
+                    &[
+                        c.centre + Vec2::new(-d, -d * s),
+                        c.centre + Vec2::new(d, d * s),
+                    ],
+                    style.constraint_edge_width_px * 1.25,
+                    edge,
+                    false,
+                );
+            }
+        }
+    }
+    if let Some(e3) = c.heading_error {
+        wedge(mesh, c, e3, fill, wedge_edge, style);
+    }
+}
+
+/// The error vector from the reference point to the constrained point, the constrained point
+/// (a small dark dot) and the reference point on top of both.
+pub fn draw_marks(mesh: &mut Mesh, c: &Constraint, style: &Style) {
+    let mpp = mesh.metres_per_pixel();
+    let err = c.error();
+    if err.length() > 2.0 * mpp {
+        mesh.arrow(
+            &Arrow {
+                from: c.centre,
+                vector: err,
+            },
+            0.8 * style.arrow_width_px,
+            style.error_vector.to_linear(),
+        );
+    }
+    let ring = style.background.to_linear();
+    let r = style.reference_point_radius_px;
+    // The constrained point (the robot's centre): a small dark dot in a light ring.
+    mesh.disc(c.point, 0.75 * r * mpp, ring);
+    mesh.disc(c.point, 0.5 * r * mpp, style.robot_wheels.to_linear());
+    mesh.disc(c.centre, (r + 1.5) * mpp, ring);
+    mesh.disc(c.centre, r * mpp, style.reference_point.to_linear());
+}
+
+/// The heading wedge ψ_r ± κ1 about the reference point and the robot's heading ψ = ψ_r − e3
+/// as a line from the same point (inside the wedge while |e3| < κ1).
+fn wedge(mesh: &mut Mesh, c: &Constraint, e3: f32, fill: [f32; 4], edge: [f32; 4], s: &Style) {
+    let mpp = mesh.metres_per_pixel();
+    let r = s.wedge_radius_px * mpp;
+    let half = c.kappa1.clamp(0.0, std::f32::consts::PI);
+    let dir = |a: f32| Vec2::new(a.cos(), a.sin());
+    if half > 1e-4 {
+        // A fan of triangles (a wedge wider than π is not convex).
+        let n = ((half * r / mpp) / 3.0).ceil().clamp(2.0, 64.0) as usize;
+        let pts: Vec<Vec2> = (0..=n)
+            .map(|i| c.centre + dir(c.heading - half + 2.0 * half * i as f32 / n as f32) * r)
+            .collect();
+        let light = [fill[0], fill[1], fill[2], fill[3] * 0.6];
+        for w in pts.windows(2) {
+            mesh.triangle(c.centre, w[0], w[1], light);
+        }
+        let w = 0.6 * s.constraint_edge_width_px;
+        mesh.polyline(&[c.centre, pts[0]], w, edge, false);
+        mesh.polyline(&[c.centre, pts[n]], w, edge, false);
+        mesh.polyline(&pts, w, edge, false);
+    }
+    let psi = c.heading - e3;
+    mesh.polyline(
+        &[c.centre, c.centre + dir(psi) * (1.15 * r)],
+        s.constraint_edge_width_px,
+        s.robot_heading
+            .lerp(Colour::rgb(0, 0, 0), 0.35)
+            .with_alpha(255)
+            .to_linear(),
+        false,
+    );
+}
+
+/// The disk as an outline only (the ghost's constraint): no fill, so it hides nothing.
+pub fn draw_outline(mesh: &mut Mesh, c: &Constraint, colour: Colour, width_px: f32) {
+    let mpp = mesh.metres_per_pixel();
+    if let Some(r) = c.disk_radius() {
+        mesh.polyline(
+            &circle(c.centre, r, mpp),
+            width_px,
+            colour.to_linear(),
+            true,
+        );
+    }
+}
+
+/// Outline of a robot (body rectangle and heading nose) as two closed polylines, at its pose.
+pub fn robot_outline(mesh: &mut Mesh, robot: &Robot, colour: Colour, width_px: f32) {
+    let c = robot.position();
+    let f = Vec2::new(robot.psi.cos(), robot.psi.sin());
+    let l = Vec2::new(-f.y, f.x);
+    let at = |u: f32, v: f32| c + f * u + l * v;
+    let (bl, bw) = super::tess::robot_body_half_extents(robot);
+    let ha = robot.half_axle;
+    let colour = colour.to_linear();
+    mesh.polyline(
+        &[at(-bl, -bw), at(bl, -bw), at(bl, bw), at(-bl, bw)],
+        width_px,
+        colour,
+        true,
+    );
+    // Wheels as short bars at ±R: where the real robot's contact points are.
+    for side in [-1.0f32, 1.0] {
+        let v = side * ha;
+        mesh.polyline(
+            &[at(-robot.wheel_radius, v), at(robot.wheel_radius, v)],
+            width_px * 1.6,
+            colour,
+            false,
+        );
+    }
+    mesh.polyline(
+        &[at(bl, 0.4 * ha), at(bl + 0.65 * ha, 0.0), at(bl, -0.4 * ha)],
+        width_px,
+        colour,
+        false,
+    );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn c(kappa1: f32, e3: Option<f32>) -> Constraint {
+        Constraint {
+            centre: Vec2::ZERO,
+            heading: 0.0,
+            kappa1,
+            heading_error: e3,
+            point: Vec2::new(0.1, 0.0),
+            rho: 0.5,
+        }
+    }
+
+    #[test]
+    fn disk_radius_is_what_the_heading_error_leaves() {
+        let r = c(0.5, Some(0.3)).disk_radius().expect("a disk");
+        assert!((r - 0.4).abs() < 1e-6, "{r}");
+        assert_eq!(c(0.5, Some(0.5)).disk_radius(), None);
+        assert_eq!(c(0.5, Some(-0.7)).disk_radius(), None);
+        assert_eq!(c(0.5, None).disk_radius(), Some(0.5));
+        assert_eq!(c(0.0, None).disk_radius(), None);
+    }
+
+    #[test]
+    fn magnifier_only_when_the_tube_is_thinner_than_the_robot() {
+        let robot = Robot::new(0.0, 0.0, 0.0, 0.5);
+        assert_eq!(c(0.6, Some(0.0)).magnifier_for(&robot), None);
+        let m = c(0.1, Some(0.0)).magnifier_for(&robot).expect("magnifier");
+        assert!((m.centre - Vec2::new(0.05, 0.0)).length() < 1e-6);
+        assert!((m.half_height - 0.16).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,60 @@
+//! The ghost run's readouts beside the main run's: its margins ‖ζ1‖/κ1 and ‖ζ2‖/κ2 in the
+//! margin colours, its violations and the first one's time, under a heading in the ghost's
+//! scene colour.
+
+use super::App;
+use crate::sim::Simulation;
+use egui::{Color32, RichText};
+
+/// The margins (‖ζ1‖/κ1, ‖ζ2‖/κ2) of a run's last step (eq. 3); zeros before κ1 is known.
+pub fn margins(sim: &Simulation) -> (f64, f64) {
+    let last = &sim.last;
+    let c = &last.command;
+    let z1: f64 = c.step1.z().iter().map(|x| x * x).sum::<f64>().sqrt();
+    if last.kappa1 > 0.0 {
+        (z1 / last.kappa1, c.z2.norm() / last.kappa2)
+    } else {
+        (0.0, 0.0)
+    }
+}
+
+/// The colour a margin ratio reads in (the scene's margin scale).
+pub fn ratio_colour(r: f64) -> Color32 {
+    let c = crate::render::margin_colour(r as f32).0;
+    Color32::from_rgb(c[0], c[1], c[2])
+}
+
+/// The ghost's readouts, if a ghost runs (nothing otherwise).
+pub fn readouts(app: &App, ui: &mut egui::Ui) {
+    let (Some(g), Some(kind)) = (app.run.ghost(), app.run.ghost_kind()) else {
+        return;
+    };
+    let c = crate::render::Style::default().ghost.0;
+    ui.label(
+        RichText::new(format!("ghost: {}", kind.name()))
+            .strong()
+            .color(Color32::from_rgb(c[0], c[1], c[2])),
+    )
+    .on_hover_text("The second controller on the same reference (orange outline in the scene)");
+    let (r1, r2) = margins(g);
+    egui::Grid::new("ghost_margins")
+        .num_columns(2)
+        .show(ui, |ui| {
+            ui.label("ghost ‖ζ1‖/κ1");
+            ui.label(RichText::new(format!("{r1:.3}")).color(ratio_colour(r1)));
+            ui.end_row();
+            ui.label("ghost ‖ζ2‖/κ2");
+            ui.label(RichText::new(format!("{r2:.3}")).color(ratio_colour(r2)));
+            ui.end_row();
+            let m = &g.metrics.whole;
+            ui.label("ghost violations");
+            match m.first_violation_time_s {
+                Some(t) => ui.label(
+                    RichText::new(format!("{} steps, first at t = {t:.3} s", m.violations))
+                        .color(Color32::from_rgb(200, 30, 30)),
+                ),
+                None => ui.label("none"),
+            };
+            ui.end_row();
+        });
+}
