@@ -153,16 +153,26 @@ fn scene_amber(aspect: f32) -> Scene {
     let centre = on_circle(a + 0.05, R);
     s.constraint = Some(Constraint {
         centre,
-        heading: a + 0.05 + 1.5708,
+        heading: a + 0.05 + std::f32::consts::FRAC_PI_2,
         kappa1: 0.2,
         heading_error: Some(0.1),
         point: p,
         rho: 0.75,
     });
-    s.target = Some(Robot::new(centre.x, centre.y, a + 0.05 + 1.5708, 0.3));
+    s.target = Some(Robot::new(
+        centre.x,
+        centre.y,
+        a + 0.05 + std::f32::consts::FRAC_PI_2,
+        0.3,
+    ));
     s.past_trails = vec![arc(-0.6, 0.5, |x| R + 0.25 * (2.0 * x).cos(), 60)];
     let g = on_circle(a - 0.1, R - 0.1);
-    s.ghost = Some(Robot::new(g.x, g.y, a - 0.1 + 1.5708, 0.3));
+    s.ghost = Some(Robot::new(
+        g.x,
+        g.y,
+        a - 0.1 + std::f32::consts::FRAC_PI_2,
+        0.3,
+    ));
     s.ghost_trail = arc(0.5, a - 0.1, |x| R - 0.1 + 0.05 * (4.0 * x).sin(), 80);
     s.robot = Some(robot);
     s.reference = reference;
@@ -187,7 +197,7 @@ fn scene_violation(_aspect: f32) -> Scene {
     // |e3| ≥ κ1: no position is allowed, the disk is a red cross.
     s.constraint = Some(Constraint {
         centre: on_circle(a + 0.1, R),
-        heading: a + 0.1 + 1.5708,
+        heading: a + 0.1 + std::f32::consts::FRAC_PI_2,
         kappa1: 0.2,
         heading_error: Some(0.3),
         point: p,
@@ -601,7 +611,7 @@ fn run_frame(
     let rs = RunScene::new(&sim.scenario, &sim.trace, w as f32 / h as f32);
     let i = nearest_index(&sim.trace, t).expect("a sample");
     let mut scene = rs.frame(&sim.trace, i, f64::INFINITY);
-    let s = sim.trace.samples[i].clone();
+    let s = sim.trace.samples[i];
     let view = ViewControl {
         follow: true,
         follow_span_m: span,

@@ -351,11 +351,60 @@ pub fn offset_polyline(points: &[Vec2], d: f32) -> (Vec<Vec2>, Vec<Vec2>) {
     (left, right)
 }
 
-fn tube(mesh: &mut Mesh, tube: &Tube, style: &Style) {
+/// The index ranges of the runs of `points` whose segments touch the box `lo..hi` (each run's
+/// points, its segments' ends included): what a view of that box can show of the polyline.
+fn visible_runs(points: &[Vec2], lo: Vec2, hi: Vec2) -> Vec<std::ops::Range<usize>> {
+    let mut runs: Vec<std::ops::Range<usize>> = Vec::new();
+    for (i, w) in points.windows(2).enumerate() {
+        let (a, b) = (w[0].min(w[1]), w[0].max(w[1]));
+        if a.cmple(hi).all() && b.cmpge(lo).all() {
+            match runs.last_mut() {
+                Some(r) if r.end == i + 1 => r.end = i + 2,
+                _ => runs.push(i..i + 2),
+            }
+        }
+    }
+    runs
+}
+
+/// [`Mesh::polyline`] of only the parts of `points` that touch the box `lo..hi` (a closed
+/// polyline stays closed when all of it does).
+fn polyline_in(
+    mesh: &mut Mesh,
+    points: &[Vec2],
+    (lo, hi): (Vec2, Vec2),
+    width_px: f32,
+    colour: [f32; 4],
+    closed: bool,
+) {
+    let runs = visible_runs(points, lo, hi);
+    if runs.len() == 1 && runs[0] == (0..points.len()) {
+        mesh.polyline(points, width_px, colour, closed);
+        return;
+    }
+    for r in runs {
+        mesh.polyline(&points[r], width_px, colour, false);
+    }
+}
+
+fn tube(mesh: &mut Mesh, tube: &Tube, style: &Style, (lo, hi): (Vec2, Vec2)) {
     if !(tube.kappa1.is_finite() && tube.kappa1 > 0.0) {
         return;
     }
-    let (left, right) = offset_polyline(&tube.centreline, tube.kappa1);
+    let pad = Vec2::splat(tube.kappa1);
+    let runs = visible_runs(&tube.centreline, lo - pad, hi + pad);
+    if runs.len() == 1 && runs[0] == (0..tube.centreline.len()) {
+        band(mesh, &tube.centreline, tube.kappa1, style);
+    } else {
+        for r in runs {
+            band(mesh, &tube.centreline[r], tube.kappa1, style);
+        }
+    }
+}
+
+/// The faint band of half-width `kappa1` about `centreline`.
+fn band(mesh: &mut Mesh, centreline: &[Vec2], kappa1: f32, style: &Style) {
+    let (left, right) = offset_polyline(centreline, kappa1);
     if left.len() < 2 {
         return;
     }
@@ -560,15 +609,22 @@ fn content(mesh: &mut Mesh, scene: &Scene, camera: &Camera, width: u32, height: 
     if let Some(g) = scene.grid {
         grid(mesh, scene, camera, g.spacing, aspect);
     }
+    // Only what this view can show is tessellated (a magnifier sees a few centimetres).
+    let (lo, hi) = camera.visible(aspect);
+    let pad = Vec2::splat(16.0 * mpp);
+    let view = (lo - pad, hi + pad);
     let faint = style.other_reference.to_linear();
     for path in &scene.other_references {
-        mesh.polyline(path, style.other_reference_width_px, faint, is_closed(path));
+        let w = style.other_reference_width_px;
+        polyline_in(mesh, path, view, w, faint, is_closed(path));
     }
     if let Some(t) = &scene.tube {
-        tube(mesh, t, style);
+        tube(mesh, t, style, view);
     }
-    mesh.polyline(
+    polyline_in(
+        mesh,
         &scene.reference,
+        view,
         style.reference_width_px,
         style.reference.to_linear(),
         is_closed(&scene.reference),
@@ -581,21 +637,13 @@ fn content(mesh: &mut Mesh, scene: &Scene, camera: &Camera, width: u32, height: 
     }
     let past = style.past_trail.to_linear();
     for piece in &scene.past_trails {
-        mesh.polyline(piece, style.trail_width_px, past, false);
+        polyline_in(mesh, piece, view, style.trail_width_px, past, false);
     }
-    mesh.polyline(
-        &scene.trail,
-        style.trail_width_px,
-        style.trail.to_linear(),
-        false,
-    );
+    let trail = style.trail.to_linear();
+    polyline_in(mesh, &scene.trail, view, style.trail_width_px, trail, false);
     let ghost = style.ghost.to_linear();
-    mesh.polyline(
-        &scene.ghost_trail,
-        0.75 * style.trail_width_px,
-        ghost,
-        false,
-    );
+    let w = 0.75 * style.trail_width_px;
+    polyline_in(mesh, &scene.ghost_trail, view, w, ghost, false);
     if let Some(r) = &scene.robot {
         robot(mesh, r, scene);
     }

@@ -71,11 +71,6 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
     if response.double_clicked() {
         app.view.camera.reset();
     }
-    response.on_hover_text(
-        "Scroll to zoom about the cursor, drag to pan, double-click to fit again. Disk: where \
-         the step-1 constraint allows the robot's centre given its heading error; wedge: the \
-         headings it allows; magenta outline: the reference pose; arrow: the error.",
-    );
 }
 
 struct Target {
