@@ -488,7 +488,9 @@ fn robot_body_is_drawn_at_its_pose() {
         let mut s = Scene::new(cam);
         s.grid = None;
         s.robot = Some(Robot::new(x, y, psi, 0.4));
-        s.nominal_arrow = Some(Arrow::from_command(Vec2::new(x, y), psi, 1.0, 0.3, 1.0));
+        // The body opaque and nothing on top (arrows are drawn over the robot), so its pixels
+        // are symmetric about the pose.
+        s.style.robot_fill_alpha = 255;
         let body = s.style.robot_body.0;
         let rgba = fr.render(gpu, &s).expect("render");
         let (mut sx, mut sy, mut n) = (0.0f64, 0.0f64, 0usize);

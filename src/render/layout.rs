@@ -48,7 +48,8 @@ pub struct SceneLayout {
     pub pixels_per_metre: f32,
     /// The main view's scale bar (drawn when the scene asks for one).
     pub scale_bar: ScaleBar,
-    /// The magnifier inset, if the scene has one and the target is big enough for it.
+    /// The magnifier inset, if the scene has one, the target is big enough for it and the main
+    /// view is not already zoomed in as far.
     pub magnifier: Option<MagnifierLayout>,
     /// Task-switch marks and their pixels in the main view (for their labels).
     pub task_marks: Vec<(Vec2, TaskMark)>,
@@ -86,8 +87,9 @@ fn scale_bar(ppm: f32, width_px: f32, left_bottom: Vec2) -> ScaleBar {
 }
 
 impl SceneLayout {
-    /// The layout of `scene` on a `width`×`height` target (`k` scales the pixel margins, as
-    /// [`super::Style::scaled`] scales widths: use the same factor).
+    /// The layout of `scene` on a `width`×`height` target. The margins from the target's edges
+    /// scale with the style's widths (as [`super::Style::scaled`] scales them: its scale bar
+    /// width over the default 3 px).
     pub fn new(scene: &Scene, width: u32, height: u32) -> SceneLayout {
         let (w, h) = (width.max(1), height.max(1));
         let k = scene.style.scale_bar_width_px / 3.0;
@@ -107,6 +109,10 @@ impl SceneLayout {
             );
             let camera = Camera::new(m.centre, m.half_height);
             let ippm = camera.pixels_per_metre(side_px);
+            // Zoomed in as far as the inset already: it would show nothing new.
+            if ppm >= 0.8 * ippm {
+                return None;
+            }
             let bar = scale_bar(
                 ippm,
                 side,
@@ -175,5 +181,8 @@ mod tests {
         assert_eq!(m.side_px, 192);
         let centre = m.world_to_pixel(Vec2::new(1.5, 2.0));
         assert!((centre - (m.min_px + Vec2::splat(96.0))).length() < 1e-3);
+        // Zoomed in as far as the inset: no inset.
+        s.camera = Camera::new(Vec2::new(1.5, 2.0), 0.3);
+        assert_eq!(SceneLayout::new(&s, 640, 480).magnifier, None);
     }
 }

@@ -321,8 +321,12 @@ pub struct Style {
     pub magnifier_frame: Colour,
     /// The scale bar.
     pub scale_bar: Colour,
-    /// Robot body (keep it unique in the scene: tests find the robot by this colour).
+    /// Robot body's outline, and its fill at [`Self::robot_fill_alpha`] (keep it unique in the
+    /// scene: tests find the robot by this colour).
     pub robot_body: Colour,
+    /// Alpha of the robot body's fill: translucent, so the constraint disk, the target and
+    /// the path read through a robot drawn at its real size.
+    pub robot_fill_alpha: u8,
     /// Robot wheels and axle.
     pub robot_wheels: Colour,
     /// Heading mark (nose) of the robot.
@@ -358,6 +362,8 @@ pub struct Style {
     pub wedge_radius_px: f32,
     /// Target outline and ghost outline width (px).
     pub outline_width_px: f32,
+    /// Robot body outline width (px).
+    pub robot_outline_width_px: f32,
     /// Scale bar width (px).
     pub scale_bar_width_px: f32,
     /// Side of the magnifier inset as a fraction of the target's smaller side.
@@ -390,6 +396,7 @@ impl Style {
             &mut self.constraint_edge_width_px,
             &mut self.wedge_radius_px,
             &mut self.outline_width_px,
+            &mut self.robot_outline_width_px,
             &mut self.scale_bar_width_px,
         ] {
             *w *= k;
@@ -417,6 +424,7 @@ impl Default for Style {
             magnifier_frame: Colour::rgb(60, 60, 70),
             scale_bar: Colour::rgb(40, 40, 45),
             robot_body: Colour::rgb(40, 90, 200),
+            robot_fill_alpha: 120,
             robot_wheels: Colour::rgb(25, 25, 30),
             robot_heading: Colour::rgb(250, 200, 40),
             nominal_arrow: Colour::rgb(0, 150, 170),
@@ -434,6 +442,7 @@ impl Default for Style {
             constraint_edge_width_px: 2.0,
             wedge_radius_px: 34.0,
             outline_width_px: 1.75,
+            robot_outline_width_px: 2.5,
             scale_bar_width_px: 3.0,
             magnifier_fraction: 0.4,
         }

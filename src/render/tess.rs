@@ -486,8 +486,17 @@ fn robot(mesh: &mut Mesh, robot: &Robot, scene: &Scene) {
     // Axle stub between body and wheels.
     let (bl, bw) = robot_body_half_extents(robot);
     mesh.convex_polygon(&rect(-0.05 * ha, 0.05 * ha, -ha, ha), wheel);
-    // Body.
-    mesh.convex_polygon(&rect(-bl, bl, -bw, bw), style.robot_body.to_linear());
+    // Body: a translucent fill (the constraint disk, the target and the path read through it)
+    // in an opaque outline.
+    let body = rect(-bl, bl, -bw, bw);
+    let fill = style.robot_body.with_alpha(style.robot_fill_alpha);
+    mesh.convex_polygon(&body, fill.to_linear());
+    mesh.polyline(
+        &body,
+        style.robot_outline_width_px,
+        style.robot_body.to_linear(),
+        true,
+    );
     // Heading mark: a nose in front of the body.
     mesh.convex_polygon(
         &[at(bl + 0.65 * ha, 0.0), at(bl, 0.4 * ha), at(bl, -0.4 * ha)],

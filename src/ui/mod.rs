@@ -67,7 +67,7 @@ pub struct ViewState {
     /// Draw the ghost's own constraint disk (an outline).
     pub ghost_constraint: bool,
     /// A drag that started on the robot is under way (not a pan: see
-    /// [`scene_view::SceneInput`]).
+    /// [`scene_view::show`]).
     pub robot_drag: bool,
     /// Measured frame time (ms, smoothed), set by the window.
     pub frame_ms: Option<f64>,

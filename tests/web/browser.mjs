@@ -83,12 +83,12 @@ function colourStats(png) {
   const distinct = new Set();
   for (let i = 0; i < width * height * 4; i += 4) {
     const [r, g, b] = [data[i], data[i + 1], data[i + 2]];
-    // The constraint disk about the reference point: the margin colour (green, amber or red)
-    // over the light background, counted in the scene's part of the canvas (right of the
-    // left panel, above the plots), since the plots and readouts use these colours too.
+    // The constraint disk about the reference point: the margin colour (green while safe, as
+    // the run is when the screenshot is taken), counted in the scene's part of the canvas
+    // (right of the left panel, above the plots), since the plots and readouts use it too.
     const x = (i / 4) % width, y = Math.floor(i / 4 / width);
     const inScene = x > 0.3 * width && y > 0.06 * height && y < 0.5 * height;
-    if (inScene && (r - b > 30 || g - b > 30) && Math.max(r, g) > 120) green++;
+    if (inScene && g > r + 25 && g > b + 25) green++;
     // The robot body, rgb(40, 90, 200).
     if (Math.abs(r - 40) < 24 && Math.abs(g - 90) < 24 && Math.abs(b - 200) < 24) robot++;
     distinct.add((r << 16) | (g << 8) | b);
@@ -125,7 +125,7 @@ try {
   const shot = await page.locator("#safe-lirl").screenshot();
   writeFileSync(shotPath, shot);
   const st = colourStats(PNG.sync.read(shot));
-  check(st.green > 1000, `constraint disk present (${st.green} margin-coloured scene pixels)`);
+  check(st.green > 300, `constraint disk present (${st.green} green scene pixels)`);
   check(st.robot > 40, `robot present (${st.robot} robot-blue pixels)`);
   check(st.distinct > 200, `canvas not blank (${st.distinct} distinct colours)`);
   check(s.task === 0, `starts in task 1 (task index ${s.task})`);
