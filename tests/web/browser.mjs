@@ -120,7 +120,8 @@ try {
   const t0 = Date.now();
   const { page } = await open(context, base);
   const loadMs = Date.now() - t0;
-  let s = await waitStatus(page, (s) => s.frame >= 5 && s.t > 0, "a few frames and simulated time");
+  // Past t = 2 s the default run's margin is green (‖ζ1‖/κ1 < 0.35), the colour counted below.
+  let s = await waitStatus(page, (s) => s.frame >= 5 && s.t > 2, "a few frames and 2 simulated s");
   check(s.backend === "WebGL2", `backend shown: ${s.backend} (${s.adapter})`);
   const shot = await page.locator("#safe-lirl").screenshot();
   writeFileSync(shotPath, shot);
