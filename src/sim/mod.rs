@@ -8,7 +8,7 @@
 //!
 //! Rooms: `config` (the run's configuration, each section validated beside its definition),
 //! `initial_state` (Assumption 3), `plant` (eq. 1, 32), `reference` (r_d and the schedule),
-//! `barrier` (eq. 3), `network` + `svd` (two-layer nets, Lemma 1's Ā), `bellman` (IRL window,
+//! `barrier` (eq. 3), `network` + `activation` + `svd` (two-layer nets, σ, Lemma 1's Ā), `bellman` (IRL window,
 //! eq. 14/25),
 //! `critic` / `actor` (Lemma 1, Theorem 1), `identifier` (eq. 26-28), `lifelong` (eq. 30-31),
 //! `controller` (nominal, proposed, lit), `metrics`, `trace`.
@@ -16,6 +16,7 @@
 //! Integration: RK4 for the plant with τ held over the step; explicit Euler at the same `dt`
 //! for every weight ODE and the identifier.
 
+pub mod activation;
 pub mod actor;
 pub mod barrier;
 pub mod bellman;
@@ -47,6 +48,7 @@ use metrics::{Metrics, SegmentMetrics, StepMetrics};
 use nalgebra::{Vector2, Vector3};
 use plant::{MobileRobot, RobotParams, StrictFeedbackPlant};
 use rand::SeedableRng;
+use rand::rngs::Xoshiro256PlusPlus;
 use rand_chacha::ChaCha8Rng;
 use reference::{RefPose, TaskSchedule};
 use sha2::{Digest, Sha256};
@@ -115,7 +117,12 @@ pub struct Simulation {
     /// The live edits applied so far, each with the step it applied at (replayed from
     /// `scenario.edits`, then any applied live).
     pub edits: Vec<LiveEdit>,
-    rng: ChaCha8Rng,
+    /// The stream every per-step random number comes from (Lemma 1's Ā noise): Xoshiro256++
+    /// (rand's portable `rngs::Xoshiro256PlusPlus`), seeded from the run's ChaCha8 RNG once the
+    /// initial weights are drawn from it. About 7 % of a step went to ChaCha8's block refills;
+    /// Xoshiro256++ makes a word in a few integer operations, passes BigCrush, and stays the
+    /// same across rand releases, which the digests need.
+    rng: Xoshiro256PlusPlus,
     digest: Sha256,
     first_task: usize,
     total_steps: usize,
@@ -191,7 +198,7 @@ impl Simulation {
             status: Status::Running,
             last: Snapshot::default(),
             edits: Vec::new(),
-            rng,
+            rng: Xoshiro256PlusPlus::from_rng(&mut rng),
             digest: Sha256::new(),
             first_task,
             total_steps,

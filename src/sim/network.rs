@@ -2,11 +2,13 @@
 //! input maps φ of METHOD.md 1.4, and the SVD-modified activation Jacobian Ā = U(I + δ)ΣWᵀ of
 //! Lemma 1 (general nalgebra path and the diagonal fast path).
 
+use crate::sim::activation;
 use crate::sim::config::InputMap;
 use nalgebra::DMatrix;
 use rand::{Rng, RngExt};
 
-/// The logistic sigmoid σ(x) = 1/(1 + e^(−x)).
+/// The logistic sigmoid σ(x) = 1/(1 + e^(−x)) on libm's exponential (the identifier's features,
+/// eq. 26; the networks use [`activation::sigmoid`]).
 #[inline]
 pub fn sigmoid(x: f64) -> f64 {
     1.0 / (1.0 + (-x).exp())
@@ -124,9 +126,23 @@ impl TwoLayerNet {
         }
     }
 
-    /// Frobenius norm of [V̂, Ŵ].
+    /// Frobenius norm of [V̂, Ŵ]: bit for bit nalgebra's `norm_squared` of each (see
+    /// [`norm_squared`]), without its per-column overhead.
     pub fn norm(&self) -> f64 {
-        (self.v.norm_squared() + self.w.norm_squared()).sqrt()
+        (norm_squared(&self.v) + norm_squared(&self.w)).sqrt()
+    }
+
+    /// ‖[V̂, Ŵ]‖_F ≤ radius by a margin that no rounding can close: a pipelined sum of squares
+    /// (`dot`, a different order from [`TwoLayerNet::norm`]'s) at most radius²(1 − 10⁻⁹). Each
+    /// sum's relative rounding error is below (count)·2⁻⁵³ ≈ 10⁻¹³ for these nets, so where this
+    /// holds `norm()` ≤ radius too and a projection would do nothing; false says nothing (also
+    /// for non-finite weights).
+    pub fn surely_within(&self, radius: f64) -> bool {
+        let (v, w) = (self.v.as_slice(), self.w.as_slice());
+        let count = (v.len() + w.len()) as f64;
+        // The margin grows with the count so that the claim holds for any net size.
+        let margin = 1e-9_f64.max(count * 1e-15);
+        dot(v, v) + dot(w, w) <= radius * radius * (1.0 - margin)
     }
 
     /// Distance ‖θ − θ*‖ between the weights of two nets of the same shape.
@@ -142,48 +158,84 @@ impl TwoLayerNet {
     }
 }
 
+/// ‖M‖²_F summed exactly as nalgebra's `Matrix::norm_squared` sums it (so every rounding is the
+/// same): per column, eight interleaved partial sums over the whole blocks of eight rows, folded
+/// as (a0 + a4), (a1 + a5), (a2 + a6), (a3 + a7) into the column's sum, then the remaining rows
+/// one by one; the columns' sums added in order. Specialised for the row counts of the built-in
+/// nets (the inputs 5, 7, 8; one output column of N rows goes the general way).
+pub fn norm_squared(m: &DMatrix<f64>) -> f64 {
+    let rows = m.nrows();
+    if rows == 0 {
+        return 0.0;
+    }
+    let x = m.as_slice();
+    match rows {
+        5 => columns_norm_squared(x, 5),
+        7 => columns_norm_squared(x, 7),
+        8 => columns_norm_squared(x, 8),
+        _ => columns_norm_squared(x, rows),
+    }
+}
+
+#[inline(always)]
+fn columns_norm_squared(x: &[f64], rows: usize) -> f64 {
+    let mut total = 0.0;
+    for col in x.chunks_exact(rows) {
+        let mut res = 0.0;
+        let blocks = col.chunks_exact(8);
+        let tail = blocks.remainder();
+        let mut acc = [0.0; 8];
+        for b in blocks {
+            for (a, v) in acc.iter_mut().zip(b) {
+                *a += v * v;
+            }
+        }
+        res += acc[0] + acc[4];
+        res += acc[1] + acc[5];
+        res += acc[2] + acc[6];
+        res += acc[3] + acc[7];
+        for v in tail {
+            res += v * v;
+        }
+        total += res;
+    }
+    total
+}
+
 // The passes over V̂ take the input count as an argument and are inlined into one call per
 // input count of the built-in scenarios (5, 7, 8), so the inner loops over the inputs unroll
 // at a constant length; the arithmetic is the same for every count.
 
-/// s = σ(V̂ᵀφ), σ' = s(1 − s), with V̂ column-major n_in × N. In three passes, so the
-/// exponentials of different neurons overlap instead of waiting on one another's division.
+/// s = σ(V̂ᵀφ), σ' = s(1 − s), with V̂ column-major n_in × N. In two passes: the
+/// pre-activations, then σ of the whole layer at once (`activation::sigmoid_layer`, whose
+/// portable exponential vectorises across neurons).
 #[inline(always)]
 fn hidden_pass(v: &[f64], n_in: usize, phi: &[f64], out: &mut Hidden) {
     let phi = &phi[..n_in];
-    // −V̂ᵀφ four neurons at a time (then the rest one by one), each summed over its inputs in
+    // V̂ᵀφ four neurons at a time (then the rest one by one), each summed over its inputs in
     // order.
     let blocks = v.chunks_exact(4 * n_in);
     let rest = blocks.remainder();
     let mut s_blocks = out.s.chunks_exact_mut(4);
     for (block, s_b) in blocks.zip(&mut s_blocks) {
-        neg_pre_activations::<4>(block, n_in, phi, s_b);
+        pre_activations::<4>(block, n_in, phi, s_b);
     }
     for (col, s_k) in rest.chunks_exact(n_in).zip(s_blocks.into_remainder()) {
-        neg_pre_activations::<1>(col, n_in, phi, std::slice::from_mut(s_k));
+        pre_activations::<1>(col, n_in, phi, std::slice::from_mut(s_k));
     }
-    for s_k in &mut out.s {
-        *s_k = s_k.exp();
-    }
-    for (s_k, ds_k) in out.s.iter_mut().zip(&mut out.ds) {
-        let s = 1.0 / (1.0 + *s_k);
-        *s_k = s;
-        *ds_k = s * (1.0 - s);
-    }
+    activation::sigmoid_layer(&mut out.s, &mut out.ds);
 }
 
-/// −V̂ᵀφ for the B neurons whose input weights are the columns of `block`, into `out`.
+/// V̂ᵀφ for the B neurons whose input weights are the columns of `block`, into `out`.
 #[inline(always)]
-fn neg_pre_activations<const B: usize>(block: &[f64], n_in: usize, phi: &[f64], out: &mut [f64]) {
+fn pre_activations<const B: usize>(block: &[f64], n_in: usize, phi: &[f64], out: &mut [f64]) {
     let mut acc = [0.0; B];
     for (i, p) in phi.iter().enumerate() {
         for (l, a) in acc.iter_mut().enumerate() {
             *a += block[l * n_in + i] * p;
         }
     }
-    for (o, a) in out.iter_mut().zip(acc) {
-        *o = -a;
-    }
+    out.copy_from_slice(&acc);
 }
 
 /// The first `out.len()` rows of V̂ (σ' ⊙ w) for one output column w of Ŵ.
@@ -264,9 +316,13 @@ impl Features {
         let o = self.eval_errors(z, kappa, phi, jac_lin, jac_quad);
         let squash = self.map == InputMap::Squashed;
         for (p, c) in phi[o..o + self.n_ctx].iter_mut().zip(ctx) {
-            *p = if squash { sigmoid(*c) } else { *c };
+            *p = if squash { activation::sigmoid(*c) } else { *c };
         }
-        phi[o + self.n_ctx] = if squash { sigmoid(kappa) } else { kappa };
+        phi[o + self.n_ctx] = if squash {
+            activation::sigmoid(kappa)
+        } else {
+            kappa
+        };
     }
 
     /// φ(ζ̄ with ζ = 0) from `phi` = φ(ζ̄) at the same context and κ: only the error part is
@@ -299,7 +355,11 @@ impl Features {
             InputMap::Squashed => {
                 for i in 0..nz {
                     // σ(0) = ½ exactly: φ at ζ = 0 (`eval_zero`) needs no exp.
-                    let s = if z[i] == 0.0 { 0.5 } else { sigmoid(z[i]) };
+                    let s = if z[i] == 0.0 {
+                        0.5
+                    } else {
+                        activation::sigmoid(z[i])
+                    };
                     phi[i] = s;
                     jac_lin[i] = s * (1.0 - s);
                 }
@@ -362,6 +422,17 @@ pub fn modified_jacobian_diagonal(
     order: &mut RankOrder,
     out: &mut [f64],
 ) {
+    rank_by_magnitude(a, order);
+    let delta = &delta[..order.len()];
+    for (&(_, i), d) in order.iter().zip(delta) {
+        out[i] = a[i] * (1.0 + d);
+    }
+}
+
+/// `order` (the caller's ranking from its previous call: any permutation, or empty) re-sorted
+/// by |a| descending, ties keeping their previous order: rank r of Ā's δ goes to entry
+/// `order[r].1`.
+pub fn rank_by_magnitude(a: &[f64], order: &mut RankOrder) {
     if order.len() != a.len() {
         order.clear();
         order.extend((0..a.len()).map(|i| (0.0, i)));
@@ -371,15 +442,19 @@ pub fn modified_jacobian_diagonal(
     }
     // Insertion sort by |a| descending, starting from the previous order: the activations
     // change little per step, so it is nearly sorted already. Ties keep their previous order.
+    // Each entry moves left past the entries of strictly smaller |a| (shifted right one place
+    // each, not swapped), so the result is that of the swapping sort, ties included.
     for i in 1..order.len() {
+        let item = order[i];
+        if order[i - 1].0 >= item.0 {
+            continue;
+        }
         let mut j = i;
-        while j > 0 && order[j - 1].0 < order[j].0 {
-            order.swap(j - 1, j);
+        while j > 0 && order[j - 1].0 < item.0 {
+            order[j] = order[j - 1];
             j -= 1;
         }
-    }
-    for (rank, &(_, i)) in order.iter().enumerate() {
-        out[i] = a[i] * (1.0 + delta[rank]);
+        order[j] = item;
     }
 }
 
@@ -484,6 +559,85 @@ mod tests {
                     assert!((general[(i, j)] - want).abs() < 1e-12, "n={n} ({i},{j})");
                 }
             }
+        }
+    }
+
+    /// The norm sums exactly as nalgebra does, bit for bit, for every row count (below, at and
+    /// beyond one block of eight, and a single column).
+    #[test]
+    fn norm_squared_is_nalgebras_bit_for_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(21);
+        for (rows, cols) in [(1, 1), (5, 22), (7, 20), (8, 22), (9, 3), (16, 2), (22, 1), (35, 4)] {
+            let m = DMatrix::from_fn(rows, cols, |_, _| rng.random_range(-3.0..3.0));
+            assert_eq!(
+                norm_squared(&m).to_bits(),
+                m.norm_squared().to_bits(),
+                "{rows}×{cols}"
+            );
+        }
+        assert_eq!(norm_squared(&DMatrix::zeros(0, 3)), 0.0);
+        let n = net(&mut rng);
+        let reference = (n.v.norm_squared() + n.w.norm_squared()).sqrt();
+        assert_eq!(n.norm().to_bits(), reference.to_bits());
+    }
+
+    /// The fast ball test never says "within" where the exact norm is beyond the radius, and
+    /// says it well inside.
+    #[test]
+    fn surely_within_agrees_with_the_norm() {
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let n = net(&mut rng);
+        let exact = n.norm();
+        assert!(n.surely_within(exact * 1.001));
+        assert!(!n.surely_within(exact));
+        assert!(!n.surely_within(exact * (1.0 - 1e-12)));
+        assert!(!n.surely_within(0.5 * exact));
+        let mut bad = n.clone();
+        bad.w[(0, 0)] = f64::NAN;
+        assert!(!bad.surely_within(1e300));
+    }
+
+    /// The shifting insertion sort ranks exactly as the swapping one it replaced, ties (equal
+    /// |a|, here many) keeping their previous order, from fresh and from stale orders.
+    #[test]
+    fn diagonal_ranking_equals_the_swapping_sort() {
+        fn swapping(a: &[f64], delta: &[f64], order: &mut RankOrder, out: &mut [f64]) {
+            if order.len() != a.len() {
+                order.clear();
+                order.extend((0..a.len()).map(|i| (0.0, i)));
+            }
+            for (key, i) in order.iter_mut() {
+                *key = a[*i].abs();
+            }
+            for i in 1..order.len() {
+                let mut j = i;
+                while j > 0 && order[j - 1].0 < order[j].0 {
+                    order.swap(j - 1, j);
+                    j -= 1;
+                }
+            }
+            for (rank, &(_, i)) in order.iter().enumerate() {
+                out[i] = a[i] * (1.0 + delta[rank]);
+            }
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(12);
+        let n = 22;
+        let (mut fast_order, mut slow_order) = (Vec::new(), Vec::new());
+        let mut a: Vec<f64> = (0..n).map(|_| rng.random_range(-0.25..0.25)).collect();
+        for step in 0..400 {
+            // Drift a little each step; every fifth step, quantise so that |a| ties are common.
+            for x in &mut a {
+                *x += rng.random_range(-0.01..0.01);
+                if step % 5 == 0 {
+                    *x = (*x * 40.0).round() / 40.0;
+                }
+            }
+            let delta: Vec<f64> = (0..n).map(|_| rng.random_range(-0.06..0.06)).collect();
+            let (mut fast, mut slow) = (vec![0.0; n], vec![0.0; n]);
+            modified_jacobian_diagonal(&a, &delta, &mut fast_order, &mut fast);
+            swapping(&a, &delta, &mut slow_order, &mut slow);
+            assert_eq!(fast_order, slow_order, "step {step}");
+            assert_eq!(fast, slow, "step {step}");
         }
     }
 

@@ -66,6 +66,9 @@ pub fn step2_safety_term(
 
 /// Euclidean projection of all weights [V̂, Ŵ] onto the ball ‖·‖_F ≤ radius.
 pub fn project(net: &mut TwoLayerNet, radius: f64) {
+    if net.surely_within(radius) {
+        return;
+    }
     let n = net.norm();
     if n > radius {
         let s = radius / n;

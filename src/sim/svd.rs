@@ -2,7 +2,7 @@
 //! Ā = U(I + δ)ΣWᵀ with δ uniform in [−δ0, δ0], drawn from the run's RNG.
 
 use crate::sim::config::SvdPath;
-use crate::sim::network::{RankOrder, modified_jacobian_diagonal, modified_jacobian_general};
+use crate::sim::network::{RankOrder, modified_jacobian_general, rank_by_magnitude};
 use nalgebra::DMatrix;
 use rand::{Rng, RngExt};
 
@@ -30,12 +30,21 @@ impl SvdNoise {
             out.copy_from_slice(a);
             return;
         }
-        let mut scratch = self.scratch.borrow_mut();
-        let (words, delta) = &mut *scratch;
-        uniform_block(rng, self.delta0, a.len(), words, delta);
         match self.path {
-            SvdPath::Diagonal => modified_jacobian_diagonal(a, delta, order, out),
+            SvdPath::Diagonal => {
+                // δ of rank r is the r-th word drawn, as `uniform_block` would give it, straight
+                // into Ā: no buffers.
+                rank_by_magnitude(a, order);
+                let width = self.delta0 - -self.delta0;
+                for &(_, i) in order.iter() {
+                    let d = unit(rng.next_u64()) * width + -self.delta0;
+                    out[i] = a[i] * (1.0 + d);
+                }
+            }
             SvdPath::General => {
+                let mut scratch = self.scratch.borrow_mut();
+                let (words, delta) = &mut *scratch;
+                uniform_block(rng, self.delta0, a.len(), words, delta);
                 let abar =
                     modified_jacobian_general(&DMatrix::from_diagonal(&a.to_vec().into()), delta);
                 for (i, o) in out.iter_mut().enumerate() {
@@ -60,10 +69,13 @@ fn uniform_block(
     rng.fill(&mut words[..]);
     let width = delta0 - -delta0;
     out.clear();
-    out.extend(words.iter().map(|w| {
-        let unit = f64::from_bits((w >> 12) | (1023 << 52)) - 1.0;
-        unit * width + -delta0
-    }));
+    out.extend(words.iter().map(|w| unit(*w) * width + -delta0));
+}
+
+/// rand's map of a word to [0, 1): its top 52 bits as a mantissa in [1, 2), minus 1.
+#[inline(always)]
+fn unit(w: u64) -> f64 {
+    f64::from_bits((w >> 12) | (1023 << 52)) - 1.0
 }
 
 #[cfg(test)]
@@ -71,6 +83,27 @@ mod tests {
     use super::*;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
+
+    /// The diagonal path's word-by-word draw gives Ā = diag(a_i(1 + δ_rank(i))) with δ the
+    /// block draw, value for value, step after step (the rank order carried over).
+    #[test]
+    fn diagonal_apply_equals_block_draw_then_rank() {
+        use crate::sim::network::modified_jacobian_diagonal;
+        let noise = SvdNoise::new(0.06, SvdPath::Diagonal);
+        let mut a_rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(9);
+        let mut b_rng = a_rng.clone();
+        let mut data = ChaCha8Rng::seed_from_u64(1);
+        let (mut order_a, mut order_b) = (Vec::new(), Vec::new());
+        let (mut words, mut delta) = (Vec::new(), Vec::new());
+        for _ in 0..50 {
+            let a: Vec<f64> = (0..22).map(|_| data.random_range(0.0..0.25)).collect();
+            let (mut fast, mut slow) = (vec![0.0; 22], vec![0.0; 22]);
+            noise.apply(&a, &mut a_rng, &mut order_a, &mut fast);
+            uniform_block(&mut b_rng, 0.06, 22, &mut words, &mut delta);
+            modified_jacobian_diagonal(&a, &delta, &mut order_b, &mut slow);
+            assert_eq!(fast, slow);
+        }
+    }
 
     /// The block draw is the run's RNG stream, value for value, as `random_range` draws it one
     /// by one (so the noise is the same however it is drawn), including across block refills.
@@ -81,6 +114,16 @@ mod tests {
         for n in [22usize, 20, 1, 7, 64, 33, 22] {
             let _: u32 = a.random();
             let _: u32 = b.random();
+            uniform_block(&mut a, 0.06, n, &mut words, &mut block);
+            let single: Vec<f64> = (0..n).map(|_| b.random_range(-0.06..=0.06)).collect();
+            assert_eq!(block, single, "n = {n}");
+        }
+        // The same for the runs' per-step stream (Xoshiro256++).
+        let (mut a, mut b) = (
+            rand::rngs::Xoshiro256PlusPlus::seed_from_u64(4),
+            rand::rngs::Xoshiro256PlusPlus::seed_from_u64(4),
+        );
+        for n in [22usize, 20, 1, 7] {
             uniform_block(&mut a, 0.06, n, &mut words, &mut block);
             let single: Vec<f64> = (0..n).map(|_| b.random_range(-0.06..=0.06)).collect();
             assert_eq!(block, single, "n = {n}");

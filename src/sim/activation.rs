@@ -1,0 +1,117 @@
+//! The networks' activation σ(x) = 1/(1 + e^(−x)) (eq. 12-13, 23-24) on a portable, branch-free
+//! exponential: the same operations in the same order on every CPU and target (plain `*`, `+`,
+//! no fused multiply-add, no libm), so a run's digest does not depend on which libm or which
+//! instruction set runs it, and the loops over a layer's neurons vectorise (SSE2 on any x86-64,
+//! wider where the compiler may) with the same result per lane as the scalar call.
+//!
+//! e^x = 2^k e^r with k = round(x/ln 2) and r = x − k ln 2 (Cody-Waite: ln 2 in a high part
+//! with trailing zeros, so k·ln2_hi is exact, and a low part), |r| ≤ ½ ln 2; e^r by its Taylor
+//! series to r¹³ (truncation below 10⁻¹⁷ relative) in Estrin's scheme; 2^k from the exponent
+//! bits. Accuracy about 1 ulp (the tests check ≤ 4 ulp against libm over the range used).
+//! Arguments are clamped to [−708, 708] (e^±708 is finite and normal): σ then differs from the
+//! exact value only where it is within 10⁻³⁰⁷ of 0 or 1.
+
+/// 1.5 · 2⁵²: adding it rounds a double of magnitude below 2⁵¹ to an integer, kept in the low
+/// mantissa bits.
+const SHIFT: f64 = 6_755_399_441_055_744.0;
+/// ln 2 split: the high part has 21 trailing zero bits (fdlibm's ln2_hi), the low part is the
+/// rest.
+const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
+const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+const LIMIT: f64 = 708.0;
+
+/// e^x (portable; see the module note), for |x| ≤ 708; clamped beyond, NaN for NaN.
+#[inline(always)]
+pub fn exp(x: f64) -> f64 {
+    let x = if x < -LIMIT {
+        -LIMIT
+    } else if x > LIMIT {
+        LIMIT
+    } else {
+        x
+    };
+    let t = x * std::f64::consts::LOG2_E + SHIFT;
+    let k = t - SHIFT;
+    let r = (x - k * LN2_HI) - k * LN2_LO;
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let r8 = r4 * r4;
+    // Taylor coefficients 1/n!, paired (c_n + c_{n+1} r).
+    let p0 = 1.0 + r;
+    let p2 = 1.0 / 2.0 + r * (1.0 / 6.0);
+    let p4 = 1.0 / 24.0 + r * (1.0 / 120.0);
+    let p6 = 1.0 / 720.0 + r * (1.0 / 5_040.0);
+    let p8 = 1.0 / 40_320.0 + r * (1.0 / 362_880.0);
+    let p10 = 1.0 / 3_628_800.0 + r * (1.0 / 39_916_800.0);
+    let p12 = 1.0 / 479_001_600.0 + r * (1.0 / 6_227_020_800.0);
+    let q0 = p0 + r2 * p2;
+    let q4 = p4 + r2 * p6;
+    let q8 = p8 + r2 * p10;
+    let e = (q0 + r4 * q4) + r8 * (q8 + r4 * p12);
+    // The low 12 bits of t's representation hold k (mod 2¹²): k + 1023 in the exponent field.
+    let scale = f64::from_bits(t.to_bits().wrapping_add(1023) << 52);
+    e * scale
+}
+
+/// σ(x) = 1/(1 + e^(−x)) with the portable exponential.
+#[inline(always)]
+pub fn sigmoid(x: f64) -> f64 {
+    1.0 / (1.0 + exp(-x))
+}
+
+/// s = σ(x) and σ' = s(1 − s) for each x in `s` (overwritten), the layer at once so that the
+/// lanes vectorise; `ds` as long as `s`.
+#[inline(always)]
+pub fn sigmoid_layer(s: &mut [f64], ds: &mut [f64]) {
+    for (s_k, ds_k) in s.iter_mut().zip(ds.iter_mut()) {
+        let v = 1.0 / (1.0 + exp(-*s_k));
+        *s_k = v;
+        *ds_k = v * (1.0 - v);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ulps(a: f64, b: f64) -> u64 {
+        (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs()
+    }
+
+    /// Within 4 ulp of libm's e^x over the whole range (dense near 0, where σ lives, and
+    /// sparse out to ±708), exact at 0, clamped beyond, NaN kept.
+    #[test]
+    fn exp_matches_libm() {
+        let mut worst = 0;
+        let n = 200_000;
+        for i in 0..=n {
+            let u = i as f64 / n as f64 * 2.0 - 1.0;
+            for x in [40.0 * u, 708.0 * u * u * u.signum(), 1e-3 * u] {
+                let d = ulps(exp(x), x.exp());
+                worst = worst.max(d);
+                assert!(d <= 4, "e^{x}: {} vs {} ({d} ulp)", exp(x), x.exp());
+            }
+        }
+        assert!(worst <= 4, "worst {worst} ulp");
+        assert_eq!(exp(0.0), 1.0);
+        assert_eq!(sigmoid(0.0), 0.5);
+        assert_eq!(exp(1000.0), exp(708.0));
+        assert!(exp(708.0).is_finite() && exp(-708.0) > 0.0);
+        assert!(exp(f64::NAN).is_nan());
+        assert_eq!(sigmoid(-1e4), sigmoid(-708.0));
+        assert_eq!(sigmoid(1e4), 1.0);
+    }
+
+    /// The layer pass gives the scalar σ and σ' bit for bit (one formula, every lane).
+    #[test]
+    fn layer_equals_scalar() {
+        let xs: Vec<f64> = (0..37).map(|i| 7.3 * (0.61 * i as f64).sin()).collect();
+        let (mut s, mut ds) = (xs.clone(), vec![0.0; xs.len()]);
+        sigmoid_layer(&mut s, &mut ds);
+        for ((x, s), ds) in xs.iter().zip(&s).zip(&ds) {
+            let want = sigmoid(*x);
+            assert_eq!(s.to_bits(), want.to_bits());
+            assert_eq!(ds.to_bits(), (want * (1.0 - want)).to_bits());
+        }
+    }
+}
