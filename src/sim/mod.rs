@@ -48,7 +48,6 @@ use metrics::{Metrics, SegmentMetrics, StepMetrics};
 use nalgebra::{Vector2, Vector3};
 use plant::{MobileRobot, RobotParams, StrictFeedbackPlant};
 use rand::SeedableRng;
-use rand::rngs::Xoshiro256PlusPlus;
 use rand_chacha::ChaCha8Rng;
 use reference::{RefPose, TaskSchedule};
 use sha2::{Digest, Sha256};
@@ -117,12 +116,7 @@ pub struct Simulation {
     /// The live edits applied so far, each with the step it applied at (replayed from
     /// `scenario.edits`, then any applied live).
     pub edits: Vec<LiveEdit>,
-    /// The stream every per-step random number comes from (Lemma 1's Ā noise): Xoshiro256++
-    /// (rand's portable `rngs::Xoshiro256PlusPlus`), seeded from the run's ChaCha8 RNG once the
-    /// initial weights are drawn from it. About 7 % of a step went to ChaCha8's block refills;
-    /// Xoshiro256++ makes a word in a few integer operations, passes BigCrush, and stays the
-    /// same across rand releases, which the digests need.
-    rng: Xoshiro256PlusPlus,
+    rng: ChaCha8Rng,
     digest: Sha256,
     first_task: usize,
     total_steps: usize,
@@ -198,7 +192,7 @@ impl Simulation {
             status: Status::Running,
             last: Snapshot::default(),
             edits: Vec::new(),
-            rng: Xoshiro256PlusPlus::from_rng(&mut rng),
+            rng,
             digest: Sha256::new(),
             first_task,
             total_steps,

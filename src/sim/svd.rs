@@ -85,12 +85,13 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     /// The diagonal path's word-by-word draw gives Ā = diag(a_i(1 + δ_rank(i))) with δ the
-    /// block draw, value for value, step after step (the rank order carried over).
+    /// block draw, value for value, step after step (the rank order carried over; an odd
+    /// 32-bit draw between steps so the words straddle ChaCha8's blocks at every offset).
     #[test]
     fn diagonal_apply_equals_block_draw_then_rank() {
         use crate::sim::network::modified_jacobian_diagonal;
         let noise = SvdNoise::new(0.06, SvdPath::Diagonal);
-        let mut a_rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(9);
+        let mut a_rng = ChaCha8Rng::seed_from_u64(9);
         let mut b_rng = a_rng.clone();
         let mut data = ChaCha8Rng::seed_from_u64(1);
         let (mut order_a, mut order_b) = (Vec::new(), Vec::new());
@@ -98,6 +99,8 @@ mod tests {
         for _ in 0..50 {
             let a: Vec<f64> = (0..22).map(|_| data.random_range(0.0..0.25)).collect();
             let (mut fast, mut slow) = (vec![0.0; 22], vec![0.0; 22]);
+            let _: u32 = a_rng.random();
+            let _: u32 = b_rng.random();
             noise.apply(&a, &mut a_rng, &mut order_a, &mut fast);
             uniform_block(&mut b_rng, 0.06, 22, &mut words, &mut delta);
             modified_jacobian_diagonal(&a, &delta, &mut order_b, &mut slow);
@@ -114,16 +117,6 @@ mod tests {
         for n in [22usize, 20, 1, 7, 64, 33, 22] {
             let _: u32 = a.random();
             let _: u32 = b.random();
-            uniform_block(&mut a, 0.06, n, &mut words, &mut block);
-            let single: Vec<f64> = (0..n).map(|_| b.random_range(-0.06..=0.06)).collect();
-            assert_eq!(block, single, "n = {n}");
-        }
-        // The same for the runs' per-step stream (Xoshiro256++).
-        let (mut a, mut b) = (
-            rand::rngs::Xoshiro256PlusPlus::seed_from_u64(4),
-            rand::rngs::Xoshiro256PlusPlus::seed_from_u64(4),
-        );
-        for n in [22usize, 20, 1, 7] {
             uniform_block(&mut a, 0.06, n, &mut words, &mut block);
             let single: Vec<f64> = (0..n).map(|_| b.random_range(-0.06..=0.06)).collect();
             assert_eq!(block, single, "n = {n}");
