@@ -1,10 +1,12 @@
 //! `cargo bench --bench simulation`: one controller step, and a whole default run (50 s at
-//! dt = 1 ms) for each controller, and a small sweep on 1 and 2 threads.
+//! dt = 1 ms) for each controller, and a small sweep on 1 and 2 threads. The sweep throughput
+//! of the claims preset (1000 runs, parallel efficiency) is `tests/bench/throughput.sh`.
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use safe_lirl::scenario::{ControllerKind, Scenario};
 use safe_lirl::sim::Simulation;
+use safe_lirl::sim::activation::{self, sigmoid_layer};
 use safe_lirl::sim::network::sigmoid;
 
 fn main() {
@@ -26,17 +28,38 @@ fn proposed_step(bencher: divan::Bencher) {
 /// What the method itself fixes in one `proposed` step, with nothing else around it (the two
 /// benches together are the floor under `proposed_step`). First its sigmoids: three hidden
 /// passes per critic (at φ, at φ with ζ = 0, at the window's oldest φ), one per actor, the
-/// identifier's features and the 13 squashed inputs that are not σ(0).
+/// identifier's features and the 13 squashed inputs that are not σ(0); as the step computes
+/// them, the hidden layers a layer at a time on the portable exponential, the rest on libm's.
 #[divan::bench(sample_count = 100, sample_size = 100)]
 fn proposed_step_sigmoids(bencher: divan::Bencher) {
     let s = Scenario::paper();
-    let n = 6 * s.critic.neurons + 2 * s.actor.neurons + s.identifier.neurons + 13;
-    let xs: Vec<f64> = (0..n).map(|i| 3.0 * (0.618 * i as f64).sin()).collect();
+    let layers = [s.critic.neurons; 6]
+        .into_iter()
+        .chain([s.actor.neurons; 2])
+        .collect::<Vec<_>>();
+    let n_layers: usize = layers.iter().sum();
+    let xs: Vec<f64> = (0..n_layers).map(|i| 3.0 * (0.618 * i as f64).sin()).collect();
+    let features: Vec<f64> = (0..s.identifier.neurons)
+        .map(|i| 2.0 * (0.3 * i as f64).cos())
+        .collect();
+    let squashed: Vec<f64> = (0..13).map(|i| 0.5 * (0.7 * i as f64).sin()).collect();
+    let (mut act, mut ds) = (xs.clone(), xs.clone());
     bencher.bench_local(|| {
-        divan::black_box(&xs)
+        act.copy_from_slice(divan::black_box(&xs));
+        let mut at = 0;
+        for n in &layers {
+            sigmoid_layer(&mut act[at..at + n], &mut ds[at..at + n]);
+            at += n;
+        }
+        let identifier: f64 = divan::black_box(&features)
             .iter()
             .map(|x| sigmoid(*x))
-            .sum::<f64>()
+            .sum();
+        let inputs: f64 = divan::black_box(&squashed)
+            .iter()
+            .map(|x| activation::sigmoid(*x))
+            .sum();
+        act[0] + ds[0] + identifier + inputs
     });
 }
 
