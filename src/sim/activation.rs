@@ -16,20 +16,14 @@
 const SHIFT: f64 = 6_755_399_441_055_744.0;
 /// ln 2 split: the high part has 21 trailing zero bits (fdlibm's ln2_hi), the low part is the
 /// rest.
-const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
-const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+const LN2_HI: f64 = 6.931_471_803_691_238e-1;
+const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
 const LIMIT: f64 = 708.0;
 
 /// e^x (portable; see the module note), for |x| ≤ 708; clamped beyond, NaN for NaN.
 #[inline(always)]
 pub fn exp(x: f64) -> f64 {
-    let x = if x < -LIMIT {
-        -LIMIT
-    } else if x > LIMIT {
-        LIMIT
-    } else {
-        x
-    };
+    let x = x.clamp(-LIMIT, LIMIT);
     let t = x * std::f64::consts::LOG2_E + SHIFT;
     let k = t - SHIFT;
     let r = (x - k * LN2_HI) - k * LN2_LO;

@@ -567,7 +567,16 @@ mod tests {
     #[test]
     fn norm_squared_is_nalgebras_bit_for_bit() {
         let mut rng = ChaCha8Rng::seed_from_u64(21);
-        for (rows, cols) in [(1, 1), (5, 22), (7, 20), (8, 22), (9, 3), (16, 2), (22, 1), (35, 4)] {
+        for (rows, cols) in [
+            (1, 1),
+            (5, 22),
+            (7, 20),
+            (8, 22),
+            (9, 3),
+            (16, 2),
+            (22, 1),
+            (35, 4),
+        ] {
             let m = DMatrix::from_fn(rows, cols, |_, _| rng.random_range(-3.0..3.0));
             assert_eq!(
                 norm_squared(&m).to_bits(),

@@ -38,7 +38,9 @@ fn proposed_step_sigmoids(bencher: divan::Bencher) {
         .chain([s.actor.neurons; 2])
         .collect::<Vec<_>>();
     let n_layers: usize = layers.iter().sum();
-    let xs: Vec<f64> = (0..n_layers).map(|i| 3.0 * (0.618 * i as f64).sin()).collect();
+    let xs: Vec<f64> = (0..n_layers)
+        .map(|i| 3.0 * (0.618 * i as f64).sin())
+        .collect();
     let features: Vec<f64> = (0..s.identifier.neurons)
         .map(|i| 2.0 * (0.3 * i as f64).cos())
         .collect();
