@@ -416,9 +416,15 @@ impl Simulation {
                 self.record(z1_norm, z2_norm);
             }
         }
-        for x in [t, q.x, q.y, q.z, nu.x, nu.y, cmd.tau.x, cmd.tau.y] {
-            self.digest.update(x.to_le_bytes());
+        // The step's 64 bytes in one update (the same byte stream as eight of 8 bytes).
+        let mut bytes = [0u8; 64];
+        for (b, x) in bytes
+            .chunks_exact_mut(8)
+            .zip([t, q.x, q.y, q.z, nu.x, nu.y, cmd.tau.x, cmd.tau.y])
+        {
+            b.copy_from_slice(&x.to_le_bytes());
         }
+        self.digest.update(bytes);
         if violated && self.scenario.on_violation == OnViolation::Stop {
             self.status = Status::Stopped { step: k, t };
             self.finish_segments();
