@@ -507,3 +507,55 @@ fn math_glyphs_in_tooltips_render() {
     h.run_steps(90);
     h.get_by_label_contains("R1⁻¹g1ᵀ∇b1");
 }
+
+/// Every non-ASCII character in a string literal of the program's sources (labels, tooltips,
+/// notices: roughly, the text between double quotes on a line) renders with the UI's fonts:
+/// the harness panics on a missing glyph.
+#[test]
+fn every_glyph_the_labels_use_renders() {
+    fn walk(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+        for e in std::fs::read_dir(dir).expect("read src").flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                out.push(p);
+            }
+        }
+    }
+    let mut files = Vec::new();
+    walk(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src"),
+        &mut files,
+    );
+    let mut chars = std::collections::BTreeSet::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).expect("source");
+        for line in text.lines().filter(|l| !l.trim_start().starts_with("//")) {
+            for (k, part) in line.split('"').enumerate() {
+                if k % 2 == 1 {
+                    chars.extend(part.chars().filter(|c| !c.is_ascii() && !c.is_control()));
+                }
+            }
+        }
+    }
+    assert!(chars.contains(&'∇') && chars.contains(&'‖'), "{chars:?}");
+    let text: String = chars.iter().collect();
+    let show = |with_font: bool| {
+        let text = text.clone();
+        let mut h = Harness::builder()
+            .with_size(egui::vec2(1600.0, 200.0))
+            .build_ui(move |ui| {
+                if with_font {
+                    safe_lirl::ui::fonts::install(ui.ctx());
+                }
+                ui.label(text.as_str());
+                ui.monospace(text.as_str());
+            });
+        h.run();
+    };
+    show(true);
+    // The check is live: egui's default fonts alone miss some of these glyphs, and panic.
+    let without = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| show(false)));
+    assert!(without.is_err(), "the default fonts render every glyph too");
+}
