@@ -3,7 +3,8 @@
 
 use crate::batch::simulate_all;
 use crate::exit::{self, Failure};
-use crate::figures::{Figure, FigureRenderer};
+use crate::figures::Figure;
+use crate::figures::export::{FigureFormat, FigureOptions, FigureWriter};
 use crate::render::from_trace::{RunScene, nearest_index};
 use crate::render::{FrameRenderer, GpuContext, encode_png};
 use crate::scenario::{ControllerKind, Scenario};
@@ -13,8 +14,6 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::Path;
 
-/// Size of each figure PNG (px).
-const FIGURE_SIZE: (u32, u32) = (960, 640);
 /// Size of the GIF (px) and its frames per simulated second.
 const GIF_SIZE: (u16, u16) = (480, 270);
 const GIF_FPS: f64 = 10.0;
@@ -36,6 +35,8 @@ pub struct RenderOptions {
     pub ablations: bool,
     /// No progress bar.
     pub quiet: bool,
+    /// Size, resolution and format of the figures.
+    pub figures: FigureOptions,
 }
 
 /// The controllers a render simulates: `kind`, then `lit`, then (with ablations) the rest.
@@ -54,7 +55,7 @@ pub fn render_kinds(kind: ControllerKind, ablations: bool) -> Vec<ControllerKind
     kinds
 }
 
-/// Simulate, then write `out/figures/*.png`, `out/frames/frame_NNNNN.png` (unless figures
+/// Simulate, then write `out/figures/*.png` (or `.svg`), `out/frames/frame_NNNNN.png` (unless figures
 /// only) and `out/run.gif` (if asked); the exit code of the runs (3 if any diverged).
 pub fn render(
     scenario: &Scenario,
@@ -62,33 +63,42 @@ pub fn render(
     opts: &RenderOptions,
     out: &Path,
 ) -> Result<u8, Failure> {
-    let gpu = GpuContext::new_headless()?;
+    // SVG figures alone need no graphics adapter.
+    let svg_only = opts.figures_only && !opts.gif && opts.figures.format == FigureFormat::Svg;
+    let gpu = if svg_only {
+        None
+    } else {
+        Some(GpuContext::new_headless()?)
+    };
     let runs = simulate_all(scenario, &render_kinds(kind, opts.ablations));
     let code = exit::runs_code(runs.iter().map(|(sim, _)| sim));
     let traces: Vec<&Trace> = runs.iter().map(|(sim, _)| &sim.trace).collect();
-    write_figures(&gpu, &traces, &out.join("figures"))?;
+    write_figures(gpu.as_ref(), &traces, &out.join("figures"), &opts.figures)?;
     let (sim, _) = &runs[0];
+    let Some(gpu) = &gpu else {
+        return Ok(code);
+    };
     if !opts.figures_only {
         let n = opts
             .frames
             .unwrap_or((sim.scenario.duration * opts.fps).round() as usize);
-        write_frames(&gpu, sim, opts.size, opts.fps, n, out, opts.quiet)?;
+        write_frames(gpu, sim, opts.size, opts.fps, n, out, opts.quiet)?;
     }
     if opts.gif {
-        write_gif(&gpu, sim, &out.join("run.gif"))?;
+        write_gif(gpu, sim, &out.join("run.gif"))?;
     }
     Ok(code)
 }
 
-/// Every figure of the paper, the traces overlaid, as `dir/STEM.png`.
-pub fn write_figures(gpu: &GpuContext, traces: &[&Trace], dir: &Path) -> Result<(), Failure> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let mut figures = FigureRenderer::new(gpu);
-    for fig in Figure::ALL {
-        let png = figures.render_png(gpu, fig, traces, FIGURE_SIZE.0, FIGURE_SIZE.1)?;
-        let path = dir.join(format!("{}.png", fig.stem()));
-        std::fs::write(&path, png).with_context(|| format!("writing {}", path.display()))?;
-    }
+/// Every figure, the traces overlaid, as `dir/STEM.png` or `dir/STEM.svg` (`gpu` is needed
+/// for PNG).
+pub fn write_figures(
+    gpu: Option<&GpuContext>,
+    traces: &[&Trace],
+    dir: &Path,
+    opts: &FigureOptions,
+) -> Result<(), Failure> {
+    FigureWriter::new(gpu, *opts).write_all(&Figure::ALL, traces, dir)?;
     Ok(())
 }
 

@@ -5,6 +5,7 @@ use clap::builder::PossibleValue;
 use clap::error::{ContextKind, ContextValue, ErrorKind};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use safe_lirl::exit::Failure;
+use safe_lirl::figures::export as figure_export;
 use safe_lirl::headless::{self, RenderOptions};
 use safe_lirl::scenario::{self, ControllerKind, Scenario};
 use safe_lirl::{batch, ui};
@@ -57,7 +58,8 @@ enum Command {
     /// and DIR/comparison.{csv,md}.
     Compare(CommonArgs),
     /// Render a run headless (no display, no GPU needed): DIR/frames/frame_NNNNN.png, the paper's
-    /// figures DIR/figures/*.png (the controller and lit overlaid), and with --gif DIR/run.gif.
+    /// figures and the tube ratios DIR/figures/*.png or *.svg (the controller and lit overlaid),
+    /// and with --gif DIR/run.gif.
     Render(RenderArgs),
     /// Many runs in parallel: a grid of --vary values × controllers × seeds × random admissible
     /// starts; DIR/runs.csv (one row per run), sweep.json, summary.md and summary.csv (rates
@@ -113,6 +115,24 @@ struct RenderArgs {
     /// Overlay the ablations (no-barrier, no-ll, no-svd, nominal) on the figures too.
     #[arg(long)]
     ablations: bool,
+    #[command(flatten)]
+    figure: FigureArgs,
+}
+
+/// Size, resolution and format of the figures.
+#[derive(Args, Clone)]
+struct FigureArgs {
+    /// Figure size, WIDTHxHEIGHT in inches or pixels, e.g. 6x4in or 1600x1000px
+    /// (default 960x640px).
+    #[arg(long, value_name = "WxH[in|px]", value_parser = figure_export::parse_figure_size)]
+    figure_size: Option<figure_export::FigureSize>,
+    /// Figure resolution (dots per inch, 50 to 1200; default 96): text and lines keep their
+    /// printed size, the PNG's pHYs chunk carries it.
+    #[arg(long, value_parser = figure_export::parse_dpi)]
+    dpi: Option<f64>,
+    /// Figure file format: png, or svg (vector, text as text; DIR/figures/<name>.svg).
+    #[arg(long, default_value = "png", value_parser = figure_export::FigureFormat::parse)]
+    figure_format: figure_export::FigureFormat,
 }
 
 /// Which scenario, with which seed and overrides.
@@ -317,6 +337,9 @@ fn render(args: &RenderArgs) -> Result<u8, Failure> {
     let common = &args.run.common;
     let scenario = load(&common.input)?;
     let kind = kind_or_default(args.run.controller, &scenario);
+    let f = &args.figure;
+    let figures = figure_export::FigureOptions::new(f.figure_size, f.dpi, f.figure_format)
+        .map_err(Failure::BadInput)?;
     let opts = RenderOptions {
         size: args.size,
         fps: args.fps,
@@ -325,12 +348,14 @@ fn render(args: &RenderArgs) -> Result<u8, Failure> {
         gif: args.gif,
         ablations: args.ablations,
         quiet: common.quiet,
+        figures,
     };
     let code = headless::render(&scenario, kind, &opts, &common.out)?;
     if !common.quiet {
         println!(
-            "wrote {}/figures/*.png{}{}",
+            "wrote {}/figures/*.{}{}{}",
             common.out.display(),
+            figures.format.extension(),
             if args.figures_only { "" } else { ", frames/" },
             if args.gif { ", run.gif" } else { "" }
         );

@@ -48,6 +48,10 @@ pub struct Summary {
     pub cumulative_cost_feedback_step2: f64,
     pub max_tube_ratio_1: f64,
     pub max_tube_ratio_2: f64,
+    /// max ‖ζ1‖/κ1 after the first second (sim::metrics::TRANSIENT_S).
+    pub max_tube_ratio_1_after_1s: Option<f64>,
+    /// max ‖ζ2‖/κ2 after the first second.
+    pub max_tube_ratio_2_after_1s: Option<f64>,
     pub violations: usize,
     pub first_violation_time_s: Option<f64>,
     pub max_abs_torque: f64,
@@ -97,6 +101,8 @@ impl Summary {
             cumulative_cost_feedback_step2: m.cumulative_cost_feedback_step2,
             max_tube_ratio_1: m.max_tube_ratio_1,
             max_tube_ratio_2: m.max_tube_ratio_2,
+            max_tube_ratio_1_after_1s: m.max_tube_ratio_1_after_1s,
+            max_tube_ratio_2_after_1s: m.max_tube_ratio_2_after_1s,
             violations: m.violations,
             first_violation_time_s: m.first_violation_time_s,
             max_abs_torque: m.max_abs_torque,
@@ -127,10 +133,10 @@ impl Summary {
             self.wall_time_s,
             self.sim_time_s / self.wall_time_s.max(1e-9)
         );
-        s += "segment            task      IAE ζ1   IAE ζ2   cost(fb)  cost(all)  max‖ζ1‖/κ1 max‖ζ2‖/κ2 viol\n";
+        s += "segment            task      IAE ζ1   IAE ζ2   cost(fb)  cost(all)  max‖ζ1‖/κ1 (≥1 s) max‖ζ2‖/κ2 (≥1 s) viol\n";
         let row = |name: &str, m: &SegmentMetrics| {
             format!(
-                "{:<18} {:<8} {:>8.4} {:>8.4} {:>9.4} {:>10.4} {:>10.3} {:>10.3} {:>5}\n",
+                "{:<18} {:<8} {:>8.4} {:>8.4} {:>9.4} {:>10.4} {:>10.3} {:>6} {:>10.3} {:>6} {:>5}\n",
                 name,
                 m.task_name,
                 m.iae,
@@ -138,7 +144,9 @@ impl Summary {
                 m.cumulative_cost_feedback,
                 m.cumulative_cost,
                 m.max_tube_ratio_1,
+                or_dash(m.max_tube_ratio_1_after_1s),
                 m.max_tube_ratio_2,
+                or_dash(m.max_tube_ratio_2_after_1s),
                 m.violations
             )
         };
@@ -146,7 +154,7 @@ impl Summary {
             s += &row(&format!("[{:.1}, {:.1}) s", t.start, t.end), t);
         }
         s += &format!(
-            "{:<18} {:<8} {:>8.4} {:>8.4} {:>9.4} {:>10.4} {:>10.3} {:>10.3} {:>5}\n",
+            "{:<18} {:<8} {:>8.4} {:>8.4} {:>9.4} {:>10.4} {:>10.3} {:>6} {:>10.3} {:>6} {:>5}\n",
             "whole run",
             "",
             self.iae,
@@ -154,7 +162,9 @@ impl Summary {
             self.cumulative_cost_feedback,
             self.cumulative_cost,
             self.max_tube_ratio_1,
+            or_dash(self.max_tube_ratio_1_after_1s),
             self.max_tube_ratio_2,
+            or_dash(self.max_tube_ratio_2_after_1s),
             self.violations
         );
         if let Some(t) = self.first_violation_time_s {
@@ -215,6 +225,10 @@ pub struct ComparisonRow {
     pub iae_vs_lit: f64,
     pub max_tube_ratio_1: f64,
     pub max_tube_ratio_2: f64,
+    /// max ‖ζ1‖/κ1 after the first second.
+    pub max_tube_ratio_1_after_1s: Option<f64>,
+    /// max ‖ζ2‖/κ2 after the first second.
+    pub max_tube_ratio_2_after_1s: Option<f64>,
     pub violations: usize,
     pub first_violation_time_s: Option<f64>,
     /// IAE of the last segment (the task-1 revisit in the paper's schedule).
@@ -248,6 +262,8 @@ pub fn comparison(summaries: &[Summary]) -> Vec<ComparisonRow> {
                 iae_vs_lit: ratio(s.iae, |l| l.iae),
                 max_tube_ratio_1: s.max_tube_ratio_1,
                 max_tube_ratio_2: s.max_tube_ratio_2,
+                max_tube_ratio_1_after_1s: s.max_tube_ratio_1_after_1s,
+                max_tube_ratio_2_after_1s: s.max_tube_ratio_2_after_1s,
                 violations: s.violations,
                 first_violation_time_s: s.first_violation_time_s,
                 last_segment_iae: last.map_or(f64::NAN, |t| t.iae),
@@ -320,8 +336,18 @@ const COLUMNS: &[Column] = &[
         console: true,
     },
     Column {
+        header: "max ‖ζ1‖/κ1 (t ≥ 1 s)",
+        cell: |r| or_dash(r.max_tube_ratio_1_after_1s),
+        console: true,
+    },
+    Column {
         header: "max ‖ζ2‖/κ2",
         cell: |r| format!("{:.3}", r.max_tube_ratio_2),
+        console: true,
+    },
+    Column {
+        header: "max ‖ζ2‖/κ2 (t ≥ 1 s)",
+        cell: |r| or_dash(r.max_tube_ratio_2_after_1s),
         console: true,
     },
     Column {

@@ -4,6 +4,10 @@
 
 use serde::Serialize;
 
+/// The start of a stretch (its first second, s) that the "after the transient" maxima leave out:
+/// at t = 0 every barrier controller starts at the same ‖ζ1(0)‖/κ1(0), which says nothing.
+pub const TRANSIENT_S: f64 = 1.0;
+
 /// The metrics of one stretch of a run.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct SegmentMetrics {
@@ -27,6 +31,11 @@ pub struct SegmentMetrics {
     pub cumulative_cost_feedback_step2: f64,
     pub max_tube_ratio_1: f64,
     pub max_tube_ratio_2: f64,
+    /// max ‖ζ1‖/κ1 over the steps at least [`TRANSIENT_S`] after the stretch's start (`None`
+    /// for a shorter stretch).
+    pub max_tube_ratio_1_after_1s: Option<f64>,
+    /// The same for ‖ζ2‖/κ2.
+    pub max_tube_ratio_2_after_1s: Option<f64>,
     /// Steps with ‖ζ1‖ ≥ κ1 or ‖ζ2‖ ≥ κ2.
     pub violations: usize,
     pub first_violation_time_s: Option<f64>,
@@ -81,6 +90,11 @@ impl SegmentMetrics {
         self.cumulative_cost_feedback_step2 += m.cost_feedback_step2 * m.dt;
         self.max_tube_ratio_1 = self.max_tube_ratio_1.max(m.ratio1);
         self.max_tube_ratio_2 = self.max_tube_ratio_2.max(m.ratio2);
+        if m.t >= self.start + TRANSIENT_S {
+            let after = |v: Option<f64>, r: f64| Some(v.map_or(r, |v| v.max(r)));
+            self.max_tube_ratio_1_after_1s = after(self.max_tube_ratio_1_after_1s, m.ratio1);
+            self.max_tube_ratio_2_after_1s = after(self.max_tube_ratio_2_after_1s, m.ratio2);
+        }
         if m.violated {
             self.violations += 1;
             self.first_violation_time_s.get_or_insert(m.t);

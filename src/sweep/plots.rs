@@ -6,11 +6,11 @@
 use super::stats;
 use super::{Group, Plan, Row, summarise};
 use crate::exit::Failure;
-use crate::figures::{FigureRenderer, nice_grid_spacer, tick_label, trace_colour};
+use crate::figures::draw::{Dash, LegendEntry, show_legend};
+use crate::figures::{FigureRenderer, controller_colour, nice_grid_spacer, tick_label};
 use crate::render::{GpuContext, encode_png};
-use egui_plot::{
-    BoxElem, BoxPlot, BoxSpread, Corner, Heatmap, Legend, Line, Plot, PlotPoint, PlotPoints, Points,
-};
+use egui::Color32;
+use egui_plot::{BoxElem, BoxPlot, BoxSpread, Heatmap, Line, Plot, PlotPoint, PlotPoints, Points};
 use std::path::{Path, PathBuf};
 
 /// Figure size in pixels.
@@ -19,8 +19,8 @@ const SIZE: (u32, u32) = (960, 640);
 /// One box of a box plot: its label and the values it summarises.
 pub struct Series {
     pub label: String,
-    /// Colour index (the controller's place in the sweep).
-    pub colour: usize,
+    /// The controller's colour (the same as in every figure).
+    pub colour: Color32,
     pub values: Vec<f64>,
 }
 
@@ -99,7 +99,7 @@ pub fn box_strip(ui: &mut egui::Ui, title: &str, y_label: &str, series: &[Series
                     .copied()
                     .find(|x| *x <= q3 + 1.5 * iqr)
                     .unwrap_or(q3);
-                let colour = trace_colour(s.colour);
+                let colour = s.colour;
                 let x = i as f64;
                 pui.box_plot(
                     BoxPlot::new(
@@ -133,6 +133,17 @@ pub struct RateSeries {
 /// A rate with its 95 % Wilson interval against a numeric axis, one line per series.
 pub fn rate_plot(ui: &mut egui::Ui, title: &str, x_label: &str, series: &[RateSeries]) {
     ui.vertical_centered(|ui| ui.heading(title));
+    let legend: Vec<LegendEntry> = series
+        .iter()
+        .enumerate()
+        .map(|(i, s)| LegendEntry {
+            name: s.label.clone(),
+            colour: controller_colour(&s.label, i),
+            dash: Dash::Solid,
+            dot: false,
+        })
+        .collect();
+    show_legend(ui, &legend);
     Plot::new(title)
         .x_axis_label(x_label)
         .y_axis_label("runs that left a tube (fraction)")
@@ -143,12 +154,11 @@ pub fn rate_plot(ui: &mut egui::Ui, title: &str, x_label: &str, series: &[RateSe
         .y_axis_formatter(|m, _| tick_label(m))
         .include_y(0.0)
         .include_y(1.0)
-        .legend(Legend::default().position(Corner::RightTop))
         .width(ui.available_width())
         .height(ui.available_height())
         .show(ui, |pui| {
             for (i, RateSeries { label, points: pts }) in series.iter().enumerate() {
-                let colour = trace_colour(i);
+                let colour = controller_colour(label, i);
                 let xy: Vec<[f64; 2]> = pts
                     .iter()
                     .map(|(x, k, n)| [*x, *k as f64 / (*n).max(1) as f64])
@@ -244,7 +254,7 @@ pub fn write_figures(plan: &Plan, rows: &[Row], dir: &Path) -> Result<Vec<PathBu
                 if !values.is_empty() {
                     series.push(Series {
                         label: format!("{c}{}", point_tag(p)),
-                        colour: ci,
+                        colour: controller_colour(c, ci),
                         values,
                     });
                 }

@@ -1,0 +1,443 @@
+//! The paper's figures, drawn with egui_plot (axes, ticks, grid) and egui shapes (the series)
+//! from recorded [`Trace`]s.
+//!
+//! The same figure code serves the live UI ([`show_figure`] inside any `egui::Ui`), PNG export
+//! ([`FigureRenderer`]: egui → egui-wgpu off-screen, at any size and DPI) and SVG export
+//! ([`svg`]: the same egui shapes written as SVG elements). Every figure overlays all traces in
+//! one colour per controller, marks the task switches, labels each panel's axis with its unit,
+//! has a title and a legend of line samples above the axes. [`export`] writes them to files.
+
+use egui::Color32;
+
+use crate::render::gpu::{encode_egui, upload_egui_textures};
+use crate::render::{GpuContext, Offscreen, RenderError, encode_png};
+use crate::sim::trace::Trace;
+
+mod content;
+pub mod draw;
+pub mod export;
+pub mod svg;
+
+pub use content::switch_times;
+
+/// The paper's figures, each with a file stem (`<stem>.png`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Figure {
+    /// Fig. 3a: path of the robot and the reference in the plane (equal aspect).
+    Path,
+    /// Fig. 3b: tracking errors e1, e2, e3 with ±κ1.
+    TrackingErrors,
+    /// Fig. 4a: velocity errors ζ2 = (z2_v, z2_ω) with ±κ2.
+    VelocityErrors,
+    /// Fig. 4b: wheel torques τ_r, τ_l.
+    Torques,
+    /// Fig. 5a: integral absolute error of ζ1.
+    Iae,
+    /// Fig. 5b: cumulative cost.
+    CumulativeCost,
+    /// Fig. 6: Frobenius norms of the critic and actor weights of both steps.
+    WeightNorms,
+    /// Not in the paper: the integral Bellman errors ε̂_B of both critics (eq. 14, 25).
+    BellmanErrors,
+    /// Not in the paper: the tube ratios ‖ζ1‖/κ1 and ‖ζ2‖/κ2 (eq. 10, 21) against the limit 1
+    /// (claim C1 at a glance).
+    TubeRatios,
+}
+
+impl Figure {
+    /// All figures, in paper order.
+    pub const ALL: [Figure; 8] = [
+        Figure::Path,
+        Figure::TrackingErrors,
+        Figure::VelocityErrors,
+        Figure::Torques,
+        Figure::Iae,
+        Figure::CumulativeCost,
+        Figure::WeightNorms,
+        Figure::TubeRatios,
+    ];
+
+    /// File stem, e.g. `fig3a-path`.
+    pub fn stem(self) -> &'static str {
+        match self {
+            Figure::Path => "fig3a-path",
+            Figure::TrackingErrors => "fig3b-tracking-errors",
+            Figure::VelocityErrors => "fig4a-velocity-errors",
+            Figure::Torques => "fig4b-torques",
+            Figure::Iae => "fig5a-iae",
+            Figure::CumulativeCost => "fig5b-cumulative-cost",
+            Figure::WeightNorms => "fig6-weight-norms",
+            Figure::BellmanErrors => "bellman-errors",
+            Figure::TubeRatios => "tube-ratios",
+        }
+    }
+
+    /// The figure whose stem is `stem`.
+    pub fn from_stem(stem: &str) -> Option<Figure> {
+        Self::ALL.into_iter().find(|f| f.stem() == stem)
+    }
+
+    /// Title shown above the plot.
+    pub fn title(self) -> &'static str {
+        match self {
+            Figure::Path => "Fig. 3a — path in the plane",
+            Figure::TrackingErrors => "Fig. 3b — tracking errors and tube ±κ1",
+            Figure::VelocityErrors => "Fig. 4a — velocity errors and tube ±κ2",
+            Figure::Torques => "Fig. 4b — wheel torques",
+            Figure::Iae => "Fig. 5a — integral absolute error of ζ1",
+            Figure::CumulativeCost => "Fig. 5b — cumulative cost",
+            Figure::WeightNorms => "Fig. 6 — weight norms",
+            Figure::BellmanErrors => "Bellman errors ε̂_B (eq. 14, 25)",
+            Figure::TubeRatios => "Tube ratios ‖ζ1‖/κ1, ‖ζ2‖/κ2 and the limit 1",
+        }
+    }
+
+    /// A word or two for a checkbox.
+    pub fn short_name(self) -> &'static str {
+        match self {
+            Figure::Path => "path",
+            Figure::TrackingErrors => "tracking errors",
+            Figure::VelocityErrors => "velocity errors",
+            Figure::Torques => "torques",
+            Figure::Iae => "IAE",
+            Figure::CumulativeCost => "cost",
+            Figure::WeightNorms => "weight norms",
+            Figure::BellmanErrors => "Bellman errors",
+            Figure::TubeRatios => "tube ratios",
+        }
+    }
+}
+
+/// The Okabe–Ito colour-blind-safe palette (Okabe and Ito, "Color universal design"),
+/// without its yellow (too light on white), in the order traces take it.
+const OKABE_ITO: [Color32; 7] = [
+    Color32::from_rgb(0, 114, 178),   // blue
+    Color32::from_rgb(213, 94, 0),    // vermillion
+    Color32::from_rgb(0, 158, 115),   // bluish green
+    Color32::from_rgb(204, 121, 167), // reddish purple
+    Color32::from_rgb(230, 159, 0),   // orange
+    Color32::from_rgb(86, 180, 233),  // sky blue
+    Color32::from_rgb(0, 0, 0),       // black
+];
+
+/// Colour of the `i`-th series of a figure whose series are not controllers.
+pub fn trace_colour(i: usize) -> Color32 {
+    OKABE_ITO[i % OKABE_ITO.len()]
+}
+
+/// The colour of a controller, the same in every figure (Okabe–Ito); a label that names no
+/// controller takes the `i`-th colour.
+pub fn controller_colour(label: &str, i: usize) -> Color32 {
+    let slot = match label {
+        "proposed" => 0,
+        "lit" => 1,
+        "no-ll" => 2,
+        "no-barrier" => 3,
+        "no-svd" => 4,
+        "irl-pi" => 5,
+        "nominal" => 6,
+        _ => i,
+    };
+    trace_colour(slot)
+}
+
+/// At most this many points per line (longer traces are strided, keeping the last sample).
+const MAX_POINTS: usize = 4000;
+/// The same for the small live plots (a few hundred pixels wide).
+const COMPACT_POINTS: usize = 300;
+
+/// The start of a run whose transient (e.g. lit's torque spike at t = 0) the figures show
+/// apart, as the tables leave it out of their "after the first second" maxima (s).
+pub use crate::sim::metrics::TRANSIENT_S;
+
+/// Grid marks on a 1-2-5 ladder: major steps at least ~7× the minimal spacing egui_plot asks
+/// for (so every major line gets a tick label), minor steps a fifth of that.
+#[expect(
+    clippy::needless_pass_by_value,
+    reason = "egui_plot's grid spacer signature takes its input by value"
+)]
+pub fn nice_grid_spacer(input: egui_plot::GridInput) -> Vec<egui_plot::GridMark> {
+    let (lo, hi) = input.bounds;
+    if !(lo.is_finite() && hi.is_finite() && input.base_step_size > 0.0) || hi <= lo {
+        return Vec::new();
+    }
+    let want = input.base_step_size * 7.0;
+    let exp = want.log10().floor();
+    let base = 10f64.powf(exp);
+    let major = [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * base)
+        .find(|s| *s >= want)
+        .unwrap_or(10.0 * base);
+    let minor = major / 5.0;
+    let first = (lo / minor).floor() as i64;
+    let last = (hi / minor).ceil() as i64;
+    if last - first > 10_000 {
+        return Vec::new();
+    }
+    (first..=last)
+        .map(|i| {
+            let step_size = if i % 5 == 0 { major } else { minor };
+            egui_plot::GridMark {
+                value: i as f64 * minor,
+                step_size,
+            }
+        })
+        .collect()
+}
+
+/// Tick text with as many decimals as the mark's step needs (never "-0").
+pub fn tick_label(mark: egui_plot::GridMark) -> String {
+    let decimals = if mark.step_size > 0.0 && mark.step_size.is_finite() {
+        (-mark.step_size.log10().floor()).clamp(0.0, 12.0) as usize
+    } else {
+        0
+    };
+    let v = if mark.value.abs() < mark.step_size * 1e-6 {
+        0.0
+    } else {
+        mark.value
+    };
+    format!("{v:.decimals$}")
+}
+
+/// Draw `fig` for `traces` into `ui` (title, legend, then the panels filling the rest). Works
+/// in the live UI and off-screen alike.
+pub fn show_figure(ui: &mut egui::Ui, fig: Figure, traces: &[&Trace]) {
+    figure(ui, fig, traces, false);
+}
+
+/// [`show_figure`] with a small title and no legend, for the live plot grid.
+pub fn show_figure_compact(ui: &mut egui::Ui, fig: Figure, traces: &[&Trace]) {
+    figure(ui, fig, traces, true);
+}
+
+fn figure(ui: &mut egui::Ui, fig: Figure, traces: &[&Trace], compact: bool) {
+    ui.vertical_centered(|ui| {
+        if compact {
+            ui.label(egui::RichText::new(fig.title()).strong());
+        } else {
+            ui.heading(fig.title());
+        }
+    });
+    let budget = if compact { COMPACT_POINTS } else { MAX_POINTS };
+    let layout = content::layout(fig, traces, budget);
+    draw::show_layout(ui, fig.stem(), &layout, compact);
+}
+
+/// Number of egui passes run before the last one is rendered (layout and fonts settle).
+pub const FIGURE_PASSES: usize = 3;
+
+/// Off-screen figure renderer: an egui-wgpu renderer (predictable options) and a target,
+/// reused between figures of the same size.
+pub struct FigureRenderer {
+    renderer: egui_wgpu::Renderer,
+    target: Option<Offscreen>,
+}
+
+/// Format of figure images (egui blends in gamma space, so a non-sRGB target).
+pub const FIGURE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+impl FigureRenderer {
+    /// A figure renderer on `gpu`'s device.
+    pub fn new(gpu: &GpuContext) -> Self {
+        Self {
+            renderer: egui_wgpu::Renderer::new(
+                &gpu.device,
+                FIGURE_FORMAT,
+                egui_wgpu::RendererOptions::PREDICTABLE,
+            ),
+            target: None,
+        }
+    }
+
+    /// Render `fig` for `traces` at `w`×`h` pixels into RGBA bytes (row 0 on top).
+    ///
+    /// A fresh egui context is used for each figure, so the output depends only on the inputs.
+    pub fn render_rgba(
+        &mut self,
+        gpu: &GpuContext,
+        fig: Figure,
+        traces: &[&Trace],
+        w: u32,
+        h: u32,
+    ) -> Result<Vec<u8>, RenderError> {
+        self.render_ui_rgba(gpu, w, h, &|ui| show_figure(ui, fig, traces))
+    }
+
+    /// [`Self::render_rgba`] at `ppp` pixels per point.
+    pub fn render_rgba_scaled(
+        &mut self,
+        gpu: &GpuContext,
+        fig: Figure,
+        traces: &[&Trace],
+        (w, h): (u32, u32),
+        ppp: f32,
+    ) -> Result<Vec<u8>, RenderError> {
+        self.render_ui_rgba_scaled(gpu, w, h, ppp, &|ui| show_figure(ui, fig, traces))
+    }
+
+    /// Render whatever `draw` puts in a white panel at `w`×`h` pixels into RGBA bytes (row 0
+    /// on top), with a fresh egui context.
+    pub fn render_ui_rgba(
+        &mut self,
+        gpu: &GpuContext,
+        w: u32,
+        h: u32,
+        draw: &dyn Fn(&mut egui::Ui),
+    ) -> Result<Vec<u8>, RenderError> {
+        self.render_ui_rgba_scaled(gpu, w, h, 1.0, draw)
+    }
+
+    /// [`Self::render_ui_rgba`] at `ppp` pixels per point (text and lines scale with it:
+    /// `ppp` = DPI / 96 for a figure meant for print).
+    pub fn render_ui_rgba_scaled(
+        &mut self,
+        gpu: &GpuContext,
+        w: u32,
+        h: u32,
+        ppp: f32,
+        draw: &dyn Fn(&mut egui::Ui),
+    ) -> Result<Vec<u8>, RenderError> {
+        if self.target.as_ref().is_none_or(|t| t.size() != (w, h)) {
+            self.target = Some(Offscreen::new(&gpu.device, w, h, FIGURE_FORMAT)?);
+        }
+        let Some(target) = &self.target else {
+            return Err(RenderError::Readback("no figure target".into()));
+        };
+        let max_side = gpu.device.limits().max_texture_dimension_2d as usize;
+        let (ctx, deltas, output) = run_passes((w, h), ppp, max_side, draw);
+
+        for d in &deltas {
+            upload_egui_textures(&mut self.renderer, &gpu.device, &gpu.queue, d);
+        }
+        let ppp = output.pixels_per_point;
+        let prims = ctx.tessellate(output.shapes, ppp);
+        let screen_desc = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: [w, h],
+            pixels_per_point: ppp,
+        };
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("figure"),
+            });
+        let user = encode_egui(
+            &mut self.renderer,
+            &gpu.device,
+            &gpu.queue,
+            &mut encoder,
+            target.view(),
+            wgpu::Color::WHITE,
+            &prims,
+            &screen_desc,
+        );
+        let rgba = target.submit_and_read(&gpu.device, &gpu.queue, encoder, user)?;
+        for d in &deltas {
+            #[expect(
+                clippy::iter_over_hash_type,
+                reason = "freeing textures does not depend on their order"
+            )]
+            for id in &d.free {
+                self.renderer.free_texture(id);
+            }
+        }
+        Ok(rgba)
+    }
+
+    /// Render `fig` for `traces` at `w`×`h` pixels into PNG bytes.
+    pub fn render_png(
+        &mut self,
+        gpu: &GpuContext,
+        fig: Figure,
+        traces: &[&Trace],
+        w: u32,
+        h: u32,
+    ) -> Result<Vec<u8>, RenderError> {
+        let rgba = self.render_rgba(gpu, fig, traces, w, h)?;
+        encode_png(w, h, &rgba)
+    }
+}
+
+/// Run the egui passes of a figure: `draw` on a white page of `w`×`h` pixels at `ppp` pixels
+/// per point (a fresh context, so the output depends only on the inputs); the context, every
+/// pass's texture changes and the last pass's output. No GPU: the SVG backend uses it alone.
+pub fn run_passes(
+    (w, h): (u32, u32),
+    ppp: f32,
+    max_texture_side: usize,
+    draw: &dyn Fn(&mut egui::Ui),
+) -> (egui::Context, Vec<egui::TexturesDelta>, egui::FullOutput) {
+    let ctx = egui::Context::default();
+    ctx.set_theme(egui::Theme::Light);
+    let screen =
+        egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(w as f32 / ppp, h as f32 / ppp));
+    let mut deltas = Vec::new();
+    let mut output = egui::FullOutput::default();
+    for _ in 0..FIGURE_PASSES {
+        let mut input = egui::RawInput {
+            screen_rect: Some(screen),
+            time: Some(0.0),
+            predicted_dt: 1.0 / 60.0,
+            max_texture_side: Some(max_texture_side),
+            ..Default::default()
+        };
+        input.viewports.insert(
+            egui::ViewportId::ROOT,
+            egui::ViewportInfo {
+                native_pixels_per_point: Some(ppp),
+                ..Default::default()
+            },
+        );
+        let out = ctx.run_ui(input, |ui| {
+            egui::CentralPanel::default()
+                .frame(
+                    egui::Frame::new()
+                        .fill(Color32::WHITE)
+                        .inner_margin(egui::Margin::same(8)),
+                )
+                .show(ui, draw);
+        });
+        deltas.push(out.textures_delta.clone());
+        output = out;
+    }
+    (ctx, deltas, output)
+}
+
+/// Render one figure to PNG bytes off-screen (creates a [`FigureRenderer`]; keep one around
+/// when exporting many figures).
+pub fn render_figure_png(
+    ctx: &GpuContext,
+    fig: Figure,
+    traces: &[&Trace],
+    w: u32,
+    h: u32,
+) -> Result<Vec<u8>, RenderError> {
+    FigureRenderer::new(ctx).render_png(ctx, fig, traces, w, h)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stems_are_unique_and_round_trip() {
+        for f in Figure::ALL {
+            assert_eq!(Figure::from_stem(f.stem()), Some(f));
+        }
+        assert_eq!(Figure::from_stem("nope"), None);
+    }
+
+    #[test]
+    fn switch_times_merge() {
+        let a = Trace {
+            task_switches: vec![10.0, 20.0],
+            ..Default::default()
+        };
+        let b = Trace {
+            task_switches: vec![20.0, 5.0],
+            ..Default::default()
+        };
+        assert_eq!(switch_times(&[&a, &b]), vec![5.0, 10.0, 20.0]);
+    }
+}
