@@ -138,7 +138,8 @@ fn time_panel(
             });
         }
     }
-    for (i, tr) in traces.iter().enumerate() {
+    // Reversed: the first trace (the chosen controller) is drawn on top.
+    for (i, tr) in traces.iter().enumerate().rev() {
         for (qty, dash) in quantities {
             panel.series.push(Series {
                 colour: colour(tr, i),
@@ -266,7 +267,8 @@ pub fn layout(fig: Figure, traces: &[&Trace], budget: usize) -> Layout {
                     });
                 }
             }
-            for (i, tr) in traces.iter().enumerate() {
+            // Reversed: the first trace (the chosen controller) is drawn on top.
+            for (i, tr) in traces.iter().enumerate().rev() {
                 panel.series.push(Series {
                     colour: colour(tr, i),
                     dash: Dash::Solid,

@@ -8,7 +8,7 @@
 use egui::{Color32, Pos2, Rect, Sense, Shape, Stroke, Vec2};
 use egui_plot::{Plot, PlotPoint, PlotTransform};
 
-use super::{nice_grid_spacer, tick_label};
+use super::{dense_grid_spacer, nice_grid_spacer, tick_label};
 
 /// The dash pattern of a line, in points along its arc length.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -186,18 +186,24 @@ pub fn show_legend(ui: &mut egui::Ui, entries: &[LegendEntry]) {
     ui.horizontal_wrapped(|ui| {
         ui.spacing_mut().item_spacing.x = 4.0;
         for e in entries {
-            let (rect, _) = ui.allocate_exact_size(Vec2::new(26.0, 10.0), Sense::hover());
-            let y = rect.center().y;
-            if e.dot {
-                ui.painter().circle_filled(rect.center(), 3.5, e.colour);
-            } else {
-                ui.painter().add(styled_line(
-                    vec![Pos2::new(rect.left(), y), Pos2::new(rect.right(), y)],
-                    Stroke::new(2.0, e.colour),
-                    e.dash,
-                ));
-            }
-            ui.label(egui::RichText::new(&e.name).small());
+            // One unit per entry, so a wrap never parts a sample from its name.
+            ui.horizontal(|ui| {
+                let (rect, _) = ui.allocate_exact_size(Vec2::new(26.0, 10.0), Sense::hover());
+                let y = rect.center().y;
+                if e.dot {
+                    ui.painter().circle_filled(rect.center(), 3.5, e.colour);
+                } else {
+                    ui.painter().add(styled_line(
+                        vec![Pos2::new(rect.left(), y), Pos2::new(rect.right(), y)],
+                        Stroke::new(2.0, e.colour),
+                        e.dash,
+                    ));
+                }
+                ui.add(
+                    egui::Label::new(egui::RichText::new(&e.name).small())
+                        .wrap_mode(egui::TextWrapMode::Extend),
+                );
+            });
             ui.add_space(10.0);
         }
     });
@@ -209,7 +215,7 @@ fn show_panel(ui: &mut egui::Ui, id: &str, panel: &Panel, compact: bool) {
         .y_axis_label(panel.y_label.clone())
         .y_axis_min_width(if compact { 30.0 } else { 44.0 })
         .x_grid_spacer(nice_grid_spacer)
-        .y_grid_spacer(nice_grid_spacer)
+        .y_grid_spacer(dense_grid_spacer)
         .x_axis_formatter(|m, _| tick_label(m))
         .y_axis_formatter(|m, _| tick_label(m))
         .show_x(false)
@@ -286,13 +292,19 @@ fn show_panel(ui: &mut egui::Ui, id: &str, panel: &Panel, compact: bool) {
     if let Some(note) = &panel.note
         && !compact
     {
-        painter.text(
-            frame.left_top() + Vec2::new(6.0, 4.0),
-            egui::Align2::LEFT_TOP,
-            note,
+        let galley = painter.layout_no_wrap(
+            note.clone(),
             egui::TextStyle::Small.resolve(ui.style()),
             Color32::from_gray(60),
         );
+        let at = frame.left_top() + Vec2::new(6.0, 4.0);
+        // On a white box, so data under it does not garble it.
+        painter.rect_filled(
+            Rect::from_min_size(at, galley.size()).expand(2.0),
+            2.0,
+            Color32::from_white_alpha(220),
+        );
+        painter.galley(at, galley, Color32::from_gray(60));
     }
 }
 

@@ -157,11 +157,25 @@ pub use crate::sim::metrics::TRANSIENT_S;
     reason = "egui_plot's grid spacer signature takes its input by value"
 )]
 pub fn nice_grid_spacer(input: egui_plot::GridInput) -> Vec<egui_plot::GridMark> {
+    grid_marks(&input, 7.0)
+}
+
+/// [`nice_grid_spacer`] with major steps at least 4× the minimal spacing, for the y axes of
+/// short panels (their labels are short and stacked, so they fit denser).
+#[expect(
+    clippy::needless_pass_by_value,
+    reason = "egui_plot's grid spacer signature takes its input by value"
+)]
+pub fn dense_grid_spacer(input: egui_plot::GridInput) -> Vec<egui_plot::GridMark> {
+    grid_marks(&input, 4.0)
+}
+
+fn grid_marks(input: &egui_plot::GridInput, factor: f64) -> Vec<egui_plot::GridMark> {
     let (lo, hi) = input.bounds;
     if !(lo.is_finite() && hi.is_finite() && input.base_step_size > 0.0) || hi <= lo {
         return Vec::new();
     }
-    let want = input.base_step_size * 7.0;
+    let want = input.base_step_size * factor;
     let exp = want.log10().floor();
     let base = 10f64.powf(exp);
     let major = [1.0, 2.0, 5.0, 10.0]
