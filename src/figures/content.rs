@@ -230,8 +230,9 @@ fn with_transient(panel: Panel) -> Vec<(f32, Panel)> {
     vec![(0.28, early), (1.0, whole)]
 }
 
-/// The layout of `fig` for `traces`, at most `budget` points per series.
-pub fn layout(fig: Figure, traces: &[&Trace], budget: usize) -> Layout {
+/// The layout of `fig` for `traces`, at most `budget` points per series; `compact` (the live
+/// plot grid) keeps a transient in the panel (zoom in to see the rest).
+pub fn layout(fig: Figure, traces: &[&Trace], budget: usize, compact: bool) -> Layout {
     let switches = switch_times(traces);
     let mut legend = controllers_legend(traces);
     let rows = match fig {
@@ -320,7 +321,7 @@ pub fn layout(fig: Figure, traces: &[&Trace], budget: usize) -> Layout {
             )],
             &switches,
             budget,
-            true,
+            !compact,
             &mut legend,
         ),
         Figure::Iae => time_rows(
@@ -438,7 +439,7 @@ mod tests {
     #[test]
     fn a_t0_spike_gets_a_transient_panel_and_a_robust_range() {
         let a = trace("lit", 100, true);
-        let l = layout(Figure::Torques, &[&a], 1000);
+        let l = layout(Figure::Torques, &[&a], 1000, false);
         assert_eq!(l.rows.len(), 1);
         let row = &l.rows[0];
         assert_eq!(row.len(), 2, "the first second beside the whole run");
@@ -450,7 +451,7 @@ mod tests {
         );
         // Without the spike, one panel with the data's range.
         let b = trace("lit", 100, false);
-        assert_eq!(layout(Figure::Torques, &[&b], 1000).rows[0].len(), 1);
+        assert_eq!(layout(Figure::Torques, &[&b], 1000, false).rows[0].len(), 1);
     }
 
     #[test]
@@ -461,16 +462,23 @@ mod tests {
             .collect();
         let refs: Vec<&Trace> = ts.iter().collect();
         assert_eq!(
-            layout(Figure::TrackingErrors, &refs[..2], 100).rows.len(),
+            layout(Figure::TrackingErrors, &refs[..2], 100, false)
+                .rows
+                .len(),
             2
         );
-        assert_eq!(layout(Figure::TrackingErrors, &refs, 100).rows.len(), 3);
+        assert_eq!(
+            layout(Figure::TrackingErrors, &refs, 100, false).rows.len(),
+            3
+        );
         // One colour per controller, the same wherever it is drawn.
-        let l = layout(Figure::TubeRatios, &refs, 100);
+        let l = layout(Figure::TubeRatios, &refs, 100, false);
         let colours: Vec<Color32> = l.rows[0][0].1.series.iter().map(|s| s.colour).collect();
         assert_eq!(colours.len(), 3);
-        assert_eq!(colours[0], controller_colour("proposed", 5));
-        assert_ne!(colours[0], colours[1]);
+        // The first trace (the chosen controller) last, on top.
+        assert_eq!(colours[2], controller_colour("proposed", 5));
+        assert_eq!(colours[0], controller_colour("no-ll", 0));
+        assert_ne!(colours[1], colours[2]);
         assert!(l.rows[0][0].1.hlines.iter().any(|h| h.0 == 1.0));
     }
 }

@@ -209,10 +209,26 @@ pub fn show_legend(ui: &mut egui::Ui, entries: &[LegendEntry]) {
     });
 }
 
+/// `c`, or light grey for black on a dark background (the live UI's dark theme).
+fn visible(c: Color32, dark: bool) -> Color32 {
+    if dark && c == Color32::BLACK {
+        Color32::from_gray(230)
+    } else {
+        c
+    }
+}
+
 fn show_panel(ui: &mut egui::Ui, id: &str, panel: &Panel, compact: bool) {
+    // A small live panel has no room for a rotated axis label: its quantity goes in the corner.
+    let (y_label, note) = if compact {
+        (String::new(), Some(&panel.y_label))
+    } else {
+        (panel.y_label.clone(), panel.note.as_ref())
+    };
+    let dark = ui.visuals().dark_mode;
     let mut plot = Plot::new(id)
         .x_axis_label(panel.x_label.clone())
-        .y_axis_label(panel.y_label.clone())
+        .y_axis_label(y_label)
         .y_axis_min_width(if compact { 30.0 } else { 44.0 })
         .x_grid_spacer(nice_grid_spacer)
         .y_grid_spacer(dense_grid_spacer)
@@ -279,7 +295,8 @@ fn show_panel(ui: &mut egui::Ui, id: &str, panel: &Panel, compact: bool) {
     for s in &panel.series {
         let pts = screen_points(&t, &s.points, bounds.min()[0], bounds.max()[0]);
         if pts.len() >= 2 {
-            painter.add(styled_line(pts, Stroke::new(s.width, s.colour), s.dash));
+            let colour = visible(s.colour, dark);
+            painter.add(styled_line(pts, Stroke::new(s.width, colour), s.dash));
         }
     }
     for &(p, colour) in &panel.dots {
@@ -289,22 +306,23 @@ fn show_panel(ui: &mut egui::Ui, id: &str, panel: &Panel, compact: bool) {
             colour,
         );
     }
-    if let Some(note) = &panel.note
-        && !compact
+    if let Some(note) = note
+        && !note.is_empty()
     {
+        let ink = ui.visuals().text_color();
         let galley = painter.layout_no_wrap(
             note.clone(),
             egui::TextStyle::Small.resolve(ui.style()),
-            Color32::from_gray(60),
+            ink,
         );
         let at = frame.left_top() + Vec2::new(6.0, 4.0);
         // On a white box, so data under it does not garble it.
         painter.rect_filled(
             Rect::from_min_size(at, galley.size()).expand(2.0),
             2.0,
-            Color32::from_white_alpha(220),
+            ui.visuals().extreme_bg_color.gamma_multiply(0.85),
         );
-        painter.galley(at, galley, Color32::from_gray(60));
+        painter.galley(at, galley, ink);
     }
 }
 

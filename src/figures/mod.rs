@@ -235,7 +235,7 @@ fn figure(ui: &mut egui::Ui, fig: Figure, traces: &[&Trace], compact: bool) {
         }
     });
     let budget = if compact { COMPACT_POINTS } else { MAX_POINTS };
-    let layout = content::layout(fig, traces, budget);
+    let layout = content::layout(fig, traces, budget, compact);
     draw::show_layout(ui, fig.stem(), &layout, compact);
 }
 

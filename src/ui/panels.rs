@@ -495,9 +495,10 @@ fn plots_panel(app: &mut App, ui: &mut egui::Ui) {
     }
     ui.label(
         egui::RichText::new(
-            "several quantities: colour = quantity, solid = main run, dashed = ghost; one \
-             quantity: blue = main run, orange = ghost. Hover a line for its name; drag, scroll \
-             and double-click to pan, zoom and fit.",
+            "colour = controller, the same in every figure (blue proposed, vermillion lit, \
+             purple no-barrier, green no-ll, orange no-svd, sky blue irl-pi, black/white \
+             nominal); solid and dashed = the components sharing a panel (e1/e2, τr/τl). Drag, \
+             scroll and double-click to pan, zoom and fit.",
         )
         .small(),
     );
