@@ -303,3 +303,53 @@ fn render_writes_svg_figures_without_a_gpu() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn compare_reports_the_tube_ratio_maxima_after_the_first_second() {
+    let dir = std::env::temp_dir().join(format!("safe-lirl-fig-cmp-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = bin()
+        .args(["compare", "--quiet", "--set", "duration=3.0", "--out"])
+        .arg(&dir)
+        .output()
+        .expect("run the binary");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let md = std::fs::read_to_string(dir.join("comparison.md")).expect("comparison.md");
+    let rows: Vec<Vec<String>> = md
+        .lines()
+        .filter(|l| l.starts_with("| "))
+        .map(|l| l.split('|').map(|c| c.trim().to_string()).collect())
+        .collect();
+    let col = |name: &str| {
+        rows[0]
+            .iter()
+            .position(|c| c == name)
+            .unwrap_or_else(|| panic!("no column {name}: {:?}", rows[0]))
+    };
+    let (whole, after) = (col("max ‖ζ1‖/κ1"), col("max ‖ζ1‖/κ1 (t ≥ 1 s)"));
+    assert_eq!(after, whole + 1, "side by side");
+    let proposed = rows
+        .iter()
+        .find(|r| r[1] == "proposed")
+        .expect("proposed row");
+    let (w, a): (f64, f64) = (
+        proposed[whole].parse().expect("number"),
+        proposed[after].parse().expect("number"),
+    );
+    // The whole-run maximum is the start's; after the first second it is lower.
+    assert!(a > 0.0 && a < w, "after 1 s {a}, whole run {w}");
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("proposed").join("summary.json")).expect("summary"),
+    )
+    .expect("JSON");
+    assert!(
+        summary["max_tube_ratio_1_after_1s"]
+            .as_f64()
+            .is_some_and(|v| (v - a).abs() < 1e-3)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -387,8 +387,8 @@ pub fn layout(fig: Figure, traces: &[&Trace], budget: usize, compact: bool) -> L
                 p
             };
             vec![
-                vec![(1.0, ratio("‖ζ1‖/κ1", |s| s.z1_norm / s.kappa1))],
-                vec![(1.0, ratio("‖ζ2‖/κ2", |s| s.z2_norm / s.kappa2))],
+                vec![(1.0, ratio("|ζ1|/κ1", |s| s.z1_norm / s.kappa1))],
+                vec![(1.0, ratio("|ζ2|/κ2", |s| s.z2_norm / s.kappa2))],
             ]
         }
     };

@@ -88,7 +88,7 @@ impl Figure {
             Figure::CumulativeCost => "Fig. 5b — cumulative cost",
             Figure::WeightNorms => "Fig. 6 — weight norms",
             Figure::BellmanErrors => "Bellman errors ε̂_B (eq. 14, 25)",
-            Figure::TubeRatios => "Tube ratios ‖ζ1‖/κ1, ‖ζ2‖/κ2 and the limit 1",
+            Figure::TubeRatios => "Tube ratios |ζ1|/κ1, |ζ2|/κ2 and the limit 1",
         }
     }
 

@@ -122,3 +122,36 @@ impl Metrics {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn step(t: f64, ratio: f64) -> StepMetrics {
+        StepMetrics {
+            t,
+            dt: 0.5,
+            ratio1: ratio,
+            ratio2: ratio / 2.0,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn the_maxima_after_the_first_second_leave_the_start_out() {
+        let mut m = SegmentMetrics::new(0, "a", 0.0);
+        m.add(&step(0.0, 0.6));
+        m.add(&step(0.5, 0.4));
+        assert_eq!(m.max_tube_ratio_1_after_1s, None, "nothing after 1 s yet");
+        m.add(&step(1.0, 0.2));
+        m.add(&step(1.5, 0.3));
+        assert_eq!(m.max_tube_ratio_1, 0.6);
+        assert_eq!(m.max_tube_ratio_1_after_1s, Some(0.3));
+        assert_eq!(m.max_tube_ratio_2_after_1s, Some(0.15));
+        // A segment's first second counts from its own start.
+        let mut s = SegmentMetrics::new(1, "b", 20.0);
+        s.add(&step(20.5, 0.9));
+        s.add(&step(21.0, 0.1));
+        assert_eq!(s.max_tube_ratio_1_after_1s, Some(0.1));
+    }
+}
