@@ -88,7 +88,7 @@ impl Figure {
             Figure::CumulativeCost => "Fig. 5b — cumulative cost",
             Figure::WeightNorms => "Fig. 6 — weight norms",
             Figure::BellmanErrors => "Bellman errors ε̂_B (eq. 14, 25)",
-            Figure::TubeRatios => "Tube ratios |ζ1|/κ1, |ζ2|/κ2 and the limit 1",
+            Figure::TubeRatios => "Tube ratios ‖ζ1‖/κ1, ‖ζ2‖/κ2 and the limit 1",
         }
     }
 
@@ -384,6 +384,8 @@ pub fn run_passes(
 ) -> (egui::Context, Vec<egui::TexturesDelta>, egui::FullOutput) {
     let ctx = egui::Context::default();
     ctx.set_theme(egui::Theme::Light);
+    // The UI's fonts, math fallback included (‖ζ1‖/κ1, ε̂_B).
+    crate::ui::fonts::install(&ctx);
     let screen =
         egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(w as f32 / ppp, h as f32 / ppp));
     let mut deltas = Vec::new();
