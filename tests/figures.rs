@@ -58,7 +58,6 @@ fn trace(label: &str, k: f64, n: usize) -> Trace {
                 }
             })
             .collect(),
-        ..Default::default()
     }
 }
 

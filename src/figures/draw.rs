@@ -38,7 +38,7 @@ impl Dash {
 /// carried across vertices, so a dash bends with the curve instead of restarting at every
 /// vertex). Each dash is a polyline of at least two points.
 pub fn dash_polyline(points: &[Pos2], pattern: &[f32]) -> Vec<Vec<Pos2>> {
-    if pattern.is_empty() || pattern.iter().any(|l| !(*l > 0.0)) {
+    if pattern.is_empty() || pattern.iter().any(|l| l.is_nan() || *l <= 0.0) {
         return if points.len() >= 2 {
             vec![points.to_vec()]
         } else {

@@ -158,7 +158,8 @@ fn line_stroke(s: &Shape) -> Option<(f32, Color32)> {
 
 fn shape(out: &mut String, s: &Shape) {
     match s {
-        Shape::Noop | Shape::Callback(_) => {}
+        // Nothing to draw, or not drawn by egui_plot or the figures (bands, backend callbacks).
+        Shape::Noop | Shape::Callback(_) | Shape::Band(_) => {}
         Shape::Vec(shapes) => {
             let first = shapes.first().and_then(line_stroke);
             if first.is_some() && shapes.iter().all(|s| line_stroke(s) == first) {
@@ -295,9 +296,6 @@ fn shape(out: &mut String, s: &Shape) {
                 fill_attr(b.fill),
                 stroke_attr(b.stroke.width, path_stroke_colour(&b.stroke))
             );
-        }
-        Shape::Band(_) => {
-            // Not drawn by egui_plot or the figures.
         }
     }
 }
