@@ -157,7 +157,8 @@ pub fn rate_plot(ui: &mut egui::Ui, title: &str, x_label: &str, series: &[RateSe
         .width(ui.available_width())
         .height(ui.available_height())
         .show(ui, |pui| {
-            for (i, RateSeries { label, points: pts }) in series.iter().enumerate() {
+            // Reversed, as in every figure: the first controller is drawn on top.
+            for (i, RateSeries { label, points: pts }) in series.iter().enumerate().rev() {
                 let colour = controller_colour(label, i);
                 let xy: Vec<[f64; 2]> = pts
                     .iter()
