@@ -8,7 +8,7 @@
 //!
 //! Rooms: `config` (the run's configuration, each section validated beside its definition),
 //! `initial_state` (Assumption 3), `plant` (eq. 1, 32), `reference` (r_d and the schedule),
-//! `barrier` (eq. 3), `network` + `svd` (two-layer nets, Lemma 1's Ā), `bellman` (IRL window,
+//! `barrier` (eq. 3), `network` + `activation` + `svd` (two-layer nets, σ, Lemma 1's Ā), `bellman` (IRL window,
 //! eq. 14/25),
 //! `critic` / `actor` (Lemma 1, Theorem 1), `identifier` (eq. 26-28), `lifelong` (eq. 30-31),
 //! `controller` (nominal, proposed, lit), `metrics`, `trace`.
@@ -16,6 +16,7 @@
 //! Integration: RK4 for the plant with τ held over the step; explicit Euler at the same `dt`
 //! for every weight ODE and the identifier.
 
+pub mod activation;
 pub mod actor;
 pub mod barrier;
 pub mod bellman;
@@ -415,9 +416,15 @@ impl Simulation {
                 self.record(z1_norm, z2_norm);
             }
         }
-        for x in [t, q.x, q.y, q.z, nu.x, nu.y, cmd.tau.x, cmd.tau.y] {
-            self.digest.update(x.to_le_bytes());
+        // The step's 64 bytes in one update (the same byte stream as eight of 8 bytes).
+        let mut bytes = [0u8; 64];
+        for (b, x) in bytes
+            .chunks_exact_mut(8)
+            .zip([t, q.x, q.y, q.z, nu.x, nu.y, cmd.tau.x, cmd.tau.y])
+        {
+            b.copy_from_slice(&x.to_le_bytes());
         }
+        self.digest.update(bytes);
         if violated && self.scenario.on_violation == OnViolation::Stop {
             self.status = Status::Stopped { step: k, t };
             self.finish_segments();
