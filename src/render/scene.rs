@@ -338,7 +338,7 @@ pub struct Style {
     /// Task-switch markers.
     pub task_switch: Colour,
     /// Ghost robot (a second controller on the same reference): its outline, trail and
-    /// optional constraint disk; the orange the plots use for the ghost run.
+    /// optional constraint disk (the app sets its controller's colour in the plots).
     pub ghost: Colour,
     /// Reference line width (px).
     pub reference_width_px: f32,

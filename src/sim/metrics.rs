@@ -4,6 +4,10 @@
 
 use serde::Serialize;
 
+/// The start of a stretch (its first second, s) that the "after the transient" maxima leave out:
+/// at t = 0 every barrier controller starts at the same ‖ζ1(0)‖/κ1(0), which says nothing.
+pub const TRANSIENT_S: f64 = 1.0;
+
 /// The metrics of one stretch of a run.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct SegmentMetrics {
@@ -27,6 +31,11 @@ pub struct SegmentMetrics {
     pub cumulative_cost_feedback_step2: f64,
     pub max_tube_ratio_1: f64,
     pub max_tube_ratio_2: f64,
+    /// max ‖ζ1‖/κ1 over the steps at least [`TRANSIENT_S`] after the stretch's start (`None`
+    /// for a shorter stretch).
+    pub max_tube_ratio_1_after_1s: Option<f64>,
+    /// The same for ‖ζ2‖/κ2.
+    pub max_tube_ratio_2_after_1s: Option<f64>,
     /// Steps with ‖ζ1‖ ≥ κ1 or ‖ζ2‖ ≥ κ2.
     pub violations: usize,
     pub first_violation_time_s: Option<f64>,
@@ -81,6 +90,11 @@ impl SegmentMetrics {
         self.cumulative_cost_feedback_step2 += m.cost_feedback_step2 * m.dt;
         self.max_tube_ratio_1 = self.max_tube_ratio_1.max(m.ratio1);
         self.max_tube_ratio_2 = self.max_tube_ratio_2.max(m.ratio2);
+        if m.t >= self.start + TRANSIENT_S {
+            let after = |v: Option<f64>, r: f64| Some(v.map_or(r, |v| v.max(r)));
+            self.max_tube_ratio_1_after_1s = after(self.max_tube_ratio_1_after_1s, m.ratio1);
+            self.max_tube_ratio_2_after_1s = after(self.max_tube_ratio_2_after_1s, m.ratio2);
+        }
         if m.violated {
             self.violations += 1;
             self.first_violation_time_s.get_or_insert(m.t);
@@ -106,5 +120,38 @@ impl Metrics {
         if let Some(s) = self.segments.last_mut() {
             s.add(m);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn step(t: f64, ratio: f64) -> StepMetrics {
+        StepMetrics {
+            t,
+            dt: 0.5,
+            ratio1: ratio,
+            ratio2: ratio / 2.0,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn the_maxima_after_the_first_second_leave_the_start_out() {
+        let mut m = SegmentMetrics::new(0, "a", 0.0);
+        m.add(&step(0.0, 0.6));
+        m.add(&step(0.5, 0.4));
+        assert_eq!(m.max_tube_ratio_1_after_1s, None, "nothing after 1 s yet");
+        m.add(&step(1.0, 0.2));
+        m.add(&step(1.5, 0.3));
+        assert_eq!(m.max_tube_ratio_1, 0.6);
+        assert_eq!(m.max_tube_ratio_1_after_1s, Some(0.3));
+        assert_eq!(m.max_tube_ratio_2_after_1s, Some(0.15));
+        // A segment's first second counts from its own start.
+        let mut s = SegmentMetrics::new(1, "b", 20.0);
+        s.add(&step(20.5, 0.9));
+        s.add(&step(21.0, 0.1));
+        assert_eq!(s.max_tube_ratio_1_after_1s, Some(0.1));
     }
 }

@@ -242,6 +242,9 @@ impl App {
         let mut scene = rs.frame_with(trace, last, TRAIL_SECONDS, &view);
         scene.camera = camera;
         let since = trace.samples[last].t - TRAIL_SECONDS;
+        if let Some(kind) = self.run.ghost_kind() {
+            scene.style.ghost = ghost::ghost_colour(kind);
+        }
         if let Some(g) = self.run.ghost()
             && let Some(gs) = g.trace.samples.last()
         {

@@ -254,7 +254,7 @@ fn run_panel(app: &mut App, ui: &mut egui::Ui) {
         app.run.set_ghost(g);
     })
     .response
-    .on_hover_text("A second controller on the same reference, drawn as an orange outline");
+    .on_hover_text("A second controller on the same reference, drawn as an outline in its controller's plot colour");
     ui.horizontal(|ui| {
         let l = ui.label("Seed");
         ui.add(egui::DragValue::new(&mut app.run.draft_mut().seed))
@@ -307,7 +307,9 @@ fn camera_controls(app: &mut App, ui: &mut egui::Ui) {
         )
         .on_hover_text("Drawn size of the robot; ×1 is its real size (axle 2R, the plant's R)");
         ui.checkbox(&mut app.view.ghost_constraint, "ghost's disk")
-            .on_hover_text("Draw the ghost's own constraint disk as an orange outline");
+            .on_hover_text(
+                "Draw the ghost's own constraint disk as an outline in the ghost's colour",
+            );
     });
 }
 
@@ -532,9 +534,10 @@ fn plots_panel(app: &mut App, ui: &mut egui::Ui) {
     }
     ui.label(
         egui::RichText::new(
-            "several quantities: colour = quantity, solid = main run, dashed = ghost; one \
-             quantity: blue = main run, orange = ghost. Hover a line for its name; drag, scroll \
-             and double-click to pan, zoom and fit.",
+            "colour = controller, the same in every figure (blue proposed, vermillion lit, \
+             purple no-barrier, green no-ll, orange no-svd, sky blue irl-pi, black/white \
+             nominal); solid and dashed = the components sharing a panel (e1/e2, τr/τl). Drag, \
+             scroll and double-click to pan, zoom and fit.",
         )
         .small(),
     );

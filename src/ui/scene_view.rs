@@ -9,7 +9,7 @@
 //! [`Scene`]: crate::render::Scene
 
 use super::App;
-use crate::render::{FrameRenderer, GpuContext, SCENE_FORMAT, SceneRenderer, Style, encode_png};
+use crate::render::{FrameRenderer, GpuContext, SCENE_FORMAT, SceneRenderer, encode_png};
 use glam::Vec2;
 
 /// Zoom per point of scroll (a mouse wheel's notch is about 50 points: ×1.16).
@@ -146,7 +146,7 @@ impl SceneView {
             return;
         };
         let mut scene = app.scene(size[0] as f32 / size[1] as f32);
-        scene.style = Style::scaled(pixels_per_point);
+        scene.style.scale_widths(pixels_per_point);
         self.renderer.draw(
             device,
             queue,
