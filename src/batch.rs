@@ -40,12 +40,37 @@ pub struct RunOutcome {
     pub code: u8,
 }
 
-/// Run one controller and write `out/trace.csv` and `out/summary.json`.
+/// Run one controller and write `out/trace.csv` (streamed as it runs) and `out/summary.json`.
 pub fn run(scenario: &Scenario, kind: ControllerKind, out: &Path) -> Result<RunOutcome, Failure> {
-    let (sim, summary) = simulate(scenario, kind);
-    output::write_run(&sim, &summary, out).with_context(|| format!("writing {}", out.display()))?;
+    let (sim, summary) = run_streaming(Simulation::new(scenario, kind), out)?;
     let code = exit::runs_code([&sim]);
     Ok(RunOutcome { summary, code })
+}
+
+/// Run `sim` to the end, writing each trace row to `dir/trace.csv` as it is recorded (the
+/// trace is not kept, so memory stays flat however long the run), then `dir/summary.json`.
+/// The digest is the simulation's own, taken step by step. A write that fails ends the run
+/// there with what was written kept (exit 1).
+pub fn run_streaming(mut sim: Simulation, dir: &Path) -> Result<(Simulation, Summary), Failure> {
+    let start = Instant::now();
+    let path = dir.join("trace.csv");
+    let writing = || format!("writing {}", path.display());
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let file = std::fs::File::create(&path).with_context(writing)?;
+    let mut csv = csv::Writer::from_writer(std::io::BufWriter::new(file));
+    loop {
+        let more = sim.step();
+        for sample in sim.trace.samples.drain(..) {
+            csv.serialize(sample).with_context(writing)?;
+        }
+        if !more {
+            break;
+        }
+    }
+    csv.flush().with_context(writing)?;
+    let summary = Summary::of(&sim, start.elapsed().as_secs_f64());
+    output::write_summary(&summary, dir).with_context(|| format!("writing {}", dir.display()))?;
+    Ok((sim, summary))
 }
 
 /// A finished `compare`: the table as the console shows it, and the exit code.
@@ -57,12 +82,20 @@ pub struct CompareOutcome {
 /// Run all six controllers on the same scenario and seed; write one folder per controller and
 /// `out/comparison.{csv,md}`.
 pub fn compare(scenario: &Scenario, out: &Path) -> Result<CompareOutcome, Failure> {
-    let results = simulate_all(scenario, &ControllerKind::ALL);
-    for (sim, summary) in &results {
-        let dir = out.join(sim.kind.name());
-        output::write_run(sim, summary, &dir)
-            .with_context(|| format!("writing {}", dir.display()))?;
-    }
+    // One thread per controller, each streaming its trace into its own folder.
+    let results: Vec<(Simulation, Summary)> = std::thread::scope(|scope| {
+        let handles: Vec<_> = ControllerKind::ALL
+            .iter()
+            .map(|&kind| {
+                let dir = out.join(kind.name());
+                scope.spawn(move || run_streaming(Simulation::new(scenario, kind), &dir))
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("a simulation thread panicked"))
+            .collect::<Result<_, _>>()
+    })?;
     let code = exit::runs_code(results.iter().map(|(sim, _)| sim));
     let summaries: Vec<Summary> = results.into_iter().map(|(_, s)| s).collect();
     let rows = output::comparison(&summaries);

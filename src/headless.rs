@@ -62,6 +62,7 @@ pub fn render(
     opts: &RenderOptions,
     out: &Path,
 ) -> Result<u8, Failure> {
+    crate::preflight::render(scenario, render_kinds(kind, opts.ablations).len(), opts.fps, opts.frames, opts.figures_only, opts.gif.then_some(GIF_FPS))?;
     let gpu = GpuContext::new_headless()?;
     let runs = simulate_all(scenario, &render_kinds(kind, opts.ablations));
     let code = exit::runs_code(runs.iter().map(|(sim, _)| sim));

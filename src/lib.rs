@@ -30,6 +30,8 @@ pub mod headless;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod native;
 pub mod output;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod preflight;
 pub mod render;
 pub mod scenario;
 pub mod share;

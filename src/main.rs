@@ -7,7 +7,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use safe_lirl::exit::Failure;
 use safe_lirl::headless::{self, RenderOptions};
 use safe_lirl::scenario::{self, ControllerKind, Scenario};
-use safe_lirl::{batch, ui};
+use safe_lirl::{batch, preflight, ui};
 use std::error::Error as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -121,8 +121,8 @@ struct ScenarioArgs {
     /// Scenario file, or a built-in name: paper (default), paper-literal, forgetting.
     #[arg(long, default_value = "paper")]
     scenario: String,
-    /// Seed of the run's one RNG (overrides the scenario's `seed`).
-    #[arg(long)]
+    /// Seed of the run's one RNG, 0 to 18446744073709551615 (overrides the scenario's `seed`).
+    #[arg(long, allow_hyphen_values = true)]
     seed: Option<u64>,
     /// Override a scenario value by its dotted TOML key, e.g. --set step1.lambda=0.2
     /// --set initial_pose=[1,2,0.4] --set tasks.1.plant.mass=14 (repeatable).
@@ -259,11 +259,12 @@ fn flag_failure(e: &clap::Error) -> Option<Failure> {
 }
 
 fn load(args: &ScenarioArgs) -> Result<Scenario, Failure> {
-    let mut sets = args.sets.clone();
+    let mut scenario = scenario::load(&args.scenario, &args.sets)?;
+    // Set after parsing: a TOML integer stops at i64::MAX, a seed is any u64.
     if let Some(seed) = args.seed {
-        sets.push(format!("seed={seed}"));
+        scenario.seed = seed;
     }
-    Ok(scenario::load(&args.scenario, &sets)?)
+    Ok(scenario)
 }
 
 /// The controller flag, or the scenario's own.
@@ -286,6 +287,7 @@ fn run(cmd: &RunCmd) -> Result<u8, Failure> {
     let args = &cmd.run;
     let scenario = load(&args.common.input)?;
     let out = &args.common.out;
+    preflight::out_dir(out, &["trace.csv", "summary.json"])?;
     let outcome = match &cmd.policy {
         Some(path) => {
             let kind = args.controller.map_or(ControllerKind::IrlPi, |c| c.0);
@@ -302,6 +304,7 @@ fn run(cmd: &RunCmd) -> Result<u8, Failure> {
 
 fn compare(args: &CommonArgs) -> Result<u8, Failure> {
     let scenario = load(&args.input)?;
+    preflight::out_dir(&args.out, &["comparison.csv", "comparison.md"])?;
     let outcome = batch::compare(&scenario, &args.out)?;
     if !args.quiet {
         print!("{}", outcome.console_table);
@@ -317,6 +320,7 @@ fn render(args: &RenderArgs) -> Result<u8, Failure> {
     let common = &args.run.common;
     let scenario = load(&common.input)?;
     let kind = kind_or_default(args.run.controller, &scenario);
+    preflight::out_dir(&common.out, &["run.gif"])?;
     let opts = RenderOptions {
         size: args.size,
         fps: args.fps,
@@ -340,6 +344,10 @@ fn render(args: &RenderArgs) -> Result<u8, Failure> {
 
 fn gui(args: &GuiArgs) -> Result<u8, Failure> {
     let scenario = load(&args.input)?;
+    if let Some(t) = args.start_at {
+        preflight::start_at(&scenario, t)?;
+    }
+    preflight::display()?;
     let kind = kind_or_default(args.controller, &scenario);
     let mut app = ui::App::new(scenario, kind);
     app.run.set_ghost(args.ghost.map(|g| g.0));
@@ -369,6 +377,21 @@ fn gui(args: &GuiArgs) -> Result<u8, Failure> {
 
 mod sweep_cli;
 
+/// Headless commands keep Mesa's Vulkan device-select layer from trying a Wayland connection
+/// that cannot exist (no `XDG_RUNTIME_DIR`), which prints `error: XDG_RUNTIME_DIR is invalid
+/// …` on every GPU start; `RUST_LOG` set keeps every driver message. Runs before any thread.
+fn quiet_graphics_drivers(cli: &Cli) {
+    let headless = matches!(cli.command, Some(ref c) if !matches!(c, Command::Gui(_)));
+    let unset = |var: &str| std::env::var_os(var).is_none_or(|v| v.is_empty());
+    if headless && unset("RUST_LOG") && unset("XDG_RUNTIME_DIR") && unset("NODEVICE_SELECT") {
+        // SAFETY: called first in `main`, while the process has one thread.
+        #[expect(unsafe_code, reason = "set_var is unsafe in edition 2024; main is still single-threaded")]
+        unsafe {
+            std::env::set_var("NODEVICE_SELECT", "1");
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -377,6 +400,7 @@ fn main() -> ExitCode {
             None => e.exit(),
         },
     };
+    quiet_graphics_drivers(&cli);
     let result = match cli.command {
         Some(Command::Scenario { name }) => print_scenario(&name),
         Some(Command::Run(args)) => run(&args),

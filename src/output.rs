@@ -194,6 +194,11 @@ fn write_trace<W: std::io::Write>(sim: &Simulation, mut w: csv::Writer<W>) -> an
 pub fn write_run(sim: &Simulation, summary: &Summary, dir: &Path) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir)?;
     write_trace_csv(sim, &dir.join("trace.csv"))?;
+    write_summary(summary, dir)
+}
+
+/// Write `summary.json` into `dir`.
+pub fn write_summary(summary: &Summary, dir: &Path) -> anyhow::Result<()> {
     let mut f = std::fs::File::create(dir.join("summary.json"))?;
     serde_json::to_writer_pretty(&mut f, summary)?;
     writeln!(f)?;
@@ -223,6 +228,8 @@ pub struct ComparisonRow {
     pub max_abs_torque: f64,
     pub rms_torque: f64,
     pub diverged: bool,
+    /// Where and why it diverged: `t = T s (step N): reason`; empty if it did not.
+    pub divergence: String,
 }
 
 /// Rows for `summaries` (one per controller, `lit` among them for the ratios).
@@ -256,6 +263,9 @@ pub fn comparison(summaries: &[Summary]) -> Vec<ComparisonRow> {
                 max_abs_torque: s.max_abs_torque,
                 rms_torque: s.rms_torque,
                 diverged: s.diverged,
+                divergence: s.divergence.as_ref().map_or(String::new(), |d| {
+                    format!("t = {:.3} s (step {}): {}", d.time_s, d.step, d.reason)
+                }),
             }
         })
         .collect()
@@ -342,6 +352,17 @@ const COLUMNS: &[Column] = &[
     Column {
         header: "critic ↔ anchor",
         cell: |r| or_dash(r.last_segment_critic_distance_to_anchor),
+        console: false,
+    },
+    Column {
+        header: "diverged",
+        cell: |r| {
+            if r.diverged {
+                r.divergence.clone()
+            } else {
+                "no".to_string()
+            }
+        },
         console: false,
     },
 ];

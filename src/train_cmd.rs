@@ -44,6 +44,7 @@ pub fn train(args: &TrainArgs) -> Result<u8, Failure> {
             args.iterations
         )));
     }
+    safe_lirl::preflight::out_dir(&args.common.out, &[])?;
     let bar = if args.common.quiet {
         ProgressBar::hidden()
     } else {

@@ -2,6 +2,24 @@
 //! field's path, validate.
 
 use super::{PAPER_TOML, Scenario, ScenarioError, apply_set};
+use std::io::Read;
+
+/// A scenario file is at most this many bytes (1 MiB; the built-ins are about 10 KB).
+pub const MAX_SCENARIO_BYTES: u64 = 1 << 20;
+
+/// A TOML parse error in one line: where (line and column, 1-based) and why.
+fn toml_reason(text: &str, e: &toml::de::Error) -> String {
+    let reason = e.message().trim().replace('\n', " ");
+    match e.span() {
+        Some(span) => {
+            let before = text.get(..span.start).unwrap_or(text);
+            let line = before.matches('\n').count() + 1;
+            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            format!("line {line}, column {column}: {reason}")
+        }
+        None => reason,
+    }
+}
 
 impl Scenario {
     /// The built-in default scenario.
@@ -11,12 +29,9 @@ impl Scenario {
 
     /// Parse TOML text, apply dotted `KEY=VALUE` overrides, deserialize and validate.
     pub fn from_toml_str(text: &str, sets: &[String]) -> Result<Scenario, ScenarioError> {
-        let mut doc: toml::Table = text.parse::<toml::Table>().map_err(|e| {
-            ScenarioError(format!(
-                "malformed TOML: {}",
-                e.to_string().lines().next().unwrap_or("")
-            ))
-        })?;
+        let mut doc: toml::Table = text
+            .parse::<toml::Table>()
+            .map_err(|e| ScenarioError(format!("malformed TOML: {}", toml_reason(text, &e))))?;
         for set in sets {
             apply_set(&mut doc, set)?;
         }
@@ -35,10 +50,24 @@ impl Scenario {
         Ok(scenario)
     }
 
-    /// Read a scenario file.
+    /// Read a scenario file: at most [`MAX_SCENARIO_BYTES`], refused past that before it is
+    /// read whole (a device such as `/dev/zero` included).
     pub fn from_file(path: &std::path::Path, sets: &[String]) -> Result<Scenario, ScenarioError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ScenarioError(format!("cannot read `{}`: {e}", path.display())))?;
+        let cannot = |e: std::io::Error| ScenarioError(format!("cannot read `{}`: {e}", path.display()));
+        let file = std::fs::File::open(path).map_err(cannot)?;
+        let mut bytes = Vec::new();
+        file.take(MAX_SCENARIO_BYTES + 1)
+            .read_to_end(&mut bytes)
+            .map_err(cannot)?;
+        if bytes.len() as u64 > MAX_SCENARIO_BYTES {
+            return Err(ScenarioError(format!(
+                "`{}`: more than {MAX_SCENARIO_BYTES} bytes; a scenario file is at most 1 MiB",
+                path.display()
+            )));
+        }
+        let text = String::from_utf8(bytes).map_err(|e| {
+            ScenarioError(format!("`{}`: not UTF-8 text ({e})", path.display()))
+        })?;
         Scenario::from_toml_str(&text, sets)
     }
 

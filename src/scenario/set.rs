@@ -5,6 +5,14 @@ use super::ScenarioError;
 /// Apply one `KEY=VALUE` override: KEY is a dotted path (numeric parts index arrays),
 /// VALUE is a TOML value (`0.5`, `[1, 2, 0.3]`, `true`, `"text"`); a bare word is a string.
 pub fn apply_set(doc: &mut toml::Table, set: &str) -> Result<(), ScenarioError> {
+    if set.contains(['\n', '\r']) {
+        // TOML would read what follows a line break as more keys (and drop them).
+        let key = set.split('=').next().unwrap_or(set).trim();
+        return Err(ScenarioError(format!(
+            "field `{}`: a --set value must be one line (it holds a line break)",
+            key.escape_debug()
+        )));
+    }
     let (key, value) = set
         .split_once('=')
         .ok_or_else(|| ScenarioError(format!("--set `{set}`: expected KEY=VALUE")))?;

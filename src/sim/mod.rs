@@ -56,6 +56,16 @@ use trace::{Sample, Trace};
 /// control: the run is stopped there and reported as diverged.
 pub const DIVERGENCE_BOUND: f64 = 1e6;
 
+/// An error beyond this multiple of its tube (‖ζ1‖/κ1 or ‖ζ2‖/κ2, eq. 3) is a run that has
+/// lost the reference, not a violation to go on from: the run is stopped there and reported
+/// as diverged (README "Exit codes"). The built-in runs stay below 1 but for the barrier-free
+/// ablations.
+pub const TUBE_RATIO_BOUND: f64 = 10.0;
+
+/// Trace rows reserved up front at most (the trace grows past it as it records; `run` streams
+/// it to disk).
+const TRACE_RESERVE: usize = 1 << 14;
+
 /// Where a run stands.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Status {
@@ -67,7 +77,8 @@ pub enum Status {
         step: usize,
         t: f64,
     },
-    /// A state, command or weight became non-finite.
+    /// A state, command or weight became non-finite or too large, or an error passed
+    /// [`TUBE_RATIO_BOUND`] times its tube.
     Diverged {
         step: usize,
         t: f64,
@@ -176,7 +187,7 @@ impl Simulation {
             robot: MobileRobot { params, q, nu: nu0 },
             trace: Trace {
                 label: kind.name().to_string(),
-                samples: Vec::with_capacity(total_steps / s.record_every + 1),
+                samples: Vec::with_capacity((total_steps / s.record_every + 1).min(TRACE_RESERVE)),
                 task_switches: Vec::new(),
             },
             scenario: s,
@@ -417,6 +428,16 @@ impl Simulation {
         }
         for x in [t, q.x, q.y, q.z, nu.x, nu.y, cmd.tau.x, cmd.tau.y] {
             self.digest.update(x.to_le_bytes());
+        }
+        if let Some((tube, ratio)) = [(1, ratio1), (2, ratio2)]
+            .into_iter()
+            .find(|(_, r)| !(*r <= TUBE_RATIO_BOUND))
+        {
+            return self.diverge(
+                k,
+                t,
+                &format!("‖ζ{tube}‖/κ{tube} = {ratio:.3} passed {TUBE_RATIO_BOUND} times the tube"),
+            );
         }
         if violated && self.scenario.on_violation == OnViolation::Stop {
             self.status = Status::Stopped { step: k, t };

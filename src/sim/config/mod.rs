@@ -2,11 +2,16 @@
 //! the live edits recorded on the way. Each section validates itself beside its definition;
 //! files, built-ins and `--set` overrides are the `scenario` module's business.
 
+mod bounds;
 mod live;
 mod method;
 mod sections;
 mod validate;
 
+pub use bounds::{
+    MAX_GENERAL_SVD_NEURONS, MAX_NET_PARAMS, MAX_RBF, MAX_STEPS, MAX_TRACE_ROWS, MAX_TRAINING_STEPS,
+    MAX_WINDOW_STEPS, Needs,
+};
 pub use live::{LIVE_TUNABLES, Tunable};
 pub use method::*;
 pub use sections::*;
@@ -240,6 +245,7 @@ impl Scenario {
     pub fn validate(&self) -> Result<(), ScenarioError> {
         self.validate_fields()?;
         self.training.validate(self.tasks.len(), self.dt)?;
+        bounds::check(self)?;
         crate::sim::initial_state::check(self)?;
         self.check_edits()
     }
