@@ -45,7 +45,7 @@ pub fn render(
     figures_only: bool,
     gif_fps: Option<f64>,
 ) -> Result<(), Failure> {
-    let rows_each = scenario.steps() as u64 / scenario.record_every as u64 + 1;
+    let rows_each = (scenario.steps() as u64).div_ceil(scenario.record_every as u64);
     let rows = rows_each.saturating_mul(controllers as u64);
     if rows > MAX_RENDER_TRACE_ROWS {
         return Err(Failure::BadInput(format!(

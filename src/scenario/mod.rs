@@ -6,6 +6,8 @@
 mod load;
 mod set;
 #[cfg(test)]
+mod limits;
+#[cfg(test)]
 mod tests;
 
 pub use crate::sim::config::*;

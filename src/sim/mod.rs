@@ -436,7 +436,7 @@ impl Simulation {
             return self.diverge(
                 k,
                 t,
-                &format!("‖ζ{tube}‖/κ{tube} = {ratio:.3} passed {TUBE_RATIO_BOUND} times the tube"),
+                &format!("‖ζ{tube}‖/κ{tube} = {ratio:.4}: beyond {TUBE_RATIO_BOUND} times the tube"),
             );
         }
         if violated && self.scenario.on_violation == OnViolation::Stop {

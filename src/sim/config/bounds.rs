@@ -96,7 +96,7 @@ impl Needs {
         Needs {
             steps,
             window_steps: count(s.method.window / s.dt),
-            trace_rows: steps.map(|n| n / s.record_every as u64 + 1),
+            trace_rows: steps.map(|n| n.div_ceil(s.record_every as u64)),
             net_params: [
                 params(in1, &s.critic, 1),
                 params(in1, &s.actor, 2),
