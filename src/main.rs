@@ -98,10 +98,10 @@ struct RenderArgs {
     /// Frame size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
     size: (u32, u32),
-    /// Frames per simulated second.
+    /// Frames per simulated second (at most the trace's samples per second, 1/(dt·record_every)).
     #[arg(long, default_value_t = 30.0, value_parser = parse_fps)]
     fps: f64,
-    /// Number of frames (default: the whole run at --fps).
+    /// Number of frames (default: the whole run at --fps; never past the run's end, at most 100000).
     #[arg(long)]
     frames: Option<usize>,
     /// Only the figures, no frames.
@@ -122,7 +122,7 @@ struct ScenarioArgs {
     #[arg(long, default_value = "paper")]
     scenario: String,
     /// Seed of the run's one RNG, 0 to 18446744073709551615 (overrides the scenario's `seed`).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_seed)]
     seed: Option<u64>,
     /// Override a scenario value by its dotted TOML key, e.g. --set step1.lambda=0.2
     /// --set initial_pose=[1,2,0.4] --set tasks.1.plant.mass=14 (repeatable).
@@ -201,6 +201,11 @@ fn parse_speed(text: &str) -> Result<Speed, String> {
             _ => Err(format!("must be {lo} to {hi}, or max")),
         },
     }
+}
+
+fn parse_seed(text: &str) -> Result<u64, String> {
+    text.parse::<u64>()
+        .map_err(|_| "must be a whole number 0 to 18446744073709551615".into())
 }
 
 fn parse_start_at(text: &str) -> Result<f64, String> {

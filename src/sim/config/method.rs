@@ -254,6 +254,10 @@ pub struct RbfGrid {
     pub width: f64,
 }
 
+/// Initial weights are drawn from [−init_range, init_range]: at most this (far past any
+/// weight a run keeps; the width of the range must stay finite).
+pub const MAX_INIT_RANGE: f64 = 1e6;
+
 impl Method {
     /// Positive lengths and window; the window a whole number of steps of `dt`.
     pub(crate) fn validate(&self, v: &mut Validator, dt: f64) {
@@ -299,7 +303,7 @@ impl NetSpec {
         v.pos(&format!("{f}.beta_v"), self.beta_v);
         v.nonneg(&format!("{f}.leak_w"), self.leak_w);
         v.nonneg(&format!("{f}.leak_v"), self.leak_v);
-        v.pos(&format!("{f}.init_range"), self.init_range);
+        v.pos_at_most(&format!("{f}.init_range"), self.init_range, MAX_INIT_RANGE);
     }
 }
 
@@ -363,7 +367,7 @@ impl Lit {
         v.pos("lit.beta", self.beta);
         v.pos("lit.gamma_c", self.gamma_c);
         v.pos("lit.gamma_a", self.gamma_a);
-        v.pos("lit.init_range", self.init_range);
+        v.pos_at_most("lit.init_range", self.init_range, MAX_INIT_RANGE);
         self.step1.validate(v, "lit.step1");
         self.step2.validate(v, "lit.step2");
     }

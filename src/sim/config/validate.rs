@@ -41,6 +41,13 @@ impl Validator {
             self.fail(err(field, x, "must not be negative"));
         }
     }
+    /// Positive and at most `limit` (a range drawn from: its width must stay finite).
+    pub(crate) fn pos_at_most(&mut self, field: &str, x: f64, limit: f64) {
+        self.pos(field, x);
+        if x.is_finite() && x > limit {
+            self.fail(err(field, x, &format!("must be at most {limit:e}")));
+        }
+    }
     /// At least 1 (neuron and grid counts).
     pub(crate) fn count(&mut self, field: &str, n: usize) {
         if n == 0 {

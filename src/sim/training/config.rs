@@ -82,11 +82,11 @@ impl Training {
                 "must be [min, max] with 0 ≤ min ≤ max (m)",
             );
         }
-        if !(self.start_heading.is_finite() && self.start_heading >= 0.0) {
+        if !(self.start_heading.is_finite() && (0.0..=std::f64::consts::PI).contains(&self.start_heading)) {
             return bad(
                 "start_heading",
                 self.start_heading.to_string(),
-                "must be ≥ 0 (rad)",
+                "must be 0 to π (rad)",
             );
         }
         if self.eval_starts.is_empty() {
