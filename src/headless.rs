@@ -17,7 +17,7 @@ use std::path::Path;
 const FIGURE_SIZE: (u32, u32) = (960, 640);
 /// Size of the GIF (px) and its frames per simulated second.
 const GIF_SIZE: (u16, u16) = (480, 270);
-const GIF_FPS: f64 = 10.0;
+pub const GIF_FPS: f64 = 10.0;
 
 /// What `render` writes.
 #[derive(Clone, Debug)]
@@ -62,7 +62,7 @@ pub fn render(
     opts: &RenderOptions,
     out: &Path,
 ) -> Result<u8, Failure> {
-    crate::preflight::render(scenario, render_kinds(kind, opts.ablations).len(), opts.fps, opts.frames, opts.figures_only, opts.gif.then_some(GIF_FPS))?;
+    crate::preflight::render(scenario, kind, opts)?;
     let gpu = GpuContext::new_headless()?;
     let runs = simulate_all(scenario, &render_kinds(kind, opts.ablations));
     let code = exit::runs_code(runs.iter().map(|(sim, _)| sim));

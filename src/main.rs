@@ -390,7 +390,10 @@ fn quiet_graphics_drivers(cli: &Cli) {
     let unset = |var: &str| std::env::var_os(var).is_none_or(|v| v.is_empty());
     if headless && unset("RUST_LOG") && unset("XDG_RUNTIME_DIR") && unset("NODEVICE_SELECT") {
         // SAFETY: called first in `main`, while the process has one thread.
-        #[expect(unsafe_code, reason = "set_var is unsafe in edition 2024; main is still single-threaded")]
+        #[expect(
+            unsafe_code,
+            reason = "set_var is unsafe in edition 2024; main is still single-threaded"
+        )]
         unsafe {
             std::env::set_var("NODEVICE_SELECT", "1");
         }

@@ -5,7 +5,8 @@
 //! validator's (`sim::config::bounds`).
 
 use crate::exit::Failure;
-use crate::scenario::{MAX_STEPS, Scenario};
+use crate::headless::{GIF_FPS, RenderOptions, render_kinds};
+use crate::scenario::{ControllerKind, MAX_STEPS, Scenario};
 use std::path::Path;
 
 /// At most this many frames in one `render` (`--frames`, or the run at `--fps`), and in its GIF.
@@ -34,17 +35,17 @@ pub fn out_dir(dir: &Path, files: &[&str]) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Frame counts and rates of a `render` of `scenario` simulating `controllers` runs, before
-/// anything is simulated: frames never past the run's end nor faster than its trace records,
-/// at most [`MAX_FRAMES`], and the traces within [`MAX_RENDER_TRACE_ROWS`].
+/// Frame counts and rates of a `render` of `kind` on `scenario`, before anything is simulated:
+/// frames never past the run's end nor faster than its trace records, at most [`MAX_FRAMES`],
+/// and the traces of every controller it simulates within [`MAX_RENDER_TRACE_ROWS`].
 pub fn render(
     scenario: &Scenario,
-    controllers: usize,
-    fps: f64,
-    frames: Option<usize>,
-    figures_only: bool,
-    gif_fps: Option<f64>,
+    kind: ControllerKind,
+    opts: &RenderOptions,
 ) -> Result<(), Failure> {
+    let controllers = render_kinds(kind, opts.ablations).len();
+    let (fps, frames, figures_only) = (opts.fps, opts.frames, opts.figures_only);
+    let gif_fps = opts.gif.then_some(GIF_FPS);
     let rows_each = (scenario.steps() as u64).div_ceil(scenario.record_every as u64);
     let rows = rows_each.saturating_mul(controllers as u64);
     if rows > MAX_RENDER_TRACE_ROWS {

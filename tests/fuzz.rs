@@ -21,7 +21,10 @@ struct Counting;
 
 static LARGEST: AtomicUsize = AtomicUsize::new(0);
 
-#[expect(unsafe_code, reason = "a global allocator is an unsafe trait; this one forwards to System")]
+#[expect(
+    unsafe_code,
+    reason = "a global allocator is an unsafe trait; this one forwards to System"
+)]
 // SAFETY: every method forwards its arguments unchanged to the system allocator.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
@@ -222,11 +225,16 @@ fn apply(doc: &mut toml::Value, all: &[Vec<Part>], e: &Edit) {
 /// The property of every load: no panic (proptest reports one), and either a valid scenario
 /// whose needs are inside the bounds and whose first steps allocate nothing past the limit,
 /// or one line naming a field.
-fn check(loaded: Result<Scenario, safe_lirl::scenario::ScenarioError>) -> Result<(), TestCaseError> {
+fn check(
+    loaded: Result<Scenario, safe_lirl::scenario::ScenarioError>,
+) -> Result<(), TestCaseError> {
     match loaded {
         Ok(s) => {
             let n = Needs::of(&s);
-            prop_assert!(n.steps.is_some_and(|x| x <= safe_lirl::scenario::MAX_STEPS), "{n:?}");
+            prop_assert!(
+                n.steps.is_some_and(|x| x <= safe_lirl::scenario::MAX_STEPS),
+                "{n:?}"
+            );
             for kind in [ControllerKind::Proposed, ControllerKind::Lit] {
                 let mut sim = Simulation::new(&s, kind);
                 for _ in 0..3 {
@@ -243,7 +251,10 @@ fn check(loaded: Result<Scenario, safe_lirl::scenario::ScenarioError>) -> Result
         }
     }
     let largest = LARGEST.load(Ordering::Relaxed);
-    prop_assert!(largest <= LARGEST_ALLOCATION, "an allocation of {largest} bytes");
+    prop_assert!(
+        largest <= LARGEST_ALLOCATION,
+        "an allocation of {largest} bytes"
+    );
     Ok(())
 }
 
@@ -262,11 +273,37 @@ fn config() -> ProptestConfig {
 fn set_value() -> impl Strategy<Value = String> {
     prop_oneof![
         prop::sample::select(vec![
-            "nan", "inf", "-inf", "+inf", "1e308", "-1e308", "1e-308", "5e-324", "-0", "0",
-            "-1", "9223372036854775807", "9223372036854775808", "18446744073709551616",
-            "99999999999999999999", "0x10", "1_000", "[]", "[1, 2, 3]", "[nan, inf]",
-            "{ a = 1 }", "\"text\"", "true", "", "=", "[", "\"", "1\nseed = 7", "2\r\n",
-            "[[1]]", "1979-05-27",
+            "nan",
+            "inf",
+            "-inf",
+            "+inf",
+            "1e308",
+            "-1e308",
+            "1e-308",
+            "5e-324",
+            "-0",
+            "0",
+            "-1",
+            "9223372036854775807",
+            "9223372036854775808",
+            "18446744073709551616",
+            "99999999999999999999",
+            "0x10",
+            "1_000",
+            "[]",
+            "[1, 2, 3]",
+            "[nan, inf]",
+            "{ a = 1 }",
+            "\"text\"",
+            "true",
+            "",
+            "=",
+            "[",
+            "\"",
+            "1\nseed = 7",
+            "2\r\n",
+            "[[1]]",
+            "1979-05-27",
         ])
         .prop_map(str::to_string),
         extreme().prop_map(|v| v.to_string()),
@@ -317,9 +354,18 @@ proptest! {
 fn the_regression_corpus_still_validates_or_names_a_field() {
     let corpus = include_str!("fuzz/corpus.txt");
     let mut n = 0;
-    for line in corpus.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()) {
-        let sets: Vec<String> = line.split(';').map(|s| s.trim().replace("\\n", "\n")).collect();
-        if let Err(e) = check(Scenario::from_toml_str(safe_lirl::scenario::PAPER_TOML, &sets)) {
+    for line in corpus
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+    {
+        let sets: Vec<String> = line
+            .split(';')
+            .map(|s| s.trim().replace("\\n", "\n"))
+            .collect();
+        if let Err(e) = check(Scenario::from_toml_str(
+            safe_lirl::scenario::PAPER_TOML,
+            &sets,
+        )) {
             panic!("{line}: {e}");
         }
         n += 1;

@@ -57,23 +57,103 @@ fn each_example_class_is_refused_at_once_in_one_line() {
     let file = file.to_str().expect("utf-8 path");
     let under_file = format!("{file}/sub");
     let cases: Vec<(Vec<&str>, u8, &[&str])> = vec![
-        (vec!["run", "--set", "dt=1e-12", "--out", out], 2, &["`dt`", "at most"]),
-        (vec!["run", "--set", "critic.neurons=100000000", "--out", out], 2, &["`critic.neurons`"]),
-        (vec!["run", "--set", "method.window=1e6", "--out", out], 2, &["`method.window`"]),
-        (vec!["run", "--set", "lit.step1.points_per_axis=65536", "--out", out], 2, &["points_per_axis"]),
-        (vec!["run", "--scenario", "/dev/zero", "--out", out], 2, &["/dev/zero", "1 MiB"]),
-        (vec!["run", "--set", "seed=5\nname=\"x\"", "--out", out], 2, &["`seed`", "one line"]),
-        (vec!["run", "--set", "duration=49.9995", "--out", out], 2, &["`duration`", "whole number"]),
-        (vec!["run", "--seed", "-1", "--out", out], 2, &["--seed `-1`"]),
+        (
+            vec!["run", "--set", "dt=1e-12", "--out", out],
+            2,
+            &["`dt`", "at most"],
+        ),
+        (
+            vec!["run", "--set", "critic.neurons=100000000", "--out", out],
+            2,
+            &["`critic.neurons`"],
+        ),
+        (
+            vec!["run", "--set", "method.window=1e6", "--out", out],
+            2,
+            &["`method.window`"],
+        ),
+        (
+            vec![
+                "run",
+                "--set",
+                "lit.step1.points_per_axis=65536",
+                "--out",
+                out,
+            ],
+            2,
+            &["points_per_axis"],
+        ),
+        (
+            vec!["run", "--scenario", "/dev/zero", "--out", out],
+            2,
+            &["/dev/zero", "1 MiB"],
+        ),
+        (
+            vec!["run", "--set", "seed=5\nname=\"x\"", "--out", out],
+            2,
+            &["`seed`", "one line"],
+        ),
+        (
+            vec!["run", "--set", "duration=49.9995", "--out", out],
+            2,
+            &["`duration`", "whole number"],
+        ),
+        (
+            vec!["run", "--seed", "-1", "--out", out],
+            2,
+            &["--seed `-1`"],
+        ),
         (vec!["gui", "--ghost", "magic"], 2, &["--ghost `magic`"]),
-        (vec!["render", "--fps", "1e308", "--out", out], 2, &["--fps"]),
-        (vec!["render", "--fps", "100", "--set", "duration=3600", "--set", "schedule.segments.2.end=3600", "--out", out], 2, &["--fps", "at most 100000"]),
-        (vec!["render", "--frames", "1000000", "--out", out], 2, &["--frames `1000000`", "run's end"]),
+        (
+            vec!["render", "--fps", "1e308", "--out", out],
+            2,
+            &["--fps"],
+        ),
+        (
+            vec![
+                "render",
+                "--fps",
+                "100",
+                "--set",
+                "duration=3600",
+                "--set",
+                "schedule.segments.2.end=3600",
+                "--out",
+                out,
+            ],
+            2,
+            &["--fps", "at most 100000"],
+        ),
+        (
+            vec!["render", "--frames", "1000000", "--out", out],
+            2,
+            &["--frames `1000000`", "run's end"],
+        ),
         // Output paths: a file, under a file; found before a long run starts.
-        (vec!["run", "--set", "duration=3600", "--set", "schedule.segments.2.end=3600", "--out", file], 2, &["--out", "not a folder"]),
-        (vec!["compare", "--out", &under_file], 2, &["--out", "cannot create"]),
+        (
+            vec![
+                "run",
+                "--set",
+                "duration=3600",
+                "--set",
+                "schedule.segments.2.end=3600",
+                "--out",
+                file,
+            ],
+            2,
+            &["--out", "not a folder"],
+        ),
+        (
+            vec!["compare", "--out", &under_file],
+            2,
+            &["--out", "cannot create"],
+        ),
         // No display: said before anything is simulated.
-        (vec!["gui", "--start-at", "1e6"], 4, &["no display", "safe-lirl run"]),
+        (
+            vec!["gui", "--start-at", "1e6"],
+            4,
+            &["no display", "safe-lirl run"],
+        ),
     ];
     for (args, code, needles) in &cases {
         let (o, took) = spawn(LIMIT_4GB, args, true);
@@ -84,7 +164,10 @@ fn each_example_class_is_refused_at_once_in_one_line() {
         }
         assert!(took < Duration::from_secs(1), "{args:?} took {took:?}");
     }
-    assert!(!Path::new(out).join("trace.csv").exists(), "a refused run wrote a trace");
+    assert!(
+        !Path::new(out).join("trace.csv").exists(),
+        "a refused run wrote a trace"
+    );
     let _ = std::fs::remove_dir_all(&d);
 }
 
@@ -94,29 +177,61 @@ fn each_example_class_is_refused_at_once_in_one_line() {
 fn exit_codes_0_1_and_3_are_what_the_readme_says() {
     let d = tmp("codes");
     let ok = d.join("ok");
-    let (o, _) = spawn("", &["run", "--quiet", "--set", "duration=1", "--out", ok.to_str().unwrap()], false);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let (o, _) = spawn(
+        "",
+        &[
+            "run",
+            "--quiet",
+            "--set",
+            "duration=1",
+            "--out",
+            ok.to_str().unwrap(),
+        ],
+        false,
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     assert!(ok.join("summary.json").is_file());
 
     let full = d.join("full");
     // 16 blocks of 1 KiB (or 512 B): the trace is cut by the limit; SIGXFSZ ignored, so the
     // write fails with EFBIG instead of killing the process.
-    let (o, _) = spawn("trap '' XFSZ; ulimit -f 16;", &["run", "--quiet", "--out", full.to_str().unwrap()], false);
+    let (o, _) = spawn(
+        "trap '' XFSZ; ulimit -f 16;",
+        &["run", "--quiet", "--out", full.to_str().unwrap()],
+        false,
+    );
     let line = one_line(&o, "file-size limit");
     assert_eq!(o.status.code(), Some(1), "{line}");
     assert!(line.contains("trace.csv"), "{line}");
-    let kept = std::fs::metadata(full.join("trace.csv")).map(|m| m.len()).unwrap_or(0);
+    let kept = std::fs::metadata(full.join("trace.csv"))
+        .map(|m| m.len())
+        .unwrap_or(0);
     assert!(kept > 0, "the rows written before the failure are kept");
 
     let div = d.join("div");
     let (o, _) = spawn(
         "",
-        &["run", "--quiet", "--set", "method.step2_safety=\"explicit\"", "--out", div.to_str().unwrap()],
+        &[
+            "run",
+            "--quiet",
+            "--set",
+            "method.step2_safety=\"explicit\"",
+            "--out",
+            div.to_str().unwrap(),
+        ],
         false,
     );
     let line = one_line(&o, "diverged");
     assert_eq!(o.status.code(), Some(3), "{line}");
-    assert!(line.contains("diverged at step") && line.contains("‖ζ2‖/κ2"), "{line}");
+    assert!(
+        line.contains("diverged at step") && line.contains("‖ζ2‖/κ2"),
+        "{line}"
+    );
     let summary = std::fs::read_to_string(div.join("summary.json")).expect("summary written");
     assert!(summary.contains("\"diverged\": true") && summary.contains("times the tube"));
     let _ = std::fs::remove_dir_all(&d);
@@ -145,7 +260,10 @@ fn a_run_past_ten_times_its_tube_is_diverged_with_reason_and_step() {
     let header = md.lines().nth(2).expect("header row");
     assert!(header.ends_with("| diverged |"), "{header}");
     let diverged_row = md.lines().nth(4).expect("first row");
-    assert!(diverged_row.contains(&format!("(step {step})")), "{diverged_row}");
+    assert!(
+        diverged_row.contains(&format!("(step {step})")),
+        "{diverged_row}"
+    );
     assert!(md.lines().nth(5).expect("second row").ends_with("| no |"));
 }
 
@@ -160,7 +278,11 @@ fn run_memory_does_not_grow_with_the_run() {
         batch::run_streaming(Simulation::new(&s, ControllerKind::Nominal), &d).expect("run");
     let rows = s.steps().div_ceil(s.record_every);
     assert!(sim.trace.samples.is_empty());
-    assert!(sim.trace.samples.capacity() < rows, "{} ≥ {rows}", sim.trace.samples.capacity());
+    assert!(
+        sim.trace.samples.capacity() < rows,
+        "{} ≥ {rows}",
+        sim.trace.samples.capacity()
+    );
     let csv = std::fs::read_to_string(d.join("trace.csv")).expect("trace");
     assert_eq!(csv.lines().count(), rows + 1, "header and every row");
     let (kept, _) = batch::simulate(&s, ControllerKind::Nominal);
@@ -173,6 +295,10 @@ fn run_memory_does_not_grow_with_the_run() {
             w.serialize(x).expect("row");
         }
     }
-    assert_eq!(csv.as_bytes(), whole.as_slice(), "the streamed CSV is the kept trace's");
+    assert_eq!(
+        csv.as_bytes(),
+        whole.as_slice(),
+        "the streamed CSV is the kept trace's"
+    );
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -22,16 +22,34 @@ fn one_line_with(e: &str, needles: &[&str]) {
 #[test]
 fn sizes_past_their_bound_are_refused_naming_field_value_and_limit() {
     let cases: &[(&str, &[&str])] = &[
-        ("dt=1e-12", &["`dt`", "50000000000000 steps", "at most 1000000000"]),
-        ("critic.neurons=100000000", &["`critic.neurons`", "100000000", "at most 1000000"]),
+        (
+            "dt=1e-12",
+            &["`dt`", "50000000000000 steps", "at most 1000000000"],
+        ),
+        (
+            "critic.neurons=100000000",
+            &["`critic.neurons`", "100000000", "at most 1000000"],
+        ),
         ("actor.neurons=18446744073709551615", &["`actor.neurons`"]),
-        ("identifier.neurons=1000000", &["`identifier.neurons`", "at most 1000000"]),
+        (
+            "identifier.neurons=1000000",
+            &["`identifier.neurons`", "at most 1000000"],
+        ),
         ("method.window=1e6", &["`method.window`", "at most 100000"]),
         // 65536³ wraps to 0 in a plain usize power: it must be refused, not run with no RBFs.
-        ("lit.step1.points_per_axis=65536", &["`lit.step1.points_per_axis`", "281474976710656"]),
-        ("lit.step2.points_per_axis=10000000", &["`lit.step2.points_per_axis`", "at most 100000"]),
+        (
+            "lit.step1.points_per_axis=65536",
+            &["`lit.step1.points_per_axis`", "281474976710656"],
+        ),
+        (
+            "lit.step2.points_per_axis=10000000",
+            &["`lit.step2.points_per_axis`", "at most 100000"],
+        ),
         ("record_every=1", &[]),
-        ("training.episodes=1000000000", &["`training.episodes`", "at most 1000000000"]),
+        (
+            "training.episodes=1000000000",
+            &["`training.episodes`", "at most 1000000000"],
+        ),
     ];
     for (set, needles) in cases {
         if needles.is_empty() {
@@ -51,7 +69,11 @@ fn sizes_past_their_bound_are_refused_naming_field_value_and_limit() {
             "schedule.segments.2.end=100000",
             "record_every=1",
         ]),
-        &["`record_every`", "1000000000 trace rows", "at most 10000000"],
+        &[
+            "`record_every`",
+            "1000000000 trace rows",
+            "at most 10000000",
+        ],
     );
     // The general SVD path is bounded tighter (a dense N × N SVD every step).
     one_line_with(
@@ -65,10 +87,23 @@ fn the_builtins_need_a_small_share_of_every_bound() {
     for (name, text) in BUILTINS {
         let s = Scenario::from_toml_str(text, &[]).expect(name);
         let n = Needs::of(&s);
-        assert!(n.steps.is_some_and(|x| x * 1000 <= MAX_STEPS), "{name}: {n:?}");
-        assert!(n.window_steps.is_some_and(|x| x * 100 <= MAX_WINDOW_STEPS), "{name}");
-        assert!(n.trace_rows.is_some_and(|x| x * 1000 <= MAX_TRACE_ROWS), "{name}");
-        assert!(n.net_params.iter().all(|p| p.is_some_and(|x| x * 100 <= MAX_NET_PARAMS)));
+        assert!(
+            n.steps.is_some_and(|x| x * 1000 <= MAX_STEPS),
+            "{name}: {n:?}"
+        );
+        assert!(
+            n.window_steps.is_some_and(|x| x * 100 <= MAX_WINDOW_STEPS),
+            "{name}"
+        );
+        assert!(
+            n.trace_rows.is_some_and(|x| x * 1000 <= MAX_TRACE_ROWS),
+            "{name}"
+        );
+        assert!(
+            n.net_params
+                .iter()
+                .all(|p| p.is_some_and(|x| x * 100 <= MAX_NET_PARAMS))
+        );
         assert!(n.rbf.iter().all(|p| p.is_some_and(|x| x * 100 <= MAX_RBF)));
     }
 }
@@ -108,7 +143,9 @@ fn malformed_toml_keeps_its_reason_on_one_line() {
     let big = PAPER_TOML.replacen("seed = 1", "seed = 99999999999999999999", 1);
     let e = Scenario::from_toml_str(&big, &[]).unwrap_err().to_string();
     one_line_with(&e, &["malformed TOML", "line 6", "integer"]);
-    let e = Scenario::from_toml_str("a = [1, 2", &[]).unwrap_err().to_string();
+    let e = Scenario::from_toml_str("a = [1, 2", &[])
+        .unwrap_err()
+        .to_string();
     one_line_with(&e, &["malformed TOML", "line 1"]);
 }
 

@@ -53,7 +53,8 @@ impl Scenario {
     /// Read a scenario file: at most [`MAX_SCENARIO_BYTES`], refused past that before it is
     /// read whole (a device such as `/dev/zero` included).
     pub fn from_file(path: &std::path::Path, sets: &[String]) -> Result<Scenario, ScenarioError> {
-        let cannot = |e: std::io::Error| ScenarioError(format!("cannot read `{}`: {e}", path.display()));
+        let cannot =
+            |e: std::io::Error| ScenarioError(format!("cannot read `{}`: {e}", path.display()));
         let file = std::fs::File::open(path).map_err(cannot)?;
         let mut bytes = Vec::new();
         file.take(MAX_SCENARIO_BYTES + 1)
@@ -65,9 +66,8 @@ impl Scenario {
                 path.display()
             )));
         }
-        let text = String::from_utf8(bytes).map_err(|e| {
-            ScenarioError(format!("`{}`: not UTF-8 text ({e})", path.display()))
-        })?;
+        let text = String::from_utf8(bytes)
+            .map_err(|e| ScenarioError(format!("`{}`: not UTF-8 text ({e})", path.display())))?;
         Scenario::from_toml_str(&text, sets)
     }
 

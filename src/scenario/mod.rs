@@ -3,10 +3,10 @@
 //! validation, live in the simulation core ([`crate::sim::config`]); they are re-exported here
 //! so callers name one module.
 
-mod load;
-mod set;
 #[cfg(test)]
 mod limits;
+mod load;
+mod set;
 #[cfg(test)]
 mod tests;
 

@@ -431,12 +431,14 @@ impl Simulation {
         }
         if let Some((tube, ratio)) = [(1, ratio1), (2, ratio2)]
             .into_iter()
-            .find(|(_, r)| !(*r <= TUBE_RATIO_BOUND))
+            .find(|(_, r)| r.is_nan() || *r > TUBE_RATIO_BOUND)
         {
             return self.diverge(
                 k,
                 t,
-                &format!("‖ζ{tube}‖/κ{tube} = {ratio:.4}: beyond {TUBE_RATIO_BOUND} times the tube"),
+                &format!(
+                    "‖ζ{tube}‖/κ{tube} = {ratio:.4}: beyond {TUBE_RATIO_BOUND} times the tube"
+                ),
             );
         }
         if violated && self.scenario.on_violation == OnViolation::Stop {

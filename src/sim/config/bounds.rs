@@ -111,7 +111,13 @@ impl Needs {
 }
 
 /// `field `NAME` = VALUE: NEED; at most LIMIT — HINT`.
-fn over(field: &str, value: impl std::fmt::Display, need: &str, limit: u64, hint: &str) -> ScenarioError {
+fn over(
+    field: &str,
+    value: impl std::fmt::Display,
+    need: &str,
+    limit: u64,
+    hint: &str,
+) -> ScenarioError {
     ScenarioError(format!(
         "field `{field}` = {value}: {need}; at most {limit} — {hint}"
     ))
@@ -183,7 +189,10 @@ pub fn check(s: &Scenario) -> Result<(), ScenarioError> {
         }
     }
     if s.svd.path == SvdPath::General {
-        for (field, neurons) in [("critic.neurons", s.critic.neurons), ("actor.neurons", s.actor.neurons)] {
+        for (field, neurons) in [
+            ("critic.neurons", s.critic.neurons),
+            ("actor.neurons", s.actor.neurons),
+        ] {
             if neurons as u64 > MAX_GENERAL_SVD_NEURONS {
                 return Err(over(
                     field,
@@ -195,9 +204,12 @@ pub fn check(s: &Scenario) -> Result<(), ScenarioError> {
             }
         }
     }
-    for ((field, grid), n) in [("lit.step1.points_per_axis", &s.lit.step1), ("lit.step2.points_per_axis", &s.lit.step2)]
-        .into_iter()
-        .zip(needs.rbf)
+    for ((field, grid), n) in [
+        ("lit.step1.points_per_axis", &s.lit.step1),
+        ("lit.step2.points_per_axis", &s.lit.step2),
+    ]
+    .into_iter()
+    .zip(needs.rbf)
     {
         if !within(n, MAX_RBF) {
             return Err(over(

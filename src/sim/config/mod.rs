@@ -9,8 +9,8 @@ mod sections;
 mod validate;
 
 pub use bounds::{
-    MAX_GENERAL_SVD_NEURONS, MAX_NET_PARAMS, MAX_RBF, MAX_STEPS, MAX_TRACE_ROWS, MAX_TRAINING_STEPS,
-    MAX_WINDOW_STEPS, Needs,
+    MAX_GENERAL_SVD_NEURONS, MAX_NET_PARAMS, MAX_RBF, MAX_STEPS, MAX_TRACE_ROWS,
+    MAX_TRAINING_STEPS, MAX_WINDOW_STEPS, Needs,
 };
 pub use live::{LIVE_TUNABLES, Tunable};
 pub use method::*;

@@ -82,7 +82,9 @@ impl Training {
                 "must be [min, max] with 0 ≤ min ≤ max (m)",
             );
         }
-        if !(self.start_heading.is_finite() && (0.0..=std::f64::consts::PI).contains(&self.start_heading)) {
+        if !(self.start_heading.is_finite()
+            && (0.0..=std::f64::consts::PI).contains(&self.start_heading))
+        {
             return bad(
                 "start_heading",
                 self.start_heading.to_string(),
