@@ -15,6 +15,15 @@ pub const MAX_FRAMES: u64 = 100_000;
 /// (about 420 bytes a row).
 pub const MAX_RENDER_TRACE_ROWS: u64 = 1_000_000;
 
+/// A number as a person writes it: `1e308`, not three hundred digits.
+fn num(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e6).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        x.to_string()
+    }
+}
+
 /// Create `dir` (and its parents) and check that it is a writable folder in which none of
 /// `files` is a folder: a bad `--out` is bad input, found before any work.
 pub fn out_dir(dir: &Path, files: &[&str]) -> Result<(), Failure> {
@@ -59,15 +68,17 @@ pub fn render(
     if !figures_only {
         if fps > sample_rate * (1.0 + 1e-9) {
             return Err(Failure::BadInput(format!(
-                "--fps `{fps}`: at most the trace's {sample_rate} samples per simulated second \
-                 (1 / (dt · record_every))"
+                "--fps `{}`: at most the trace's {sample_rate} samples per simulated second \
+                 (1 / (dt · record_every))",
+                num(fps)
             )));
         }
         let whole = run_frames(fps);
         if whole > MAX_FRAMES as f64 {
             return Err(Failure::BadInput(format!(
-                "--fps `{fps}`: {whole} frames over the run's {} s; at most {MAX_FRAMES} — lower \
+                "--fps `{}`: {whole} frames over the run's {} s; at most {MAX_FRAMES} — lower \
                  --fps or pass --frames",
+                num(fps),
                 scenario.duration
             )));
         }

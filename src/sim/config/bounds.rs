@@ -123,6 +123,15 @@ fn over(
     ))
 }
 
+/// A number as a person writes it: `1e-12`, not twelve zeros.
+fn num(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e6).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        x.to_string()
+    }
+}
+
 fn shown(n: Option<u64>) -> String {
     n.map_or("more than 2^64".to_string(), |n| n.to_string())
 }
@@ -134,7 +143,7 @@ pub fn check(s: &Scenario) -> Result<(), ScenarioError> {
     if !within(needs.steps, MAX_STEPS) {
         return Err(over(
             "dt",
-            s.dt,
+            num(s.dt),
             &format!("{} steps in duration = {}", shown(needs.steps), s.duration),
             MAX_STEPS,
             "raise dt or shorten duration",
@@ -155,7 +164,7 @@ pub fn check(s: &Scenario) -> Result<(), ScenarioError> {
     if !within(needs.window_steps, MAX_WINDOW_STEPS) {
         return Err(over(
             "method.window",
-            s.method.window,
+            num(s.method.window),
             &format!("{} steps of dt = {}", shown(needs.window_steps), s.dt),
             MAX_WINDOW_STEPS,
             "shorten the window or raise dt",
