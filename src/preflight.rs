@@ -44,6 +44,41 @@ pub fn out_dir(dir: &Path, files: &[&str]) -> Result<(), Failure> {
     Ok(())
 }
 
+/// [`out_dir`] without creating anything new: for a command that validates its own input
+/// later and must leave no folder behind when it refuses (`sweep`). A missing `dir` must lie
+/// under a writable folder (its nearest existing ancestor).
+pub fn out_dir_unmade(dir: &Path, files: &[&str]) -> Result<(), Failure> {
+    if dir.exists() {
+        return out_dir(dir, files);
+    }
+    let bad = |why: String| Failure::BadInput(format!("--out `{}`: {why}", dir.display()));
+    let ancestor = dir
+        .ancestors()
+        .skip(1)
+        .map(|a| {
+            if a.as_os_str().is_empty() {
+                Path::new(".")
+            } else {
+                a
+            }
+        })
+        .find(|a| a.exists());
+    match ancestor {
+        Some(a) if !a.is_dir() => Err(bad(format!(
+            "cannot create it (`{}` is a file, not a folder)",
+            a.display()
+        ))),
+        Some(a) => {
+            let probe = a.join(format!(".safe-lirl-write-test-{}", std::process::id()));
+            std::fs::File::create(&probe)
+                .map_err(|e| bad(format!("cannot create it in `{}` ({e})", a.display())))?;
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        None => Ok(()),
+    }
+}
+
 /// Frame counts and rates of a `render` of `kind` on `scenario`, before anything is simulated:
 /// frames never past the run's end nor faster than its trace records, at most [`MAX_FRAMES`],
 /// and the traces of every controller it simulates within [`MAX_RENDER_TRACE_ROWS`].

@@ -89,8 +89,12 @@ fn command_line() -> String {
     std::env::args().collect::<Vec<_>>().join(" ")
 }
 
+/// The files a sweep writes in `--out` (checked before it starts).
+const SWEEP_FILES: [&str; 4] = ["runs.csv", "sweep.json", "summary.md", "summary.csv"];
+
 pub fn sweep(cmd: &SweepCommand) -> Result<u8, Failure> {
     if let Some(SweepSub::Merge { dirs, out, figures }) = &cmd.merge {
+        safe_lirl::preflight::out_dir_unmade(out, &SWEEP_FILES)?;
         let rows = sweep::merge(dirs, out, &command_line(), *figures)?;
         println!(
             "merged {} rows into {}/runs.csv, summary.md and summary.csv",
@@ -119,6 +123,7 @@ pub fn sweep(cmd: &SweepCommand) -> Result<u8, Failure> {
         quiet: a.quiet,
         command: command_line(),
     };
+    safe_lirl::preflight::out_dir_unmade(&a.out, &SWEEP_FILES)?;
     let outcome = sweep::sweep(&opts)?;
     if !a.quiet {
         print!("{}", sweep::console_summary(&outcome.plan, &outcome.rows));

@@ -148,6 +148,7 @@ fn each_example_class_is_refused_at_once_in_one_line() {
             2,
             &["--out", "cannot create"],
         ),
+        (vec!["sweep", "--out", file], 2, &["--out", "not a folder"]),
         // No display: said before anything is simulated.
         (
             vec!["gui", "--start-at", "1e6"],
@@ -184,6 +185,8 @@ fn exit_codes_0_1_and_3_are_what_the_readme_says() {
             "--quiet",
             "--set",
             "duration=1",
+            "--seed",
+            "18446744073709551615",
             "--out",
             ok.to_str().unwrap(),
         ],
@@ -195,7 +198,11 @@ fn exit_codes_0_1_and_3_are_what_the_readme_says() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    assert!(ok.join("summary.json").is_file());
+    let summary = std::fs::read_to_string(ok.join("summary.json")).expect("summary");
+    assert!(
+        summary.contains("\"seed\": 18446744073709551615"),
+        "a u64 seed in full"
+    );
 
     let full = d.join("full");
     // 16 blocks of 1 KiB (or 512 B): the trace is cut by the limit; SIGXFSZ ignored, so the
