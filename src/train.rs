@@ -271,13 +271,9 @@ pub fn run_policy(
         )));
     }
     let controller = load_policy(path, scenario)?;
-    let start = web_time::Instant::now();
     let mut sim = Simulation::new(scenario, kind);
     sim.replace_controller(controller);
-    sim.run();
-    let summary = crate::output::Summary::of(&sim, start.elapsed().as_secs_f64());
-    crate::output::write_run(&sim, &summary, out)
-        .with_context(|| format!("writing {}", out.display()))?;
+    let (sim, summary) = crate::batch::run_streaming(sim, out)?;
     let code = exit::runs_code([&sim]);
     Ok(RunOutcome { summary, code })
 }
