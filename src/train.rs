@@ -10,7 +10,6 @@ use crate::sim::Simulation;
 use crate::sim::controller::Controller;
 use crate::sim::controller::irl_pi::{IrlPi, Policy};
 use crate::sim::training::{IterationRecord, TrainingResult, TrainingSummary};
-use anyhow::Context;
 use egui::{Color32, Stroke};
 use egui_plot::{Corner, HLine, Legend, Line, LineStyle, Plot, PlotPoints, Points};
 use std::path::Path;
@@ -223,6 +222,7 @@ pub fn show_learning_curve(ui: &mut egui::Ui, records: &[IterationRecord], lqr: 
 /// Draw the learning curve off-screen into a PNG at `path` (needs a graphics adapter).
 #[cfg(not(target_arch = "wasm32"))]
 pub fn write_figure(result: &TrainingResult, path: &Path) -> anyhow::Result<()> {
+    use anyhow::Context;
     let gpu = crate::render::GpuContext::new_headless()?;
     let mut fig = crate::figures::FigureRenderer::new(&gpu);
     let lqr: Vec<(usize, f64)> = result
