@@ -3,12 +3,15 @@
 //! validation, live in the simulation core ([`crate::sim::config`]); they are re-exported here
 //! so callers name one module.
 
+#[cfg(test)]
+mod limits;
 mod load;
 mod set;
 #[cfg(test)]
 mod tests;
 
 pub use crate::sim::config::*;
+pub use load::MAX_SCENARIO_BYTES;
 pub use set::apply_set;
 
 /// The built-in default scenario (`assets/scenarios/paper.toml`).
