@@ -5,7 +5,7 @@
 use crate::sim::bellman::IrlWindow;
 use crate::sim::config::{BellmanScaling, NetSpec};
 use crate::sim::lifelong::Memory;
-use crate::sim::network::{Features, Hidden, RankOrder, TwoLayerNet, dot, hidden_transposed};
+use crate::sim::network::{Features, Hidden, RankOrder, TwoLayerNet, dot};
 use crate::sim::svd::SvdNoise;
 use nalgebra::DMatrix;
 use rand::Rng;
@@ -32,8 +32,6 @@ pub struct Critic {
     order_old: RankOrder,
     grad_phi: Vec<f64>,
     grad_phi_zero: Vec<f64>,
-    /// V̂ᵀ at this step's weights (the three hidden passes of a step share it).
-    vt: Vec<f64>,
 }
 
 impl Critic {
@@ -76,7 +74,6 @@ impl Critic {
             order_old: Vec::new(),
             grad_phi: vec![0.0; n_in],
             grad_phi_zero: vec![0.0; n_in],
-            vt: Vec::new(),
             net,
         }
     }
@@ -115,7 +112,6 @@ impl Critic {
 
     /// The centred gradient ∇_ζ V̂(ζ̄) − ∇_ζ V̂(ζ̄ with ζ = 0) (METHOD.md 1.4), so the learned
     /// correction vanishes at zero error. Also caches σ(V̂ᵀφ) for `learn`.
-    #[inline(always)]
     #[expect(
         clippy::too_many_arguments,
         reason = "the critic's inputs are the paper's named quantities; a struct would only rename them"
@@ -132,11 +128,10 @@ impl Critic {
     ) {
         // Only the error part of ∇_φ V̂ reaches ζ (∂φ/∂ζ is zero on the context and κ).
         let n_err = self.features.n_err();
-        self.net.transpose_v(&mut self.vt);
-        hidden_transposed(&self.vt, phi, &mut self.hidden_now);
+        self.net.hidden(phi, &mut self.hidden_now);
         self.net
             .input_gradient(&self.hidden_now, 0, &mut self.grad_phi[..n_err]);
-        hidden_transposed(&self.vt, phi_zero, &mut self.hidden_zero);
+        self.net.hidden(phi_zero, &mut self.hidden_zero);
         self.net
             .input_gradient(&self.hidden_zero, 0, &mut self.grad_phi_zero[..n_err]);
         let nz = self.features.n_z;
@@ -154,9 +149,7 @@ impl Critic {
     }
 
     /// Push (φ(t), h(t)) into the window and, once it spans T, take one Euler step of the
-    /// critic laws (Lemma 1 / Theorem 1). Needs `centred_gradient` called at the same φ and
-    /// weights first.
-    #[inline(always)]
+    /// critic laws (Lemma 1 / Theorem 1). Needs `centred_gradient` called at the same φ first.
     pub fn learn(&mut self, phi: &[f64], h: f64, noise: &SvdNoise, dt: f64, rng: &mut impl Rng) {
         self.window.push(phi, h);
         if !self.window.is_full() {
@@ -166,8 +159,8 @@ impl Critic {
         let n_in = self.net.n_in();
         let disc = self.window.discount;
         let s = self.scale;
-        // The weights are those `centred_gradient` transposed.
-        hidden_transposed(&self.vt, self.window.oldest_phi(), &mut self.hidden_old);
+        self.net
+            .hidden(self.window.oldest_phi(), &mut self.hidden_old);
         // Δσ̂ = e^(−γT) σ(V̂ᵀσ(ζ̄(t))) − σ(V̂ᵀσ(ζ̄(t − T))), and ε̂_B = p + Ŵᵀ Δσ̂.
         let w = self.net.w.as_slice();
         let mut eps = self.window.integral_reward();
