@@ -10,7 +10,6 @@ use crate::sim::Simulation;
 use crate::sim::controller::Controller;
 use crate::sim::controller::irl_pi::{IrlPi, Policy};
 use crate::sim::training::{IterationRecord, TrainingResult, TrainingSummary};
-use anyhow::Context;
 use egui::{Color32, Stroke};
 use egui_plot::{Corner, HLine, Legend, Line, LineStyle, Plot, PlotPoints, Points};
 use std::path::Path;
@@ -223,6 +222,7 @@ pub fn show_learning_curve(ui: &mut egui::Ui, records: &[IterationRecord], lqr: 
 /// Draw the learning curve off-screen into a PNG at `path` (needs a graphics adapter).
 #[cfg(not(target_arch = "wasm32"))]
 pub fn write_figure(result: &TrainingResult, path: &Path) -> anyhow::Result<()> {
+    use anyhow::Context;
     let gpu = crate::render::GpuContext::new_headless()?;
     let mut fig = crate::figures::FigureRenderer::new(&gpu);
     let lqr: Vec<(usize, f64)> = result
@@ -271,13 +271,9 @@ pub fn run_policy(
         )));
     }
     let controller = load_policy(path, scenario)?;
-    let start = web_time::Instant::now();
     let mut sim = Simulation::new(scenario, kind);
     sim.replace_controller(controller);
-    sim.run();
-    let summary = crate::output::Summary::of(&sim, start.elapsed().as_secs_f64());
-    crate::output::write_run(&sim, &summary, out)
-        .with_context(|| format!("writing {}", out.display()))?;
+    let (sim, summary) = crate::batch::run_streaming(sim, out)?;
     let code = exit::runs_code([&sim]);
     Ok(RunOutcome { summary, code })
 }
