@@ -39,7 +39,6 @@ impl Actor {
     }
 
     /// The learned command Ŵaᵀσ(V̂aᵀφ).
-    #[inline(always)]
     pub fn command(&mut self, phi: &[f64]) -> &[f64] {
         self.net.hidden(phi, &mut self.hidden);
         self.net.output(&self.hidden, &mut self.output);
@@ -50,7 +49,6 @@ impl Actor {
     /// u_e = learned output − target:
     /// Ŵa' = −β_w s/(1 + sᵀs) u_eᵀ − γ_w Ŵa,  V̂a' = −β_v k̄/(1 + ‖k̄‖²) − γ_v V̂a,
     /// k̄ = ∂E_a/∂V̂a = φ (Ā Ŵa u_e)ᵀ.
-    #[inline(always)]
     pub fn learn(
         &mut self,
         phi: &[f64],

@@ -112,7 +112,6 @@ impl Critic {
 
     /// The centred gradient ∇_ζ V̂(ζ̄) − ∇_ζ V̂(ζ̄ with ζ = 0) (METHOD.md 1.4), so the learned
     /// correction vanishes at zero error. Also caches σ(V̂ᵀφ) for `learn`.
-    #[inline(always)]
     #[expect(
         clippy::too_many_arguments,
         reason = "the critic's inputs are the paper's named quantities; a struct would only rename them"
@@ -151,7 +150,6 @@ impl Critic {
 
     /// Push (φ(t), h(t)) into the window and, once it spans T, take one Euler step of the
     /// critic laws (Lemma 1 / Theorem 1). Needs `centred_gradient` called at the same φ first.
-    #[inline(always)]
     pub fn learn(&mut self, phi: &[f64], h: f64, noise: &SvdNoise, dt: f64, rng: &mut impl Rng) {
         self.window.push(phi, h);
         if !self.window.is_full() {

@@ -33,7 +33,6 @@ pub mod plant;
 pub mod quadratic;
 pub mod reference;
 pub mod safety;
-pub mod simd;
 pub mod start;
 pub mod svd;
 pub mod trace;

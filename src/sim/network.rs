@@ -17,7 +17,7 @@ pub fn sigmoid(x: f64) -> f64 {
 /// Σ aᵢbᵢ in four interleaved partial sums: the additions pipeline instead of waiting on one
 /// another (a long dot product is otherwise one chain of dependent adds). Rounding is that of
 /// the four-way split, the same on every run.
-#[inline(always)]
+#[inline]
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
@@ -95,7 +95,6 @@ impl TwoLayerNet {
     }
 
     /// s = σ(V̂ᵀφ), σ' = s(1 − s).
-    #[inline(always)]
     pub fn hidden(&self, phi: &[f64], out: &mut Hidden) {
         let v = self.v.as_slice();
         match self.n_in() {
@@ -107,7 +106,6 @@ impl TwoLayerNet {
     }
 
     /// y = Ŵᵀs.
-    #[inline(always)]
     pub fn output(&self, hidden: &Hidden, out: &mut [f64]) {
         let cols = self.w.as_slice().chunks_exact(self.n_hidden());
         for (o, col) in out.iter_mut().zip(cols) {
@@ -117,7 +115,6 @@ impl TwoLayerNet {
 
     /// ∂y_j/∂φ = V̂ (σ' ⊙ Ŵ[:, j]) (exact chain rule through both layers), for the first
     /// `out.len()` inputs.
-    #[inline(always)]
     pub fn input_gradient(&self, hidden: &Hidden, j: usize, out: &mut [f64]) {
         let n = self.n_hidden();
         let (v, w) = (self.v.as_slice(), &self.w.as_slice()[j * n..(j + 1) * n]);
@@ -140,7 +137,6 @@ impl TwoLayerNet {
     /// sum's relative rounding error is below (count)·2⁻⁵³ ≈ 10⁻¹³ for these nets, so where this
     /// holds `norm()` ≤ radius too and a projection would do nothing; false says nothing (also
     /// for non-finite weights).
-    #[inline(always)]
     pub fn surely_within(&self, radius: f64) -> bool {
         let (v, w) = (self.v.as_slice(), self.w.as_slice());
         let count = (v.len() + w.len()) as f64;
@@ -308,7 +304,6 @@ impl Features {
 
     /// φ(ζ̄) into `phi`; the diagonal blocks of ∂φ/∂ζ into `jac_lin` (rows 0..n_z) and
     /// `jac_quad` (rows n_z..2n_z, `quadratic` only).
-    #[inline(always)]
     pub fn eval(
         &self,
         z: &[f64],
@@ -332,7 +327,6 @@ impl Features {
 
     /// φ(ζ̄ with ζ = 0) from `phi` = φ(ζ̄) at the same context and κ: only the error part is
     /// evaluated, the context and κ entries are the same.
-    #[inline(always)]
     pub fn eval_zero(
         &self,
         kappa: f64,
@@ -348,7 +342,6 @@ impl Features {
     }
 
     /// The error part of φ and its Jacobian blocks; the index where the context starts.
-    #[inline(always)]
     fn eval_errors(
         &self,
         z: &[f64],
@@ -391,7 +384,6 @@ impl Features {
     }
 
     /// ∇_ζ = (∂φ/∂ζ)ᵀ ∇_φ.
-    #[inline(always)]
     pub fn chain(&self, jac_lin: &[f64], jac_quad: &[f64], grad_phi: &[f64], out: &mut [f64]) {
         for i in 0..self.n_z {
             out[i] = jac_lin[i] * grad_phi[i];
@@ -440,7 +432,6 @@ pub fn modified_jacobian_diagonal(
 /// `order` (the caller's ranking from its previous call: any permutation, or empty) re-sorted
 /// by |a| descending, ties keeping their previous order: rank r of Ā's δ goes to entry
 /// `order[r].1`.
-#[inline(always)]
 pub fn rank_by_magnitude(a: &[f64], order: &mut RankOrder) {
     if order.len() != a.len() {
         order.clear();

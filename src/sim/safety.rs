@@ -31,7 +31,6 @@ impl LearningBounds {
     }
 
     /// Project an actor's weights onto its ball (nothing when off).
-    #[inline(always)]
     pub fn project_actor(&self, net: &mut TwoLayerNet) {
         if self.enabled {
             project(net, self.actor_radius);
@@ -39,7 +38,6 @@ impl LearningBounds {
     }
 
     /// Project a critic's weights onto its ball (nothing when off).
-    #[inline(always)]
     pub fn project_critic(&self, net: &mut TwoLayerNet) {
         if self.enabled {
             project(net, self.critic_radius);
@@ -67,7 +65,6 @@ pub fn step2_safety_term(
 }
 
 /// Euclidean projection of all weights [V̂, Ŵ] onto the ball ‖·‖_F ≤ radius.
-#[inline(always)]
 pub fn project(net: &mut TwoLayerNet, radius: f64) {
     if net.surely_within(radius) {
         return;

@@ -13,7 +13,6 @@ use crate::sim::critic::Critic;
 use crate::sim::network::Features;
 use crate::sim::reference::RefPose;
 use crate::sim::safety::{Step1Barrier, step2_safety_term};
-use crate::sim::simd;
 use crate::sim::svd::SvdNoise;
 use nalgebra::Vector2;
 use rand::Rng;
@@ -43,7 +42,6 @@ impl StepScratch {
         }
     }
 
-    #[inline(always)]
     fn features(&mut self, f: &Features, z: &[f64], ctx: &[f64], kappa: f64) {
         f.eval(
             z,
@@ -63,7 +61,6 @@ impl StepScratch {
     }
 
     /// The critic's centred ∇V̂ at this step's features.
-    #[inline(always)]
     fn value_gradient(&mut self, critic: &mut Critic) {
         let n = critic.features.n_z;
         critic.centred_gradient(
@@ -216,7 +213,6 @@ impl Proposed {
     }
 
     /// Step 1 (eq. 13): the errors, the barrier, and α̂'s nominal, learned and safety parts.
-    #[inline(always)]
     fn step1(
         &mut self,
         q: &nalgebra::Vector3<f64>,
@@ -265,15 +261,7 @@ impl Proposed {
         n + l + s
     }
 
-    /// One control step (`step_kernels`), compiled for the widest vector unit the CPU has
-    /// (`simd::dispatch`: the same bits on every path).
     pub fn step(&mut self, inp: &StepInput, rng: &mut impl Rng) -> Command {
-        simd::dispatch(|| self.step_kernels(inp, rng))
-    }
-
-    /// The step's commands, costs and learning (eq. 13, 24, Lemma 1, Theorem 1).
-    #[inline(always)]
-    fn step_kernels(&mut self, inp: &StepInput, rng: &mut impl Rng) -> Command {
         // ---- Step 1: the virtual control α̂ (eq. 13).
         let (st1, b1, [alpha_nominal, alpha_learned, alpha_safety]) =
             self.step1(&inp.q, inp.reference, inp.kappa1);
