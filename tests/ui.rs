@@ -137,9 +137,12 @@ fn the_no_barrier_ablation_keeps_lambda_zero_under_the_slider() {
 
 #[test]
 fn switch_to_task_2_changes_the_reference_from_the_next_step() {
-    // Task 2 made a figure eight so the two references differ everywhere.
+    // Task 2 made a figure eight so the two references differ everywhere after the switch. It
+    // passes near the circle's point at t = 1 s: a figure eight 2.75 m away, blended in over
+    // 1 s, drives ‖ζ2‖/κ2 past the divergence bound (10) at t = 2.09 s, and a diverged run
+    // takes no more edits.
     let sets = [
-        r#"tasks.1.reference={kind="lemniscate",center=[-0.14,4.5],amplitude=2.5,angular_rate=0.2,phase=0.0}"#,
+        r#"tasks.1.reference={kind="lemniscate",center=[-0.14,1.495],amplitude=2.5,angular_rate=0.2,phase=0.59}"#,
     ];
     let mut app = App::new(paper(&sets), ControllerKind::Proposed);
     app.run.step_n(1000);
