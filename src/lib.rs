@@ -15,7 +15,8 @@
 //! - [`render`], [`figures`]: the wgpu scene and the paper's figures (views only read).
 //! - [`app`]: the winit runner around the UI, on a platform `Host`: `native` (the window) or
 //!   `web` (the wasm entry point, the page's canvas); [`share`]: the scenario as a URL fragment.
-//! - [`ui`]: the interactive simulator's state and egui panels (window, browser, UI tests).
+//! - [`ui`]: the interactive simulator's state and egui panels (window, browser, UI tests);
+//!   [`lesson`]: guided lessons (a preset, text and a live check) for teaching with it.
 #![expect(
     clippy::needless_range_loop,
     reason = "numeric kernels index several arrays with one loop variable; iterator chains would hide that"
@@ -27,6 +28,7 @@ pub mod exit;
 pub mod figures;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod headless;
+pub mod lesson;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod native;
 pub mod output;

@@ -38,9 +38,12 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Open the interactive simulator (the default): live scene, tuning panels, task switches
-    /// and plots. Keys: space play/pause, . one step, r reset, 1-9 switch task.
+    /// Open the interactive simulator (the default): live scene, tuning panels, task switches,
+    /// plots, lessons. Keys: space play/pause, . one step, r reset, 1-9 switch task, k kick the
+    /// robot; drag the robot to push it.
     Gui(GuiArgs),
+    /// List the built-in lessons (number, title, one line); open one with `gui --lesson N`.
+    Lessons,
     /// Print a built-in scenario as TOML (copy it, edit it, pass it to --scenario).
     Scenario {
         /// Which built-in scenario: paper, paper-literal or forgetting.
@@ -70,6 +73,10 @@ enum Command {
 struct GuiArgs {
     #[command(flatten)]
     input: ScenarioArgs,
+    /// Open a lesson: a built-in's number (`safe-lirl lessons` lists them) or a lesson TOML
+    /// file. Its preset (scenario, controller, ghost, speed) replaces those options.
+    #[arg(long, value_name = "N|FILE")]
+    lesson: Option<String>,
     /// Controller (default: the scenario's).
     #[arg(long)]
     controller: Option<ControllerArg>,
@@ -339,6 +346,11 @@ fn render(args: &RenderArgs) -> Result<u8, Failure> {
 }
 
 fn gui(args: &GuiArgs) -> Result<u8, Failure> {
+    let lesson = args
+        .lesson
+        .as_deref()
+        .map(safe_lirl::lesson::load)
+        .transpose()?;
     let scenario = load(&args.input)?;
     let kind = kind_or_default(args.controller, &scenario);
     let mut app = ui::App::new(scenario, kind);
@@ -346,6 +358,10 @@ fn gui(args: &GuiArgs) -> Result<u8, Failure> {
     match args.speed {
         Speed::Factor(v) => app.run.set_speed(v),
         Speed::Max => app.run.set_max_speed(true),
+    }
+    if let Some(l) = lesson {
+        let number = args.lesson.as_deref().and_then(|n| n.parse().ok());
+        app.open_lesson(l, number)?;
     }
     // A benchmark, or a start past the duration, runs on past the scenario's end.
     if args.exit_after.is_some()
@@ -378,6 +394,10 @@ fn main() -> ExitCode {
         },
     };
     let result = match cli.command {
+        Some(Command::Lessons) => {
+            print!("{}", safe_lirl::lesson::listing());
+            Ok(0)
+        }
         Some(Command::Scenario { name }) => print_scenario(&name),
         Some(Command::Run(args)) => run(&args),
         Some(Command::Train(args)) => train_cmd::train(&args),

@@ -195,8 +195,17 @@ fn bad_recorded_edits_are_refused() {
                 set: None,
                 value: Some(1.0),
                 switch_task: None,
+                push: None,
             }],
             &["edits[0]", "either"],
+        ),
+        (
+            vec![LiveEdit::push(3, [0.9, 0.9])],
+            &["edits[0].push", "at most 1 m"],
+        ),
+        (
+            vec![LiveEdit::push(3, [f64::NAN, 0.0])],
+            &["edits[0].push[0]", "finite"],
         ),
     ] {
         s.edits = edits;

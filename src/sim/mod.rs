@@ -36,6 +36,7 @@ pub mod start;
 pub mod svd;
 pub mod trace;
 pub mod training;
+pub mod value;
 
 use crate::sim::config::{
     ControllerKind, EditAction, LiveEdit, OnViolation, Scenario, ScenarioError,
@@ -269,8 +270,54 @@ impl Simulation {
                     )));
                 }
             }
+            EditAction::Push(d) => self.push(d)?,
         }
         self.edits.push(now);
+        Ok(())
+    }
+
+    /// ‖ζ1‖/κ1 now (at this step boundary) if the robot's position were moved by `d` (m, world
+    /// frame): the margin a push would leave (eq. 3; 1 is the tube wall).
+    pub fn margin_after_push(&self, d: [f64; 2]) -> f64 {
+        let t = self.time();
+        let mut q = self.robot.q;
+        q.x += d[0];
+        q.y += d[1];
+        let r = self.schedule.pose(t);
+        let z = controller::NominalLaw {
+            model: self.scenario.method.error_model,
+            look_ahead_distance: self.scenario.method.look_ahead_distance,
+            gains: self.scenario.nominal.clone(),
+        }
+        .step1(&q, &r);
+        let norm = z.z().iter().map(|x| x * x).sum::<f64>().sqrt();
+        norm / self.tube1.kappa(t)
+    }
+
+    /// Push the robot's position by `d` (a live edit): refused if the run is over or the push
+    /// would put ‖ζ1‖ at or beyond κ1 (a push shows the barrier at work; it does not break it).
+    fn push(&mut self, d: [f64; 2]) -> Result<(), ScenarioError> {
+        if self.status != Status::Running {
+            return Err(ScenarioError("push: the run is over".into()));
+        }
+        let len = d[0].hypot(d[1]);
+        if !len.is_finite() || len > config::MAX_PUSH {
+            return Err(ScenarioError(format!(
+                "push = [{}, {}]: must be finite and at most {} m long",
+                d[0],
+                d[1],
+                config::MAX_PUSH
+            )));
+        }
+        let margin = self.margin_after_push(d);
+        if margin >= 1.0 {
+            return Err(ScenarioError(format!(
+                "push = [{:.3}, {:.3}]: would leave the tube (‖ζ1‖/κ1 = {margin:.3})",
+                d[0], d[1]
+            )));
+        }
+        self.robot.q.x += d[0];
+        self.robot.q.y += d[1];
         Ok(())
     }
 

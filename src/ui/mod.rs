@@ -13,12 +13,17 @@
 //! Rooms: [`run`] (the run state), [`panels`] (what the panels draw), [`scene_view`] (the wgpu
 //! scene as an egui texture).
 
+pub mod anchors;
 pub mod learning;
+pub mod lessons;
 pub mod panels;
+pub mod picker;
+pub mod push;
 pub mod run;
 pub mod safety_view;
 pub mod scene_view;
 pub mod tasks;
+pub mod value_view;
 
 pub use run::RunState;
 
@@ -79,6 +84,22 @@ pub struct ViewState {
     pub plots: panels::PlotChoice,
     /// The Learning panel's training run and policy file.
     pub learning: learning::LearningState,
+    /// The lesson being taught and its check's feedback.
+    pub lesson: lessons::LessonState,
+    /// The panels a lesson just asked to show open (the rest fold), for one frame.
+    pub open_panels: Option<Vec<crate::lesson::Panel>>,
+    /// The value panel's heat maps.
+    pub value: value_view::ValueState,
+    /// The critics' distances to their task anchors over time.
+    pub anchors: anchors::AnchorHistory,
+    /// A push drag of the robot in progress.
+    pub push: push::PushState,
+    /// The scenario picker's file field.
+    pub picker: picker::PickerState,
+    /// The camera of the last scene drawn (for pointer hit tests on the scene).
+    pub last_camera: Option<crate::render::Camera>,
+    /// The plot panel's last layout: each plot cell's width and its title's width (points).
+    pub plot_layout: Vec<(f32, f32)>,
     /// The static part of the scene for a view aspect and a run generation.
     run_scene: Option<(f32, u64, RunScene)>,
 }
@@ -112,9 +133,27 @@ impl App {
                 adapter: None,
                 plots: panels::PlotChoice::default(),
                 learning: learning::LearningState::default(),
+                lesson: lessons::LessonState::default(),
+                open_panels: None,
+                value: value_view::ValueState::default(),
+                anchors: anchors::AnchorHistory::default(),
+                push: push::PushState::default(),
+                picker: picker::PickerState::default(),
+                last_camera: None,
+                plot_layout: Vec::new(),
                 run_scene: None,
             },
         }
+    }
+
+    /// Put a new run in place of the current one (a lesson, a picked scenario): the views'
+    /// caches of the old run are dropped.
+    pub fn replace_run(&mut self, run: RunState) {
+        self.run = run;
+        self.view.run_scene = None;
+        self.view.value = value_view::ValueState::default();
+        self.view.anchors = anchors::AnchorHistory::default();
+        self.view.push = push::PushState::default();
     }
 
     /// Reset the run with the draft ([`RunState::reset`]); the notice says how it went.
@@ -196,12 +235,15 @@ impl App {
         {
             scene.camera = crate::render::Camera::following(robot.position(), 2.0);
         }
+        self.view.last_camera = Some(scene.camera);
         scene
     }
 
     /// Draw the whole UI (panels, scene view, plots) and handle keyboard shortcuts.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         panels::shortcuts(self, ui.ctx());
+        self.update_lesson();
+        self.view.anchors.record(&self.run);
         panels::show(self, ui);
     }
 

@@ -11,12 +11,15 @@ use egui::{Color32, RichText};
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlotChoice {
     pub shown: Vec<(Figure, bool)>,
+    /// In a narrow window: the one plot shown (an index into the shown plots).
+    pub single: usize,
 }
 
 impl Default for PlotChoice {
     fn default() -> Self {
         PlotChoice {
             shown: LIVE_FIGURES.iter().map(|f| (*f, true)).collect(),
+            single: 0,
         }
     }
 }
@@ -32,13 +35,13 @@ pub const LIVE_FIGURES: [Figure; 7] = [
     Figure::WeightNorms,
 ];
 
-/// Keyboard: space play/pause, `.` one step, `r` reset, 1-9 switch task (unless a text field
-/// has the keyboard).
+/// Keyboard: space play/pause, `.` one step, `r` reset, 1-9 switch task, `k` a random kick
+/// of the robot (unless a text field has the keyboard).
 pub fn shortcuts(app: &mut App, ctx: &egui::Context) {
     if ctx.egui_wants_keyboard_input() {
         return;
     }
-    let (space, dot, r, digit) = ctx.input(|i| {
+    let (space, dot, r, digit, kick) = ctx.input(|i| {
         let digit = [
             egui::Key::Num1,
             egui::Key::Num2,
@@ -57,8 +60,12 @@ pub fn shortcuts(app: &mut App, ctx: &egui::Context) {
             i.key_pressed(egui::Key::Period),
             i.key_pressed(egui::Key::R),
             digit,
+            i.key_pressed(egui::Key::K),
         )
     });
+    if kick {
+        app.kick_robot();
+    }
     if space {
         app.run.set_playing(!app.run.playing());
     }
@@ -78,32 +85,65 @@ pub fn shortcuts(app: &mut App, ctx: &egui::Context) {
 
 /// Lay out every panel.
 pub fn show(app: &mut App, ui: &mut egui::Ui) {
+    use super::lessons::forced_open;
+    use crate::lesson::Panel;
     egui::Panel::top("status").show(ui, |ui| status_bar(app, ui));
+    // A lesson just opened: its panels open, the others fold (this frame only).
+    let open = |app: &App, p: Panel| forced_open(app, p);
+    let (o_run, o_read, o_safe, o_value, o_anchor, o_tune, o_tasks) = (
+        open(app, Panel::Run),
+        open(app, Panel::Readouts),
+        open(app, Panel::Safety),
+        open(app, Panel::Value),
+        open(app, Panel::Anchors),
+        open(app, Panel::Tuning),
+        open(app, Panel::Tasks),
+    );
+    let fold = app.view.open_panels.as_ref().map(|_| false);
+    app.view.open_panels = None;
     egui::Panel::left("controls")
         .resizable(true)
         .default_size(330.0)
         .show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
+                egui::CollapsingHeader::new("Lesson")
+                    .default_open(true)
+                    .show(ui, |ui| super::lessons::panel(app, ui));
                 egui::CollapsingHeader::new("Run")
                     .default_open(true)
+                    .open(o_run)
                     .show(ui, |ui| run_panel(app, ui));
                 egui::CollapsingHeader::new("Readouts")
                     .default_open(true)
+                    .open(o_read)
                     .show(ui, |ui| readouts(app, ui));
                 egui::CollapsingHeader::new("Safe under learning")
                     .default_open(false)
+                    .open(o_safe)
                     .show(ui, |ui| super::safety_view::show(app, ui));
+                egui::CollapsingHeader::new("Value V (critics)")
+                    .default_open(false)
+                    .open(o_value)
+                    .show(ui, |ui| super::value_view::panel(app, ui));
+                egui::CollapsingHeader::new("Anchors (lifelong learning)")
+                    .default_open(false)
+                    .open(o_anchor)
+                    .show(ui, |ui| super::anchors::panel(app, ui));
                 egui::CollapsingHeader::new("Tuning (live)")
                     .default_open(true)
+                    .open(o_tune)
                     .show(ui, |ui| tuning_panel(app, ui));
                 egui::CollapsingHeader::new("Tasks")
                     .default_open(true)
+                    .open(o_tasks)
                     .show(ui, |ui| super::tasks::tasks_panel(app, ui));
                 egui::CollapsingHeader::new("Learning (irl-pi)")
                     .default_open(false)
+                    .open(fold)
                     .show(ui, |ui| super::learning::panel(app, ui));
                 egui::CollapsingHeader::new("Export")
                     .default_open(false)
+                    .open(fold)
                     .show(ui, |ui| export_panel(app, ui));
             });
         });
@@ -179,6 +219,7 @@ fn controller_combo(ui: &mut egui::Ui, id: &str, current: &mut Option<super::Con
 }
 
 fn run_panel(app: &mut App, ui: &mut egui::Ui) {
+    super::picker::show(app, ui);
     ui.horizontal(|ui| {
         let label = if app.run.playing() { "Pause" } else { "Play" };
         if ui
@@ -501,16 +542,57 @@ fn plots_panel(app: &mut App, ui: &mut egui::Ui) {
         )
         .small(),
     );
-    let cols = shown.len().min(4);
-    let rows = shown.len().div_ceil(cols);
     let area = ui.available_rect_before_wrap();
     let gap = 8.0;
+    // As many columns as keep every title on one line (at most 4); when even two columns
+    // would wrap a title, one plot at a time with a chooser (a narrow window, a phone).
+    let title_w: Vec<(Figure, f32)> = shown
+        .iter()
+        .map(|f| {
+            let font = egui::TextStyle::Body.resolve(ui.style());
+            let w = ui.fonts_mut(|fo| {
+                fo.layout_no_wrap(f.title().to_string(), font, Color32::WHITE)
+                    .size()
+                    .x
+            });
+            (*f, w + 12.0)
+        })
+        .collect();
+    let fits = |cols: usize| {
+        let w = (area.width() - gap * (cols as f32 - 1.0)) / cols as f32;
+        title_w.iter().all(|(_, t)| *t <= w)
+    };
+    let cols = (1..=shown.len().min(4))
+        .rev()
+        .find(|c| fits(*c))
+        .unwrap_or(1);
+    let shown = if cols == 1 && shown.len() > 1 {
+        let mut pick = app.view.plots.single.min(shown.len() - 1);
+        ui.horizontal_wrapped(|ui| {
+            ui.label("Plot:");
+            for (i, fig) in shown.iter().enumerate() {
+                ui.selectable_value(&mut pick, i, fig.short_name());
+            }
+        });
+        app.view.plots.single = pick;
+        vec![shown[pick]]
+    } else {
+        shown
+    };
+    let area = ui.available_rect_before_wrap();
+    let rows = shown.len().div_ceil(cols);
     let w = ((area.width() - gap * (cols as f32 - 1.0)) / cols as f32).max(60.0);
     let h = ((area.height() - gap * (rows as f32 - 1.0)) / rows as f32).max(60.0);
+    app.view.plot_layout.clear();
     for (i, fig) in shown.iter().enumerate() {
         let (r, c) = (i / cols, i % cols);
         let min = area.min + egui::vec2(c as f32 * (w + gap), r as f32 * (h + gap));
         let cell = egui::Rect::from_min_size(min, egui::vec2(w, h));
+        let title = title_w
+            .iter()
+            .find(|(f, _)| f == fig)
+            .map_or(0.0, |(_, t)| *t);
+        app.view.plot_layout.push((w, title));
         ui.scope_builder(egui::UiBuilder::new().max_rect(cell), |ui| {
             figures::show_figure_compact(ui, *fig, &traces);
         });
@@ -528,7 +610,10 @@ fn scene_panel(app: &mut App, ui: &mut egui::Ui) {
     app.view.scene_size_px = px;
     match app.view.scene_texture {
         Some((id, _)) => {
-            ui.add(egui::Image::new(egui::load::SizedTexture::new(id, size)));
+            let image = egui::Image::new(egui::load::SizedTexture::new(id, size))
+                .sense(egui::Sense::click_and_drag());
+            let response = ui.add(image);
+            super::push::scene_input(app, ui, &response);
         }
         None => {
             ui.centered_and_justified(|ui| {

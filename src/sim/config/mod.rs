@@ -149,7 +149,8 @@ pub struct Scenario {
 }
 
 /// One live edit, applied at a step boundary before step `step` is computed: either
-/// `set` + `value` (a key of [`LIVE_TUNABLES`]) or `switch_task`.
+/// `set` + `value` (a key of [`LIVE_TUNABLES`]), `switch_task`, or `push` (a shove of the
+/// robot's position, [dx, dy] in metres in the world frame, that must keep ‖ζ1‖ < κ1).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LiveEdit {
@@ -160,7 +161,14 @@ pub struct LiveEdit {
     pub value: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub switch_task: Option<usize>,
+    /// A push of the robot's position [dx, dy] (m, world frame), at most [`MAX_PUSH`] long.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub push: Option<[f64; 2]>,
 }
+
+/// The longest push a live edit may give the robot (m); the run also refuses one that would
+/// put ‖ζ1‖ at or beyond κ1.
+pub const MAX_PUSH: f64 = 1.0;
 
 /// What a [`LiveEdit`] does.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -169,16 +177,19 @@ pub enum EditAction<'a> {
     Set(&'a str, f64),
     /// Switch to a task now.
     SwitchTask(usize),
+    /// Push the robot's position by [dx, dy] (m, world frame).
+    Push([f64; 2]),
 }
 
 impl LiveEdit {
     /// Its action, or why it is malformed (neither or both kinds given).
     pub fn action(&self) -> Result<EditAction<'_>, ScenarioError> {
-        match (&self.set, self.value, self.switch_task) {
-            (Some(key), Some(value), None) => Ok(EditAction::Set(key, value)),
-            (None, None, Some(task)) => Ok(EditAction::SwitchTask(task)),
+        match (&self.set, self.value, self.switch_task, self.push) {
+            (Some(key), Some(value), None, None) => Ok(EditAction::Set(key, value)),
+            (None, None, Some(task), None) => Ok(EditAction::SwitchTask(task)),
+            (None, None, None, Some(d)) => Ok(EditAction::Push(d)),
             _ => Err(ScenarioError(
-                "a live edit is either `set` and `value`, or `switch_task`".into(),
+                "a live edit is either `set` and `value`, `switch_task`, or `push`".into(),
             )),
         }
     }
@@ -190,6 +201,7 @@ impl LiveEdit {
             set: Some(key.to_string()),
             value: Some(value),
             switch_task: None,
+            push: None,
         }
     }
 
@@ -200,6 +212,18 @@ impl LiveEdit {
             set: None,
             value: None,
             switch_task: Some(task),
+            push: None,
+        }
+    }
+
+    /// Push the robot's position by `d` = [dx, dy] (m, world frame) at `step`.
+    pub fn push(step: usize, d: [f64; 2]) -> LiveEdit {
+        LiveEdit {
+            step,
+            set: None,
+            value: None,
+            switch_task: None,
+            push: Some(d),
         }
     }
 }
@@ -278,9 +302,26 @@ impl Scenario {
                         &format!("must name a task 0..{}", self.tasks.len()),
                     ));
                 }
+                Ok(EditAction::Push(d)) => {
+                    for (j, x) in d.iter().enumerate() {
+                        if !x.is_finite() {
+                            return Err(err(&format!("{f}.push[{j}]"), x, "must be finite"));
+                        }
+                    }
+                    let len = d[0].hypot(d[1]);
+                    if len > MAX_PUSH {
+                        return Err(err(
+                            &format!("{f}.push"),
+                            format!("[{}, {}]", d[0], d[1]),
+                            &format!(
+                                "a push is at most {MAX_PUSH} m long (this one is {len:.3} m)"
+                            ),
+                        ));
+                    }
+                }
                 Err(_) => {
                     return Err(ScenarioError(format!(
-                        "field `{f}`: give either `set` and `value`, or `switch_task`"
+                        "field `{f}`: give either `set` and `value`, `switch_task`, or `push`"
                     )));
                 }
             }

@@ -229,13 +229,7 @@ impl Proposed {
             self.clamp_ratio,
         );
         let alpha_safety = b1.safety_term(self.lambda[0], self.r[0]);
-        let (sp, cp) = r.psi.sin_cos();
-        let ctx1 = [
-            r.jet.p.x / self.position_scale,
-            r.jet.p.y / self.position_scale,
-            sp,
-            cp,
-        ];
+        let ctx1 = self.step1_context(r);
         let n_ctx = self.critic1.features.n_ctx;
         self.s1
             .features(&self.critic1.features, z1, &ctx1[..n_ctx], kappa1);
@@ -248,6 +242,18 @@ impl Proposed {
             b1,
             [st1.alpha_ff + st1.alpha_fb, alpha_learned, alpha_safety],
         )
+    }
+
+    /// The context the step-1 networks read beside ζ1 (METHOD.md 1.4): the reference position
+    /// over `position_scale` and sin, cos ψ_r (the critic uses the first `n_ctx`).
+    pub fn step1_context(&self, r: &RefPose) -> [f64; 4] {
+        let (sp, cp) = r.psi.sin_cos();
+        [
+            r.jet.p.x / self.position_scale,
+            r.jet.p.y / self.position_scale,
+            sp,
+            cp,
+        ]
     }
 
     /// α̂ now, learning nothing.

@@ -1,0 +1,300 @@
+//! Lessons: a preset (scenario, controller, ghost, speed, visible panels) with a few lines of
+//! text (what to do, what to watch) and a check the simulator evaluates live, whose feedback
+//! says when the moment came ("the ghost left the tube at t = 14.13 s"). A lesson is a TOML
+//! file beside the scenarios (`assets/lessons/*.toml` are the built-ins), validated like a
+//! scenario: an unknown or bad field is one line naming it.
+//!
+//! Rooms: this file (the format, its validation, the built-ins), [`check`] (evaluating a check
+//! against the running simulations).
+
+pub mod check;
+
+use crate::scenario::{self, ControllerKind, LIVE_TUNABLES, Scenario, ScenarioError};
+use serde::Deserialize;
+
+pub use check::{Check, Fired, RunChoice};
+
+/// The built-in lessons, in teaching order: file name and TOML text.
+pub const BUILTINS: [(&str, &str); 6] = [
+    ("1-tube", include_str!("../../assets/lessons/1-tube.toml")),
+    (
+        "2-no-barrier",
+        include_str!("../../assets/lessons/2-no-barrier.toml"),
+    ),
+    (
+        "3-lambda",
+        include_str!("../../assets/lessons/3-lambda.toml"),
+    ),
+    (
+        "4-critic",
+        include_str!("../../assets/lessons/4-critic.toml"),
+    ),
+    (
+        "5-forgetting",
+        include_str!("../../assets/lessons/5-forgetting.toml"),
+    ),
+    ("6-lit", include_str!("../../assets/lessons/6-lit.toml")),
+];
+
+/// A panel of the window a lesson may open (the others are folded).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Panel {
+    /// The Run panel (play, speed, controller, ghost, scenario picker).
+    Run,
+    /// Margins, violations and the control parts.
+    Readouts,
+    /// "Safe under learning": learned ω against the nominal feedback.
+    Safety,
+    /// The live tuning sliders (λ, γ, rates, tubes).
+    Tuning,
+    /// Task switches, schedule and anchors.
+    Tasks,
+    /// The critic's value V̂ over the error plane.
+    Value,
+    /// Each critic's distance to its stored task anchors over time.
+    Anchors,
+}
+
+impl Panel {
+    /// Every panel, in the order the window stacks them.
+    pub const ALL: [Panel; 7] = [
+        Panel::Run,
+        Panel::Readouts,
+        Panel::Safety,
+        Panel::Tuning,
+        Panel::Tasks,
+        Panel::Value,
+        Panel::Anchors,
+    ];
+}
+
+/// What a lesson starts from.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Preset {
+    /// A built-in scenario name or a scenario file.
+    pub scenario: String,
+    /// `--set KEY=VALUE` overrides on it.
+    #[serde(default)]
+    pub set: Vec<String>,
+    /// The main run's controller.
+    pub controller: ControllerKind,
+    /// A second controller beside it, drawn as the ghost.
+    #[serde(default)]
+    pub ghost: Option<ControllerKind>,
+    /// Simulated seconds per wall second.
+    #[serde(default = "one")]
+    pub speed: f64,
+    /// The panels shown open (the rest folded).
+    #[serde(default)]
+    pub panels: Vec<Panel>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// A lesson file.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Lesson {
+    /// A short title.
+    pub title: String,
+    /// One line for `safe-lirl lessons`.
+    pub summary: String,
+    /// What to do (a few plain lines).
+    #[serde(rename = "do")]
+    pub todo: String,
+    /// What to watch.
+    pub watch: String,
+    pub preset: Preset,
+    /// Evaluated live; its message is the feedback when it fires.
+    pub check: Check,
+}
+
+fn field(field: &str, value: impl std::fmt::Display, allowed: &str) -> ScenarioError {
+    ScenarioError(format!("lesson field `{field}` = {value}: {allowed}"))
+}
+
+impl Lesson {
+    /// Parse and validate a lesson's TOML text (its preset scenario must load too).
+    pub fn from_toml_str(text: &str) -> Result<Lesson, ScenarioError> {
+        let doc: toml::Table = text.parse::<toml::Table>().map_err(|e| {
+            ScenarioError(format!(
+                "malformed lesson TOML: {}",
+                e.to_string().lines().next().unwrap_or("")
+            ))
+        })?;
+        let lesson: Lesson =
+            serde_path_to_error::deserialize(toml::Value::Table(doc)).map_err(|e| {
+                let path = e.path().to_string();
+                let inner = e.into_inner().to_string();
+                let inner = inner.lines().next().unwrap_or("").trim().to_string();
+                if path == "." || path.is_empty() {
+                    ScenarioError(format!("lesson: {inner}"))
+                } else {
+                    ScenarioError(format!("lesson field `{path}`: {inner}"))
+                }
+            })?;
+        lesson.validate()?;
+        Ok(lesson)
+    }
+
+    /// Read a lesson file.
+    pub fn from_file(path: &std::path::Path) -> Result<Lesson, ScenarioError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ScenarioError(format!("cannot read lesson `{}`: {e}", path.display())))?;
+        Lesson::from_toml_str(&text)
+    }
+
+    /// The preset's scenario, validated (an error names the lesson's field).
+    pub fn scenario(&self) -> Result<Scenario, ScenarioError> {
+        scenario::load(&self.preset.scenario, &self.preset.set)
+            .map_err(|e| ScenarioError(format!("lesson field `preset`: {e}")))
+    }
+
+    /// Every field beyond its type, first problem first.
+    fn validate(&self) -> Result<(), ScenarioError> {
+        for (name, text) in [
+            ("title", &self.title),
+            ("summary", &self.summary),
+            ("do", &self.todo),
+            ("watch", &self.watch),
+        ] {
+            if text.trim().is_empty() {
+                return Err(field(name, "\"\"", "must not be empty"));
+            }
+        }
+        if self.summary.lines().count() > 1 {
+            return Err(field("summary", "(several lines)", "must be one line"));
+        }
+        let (lo, hi) = crate::ui::SPEED_RANGE;
+        if !(lo..=hi).contains(&self.preset.speed) {
+            return Err(field(
+                "preset.speed",
+                self.preset.speed,
+                &format!("must be {lo} to {hi}"),
+            ));
+        }
+        let s = self.scenario()?;
+        let has_ghost = self.preset.ghost.is_some();
+        match &self.check {
+            Check::Violation { run, .. } | Check::Margin { run, .. }
+                if *run == RunChoice::Ghost && !has_ghost =>
+            {
+                return Err(field(
+                    "check.run",
+                    "\"ghost\"",
+                    "the preset has no ghost (set preset.ghost)",
+                ));
+            }
+            Check::Margin { threshold, .. } if !(*threshold > 0.0 && *threshold <= 2.0) => {
+                return Err(field("check.threshold", threshold, "must be in (0, 2]"));
+            }
+            Check::Edit { key, .. } if !LIVE_TUNABLES.iter().any(|t| t.key == key) => {
+                return Err(field(
+                    "check.key",
+                    format!("\"{key}\""),
+                    "must be a live-tunable key (the tuning panel's)",
+                ));
+            }
+            Check::Time { at, .. } if !(*at > 0.0 && *at <= s.duration) => {
+                return Err(field(
+                    "check.at",
+                    at,
+                    &format!("must be in (0, {}] (the preset's duration)", s.duration),
+                ));
+            }
+            _ => {}
+        }
+        check::validate_message(self.check.message(), has_ghost)
+    }
+}
+
+/// A lesson by number (1-based, built-in) or a lesson file's path.
+pub fn load(number_or_path: &str) -> Result<Lesson, ScenarioError> {
+    if let Ok(n) = number_or_path.parse::<usize>() {
+        return builtin(n);
+    }
+    if let Some((_, text)) = BUILTINS.iter().find(|(name, _)| *name == number_or_path) {
+        return Lesson::from_toml_str(text);
+    }
+    Lesson::from_file(std::path::Path::new(number_or_path))
+}
+
+/// Built-in lesson `n` (1-based).
+pub fn builtin(n: usize) -> Result<Lesson, ScenarioError> {
+    match n.checked_sub(1).and_then(|i| BUILTINS.get(i)) {
+        Some((_, text)) => Lesson::from_toml_str(text),
+        None => Err(ScenarioError(format!(
+            "lesson `{n}`: must be 1 to {} or a lesson file",
+            BUILTINS.len()
+        ))),
+    }
+}
+
+/// Every built-in lesson, parsed (they are tested to parse).
+pub fn builtins() -> Vec<Lesson> {
+    BUILTINS
+        .iter()
+        .filter_map(|(_, text)| Lesson::from_toml_str(text).ok())
+        .collect()
+}
+
+/// The `safe-lirl lessons` listing: number, title and one line each.
+pub fn listing() -> String {
+    let mut out = String::new();
+    for (i, l) in builtins().iter().enumerate() {
+        out.push_str(&format!("{}. {} — {}\n", i + 1, l.title, l.summary));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_builtin_lesson_parses_and_loads_its_preset() {
+        for (name, text) in BUILTINS {
+            let l = Lesson::from_toml_str(text).unwrap_or_else(|e| panic!("{name}: {e}"));
+            l.scenario().unwrap_or_else(|e| panic!("{name}: {e}"));
+        }
+        assert_eq!(builtins().len(), 6);
+        assert_eq!(listing().lines().count(), 6);
+        assert!(listing().starts_with("1. "));
+    }
+
+    #[test]
+    fn a_bad_field_is_one_line_naming_it() {
+        let good = BUILTINS[1].1;
+        for (from, to, needle) in [
+            ("speed = ", "sped = ", "sped"),
+            (
+                "ghost = \"no-barrier\"",
+                "ghost = \"magic\"",
+                "preset.ghost",
+            ),
+            ("kind = \"violation\"", "kind = \"explode\"", "check"),
+            ("run = \"ghost\"", "run = \"both\"", "check"),
+            ("scenario = \"paper\"", "scenario = \"nope.toml\"", "preset"),
+            ("bounds.enabled=false", "step1.lambda=-1", "step1.lambda"),
+            ("{t}", "{when}", "{when}"),
+            ("title = ", "titel = ", "titel"),
+        ] {
+            assert!(good.contains(from), "{from}");
+            let bad = good.replacen(from, to, 1);
+            let e = Lesson::from_toml_str(&bad).unwrap_err().to_string();
+            assert!(
+                e.contains(needle) && e.lines().count() == 1,
+                "{from} → {to}: {e}"
+            );
+        }
+        let no_ghost = good.replacen("ghost = \"no-barrier\"\n", "", 1);
+        let e = Lesson::from_toml_str(&no_ghost).unwrap_err().to_string();
+        assert!(e.contains("check.run"), "{e}");
+        assert!(load("9").unwrap_err().to_string().contains("1 to 6"));
+        assert_eq!(load("2").unwrap(), load("2-no-barrier").unwrap());
+    }
+}

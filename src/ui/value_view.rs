@@ -1,0 +1,332 @@
+//! The value made visible: the critic's V̂1 over the (e1, e2) plane at the current heading
+//! error and context (eq. 12), and V̂2 over (ζ2,v, ζ2,ω) at the current α̂ (eq. 23), as heat
+//! maps with contour lines, the tube's section (the κ circle), the current error and −∇V̂ as an
+//! arrow. The grids are coarse and recomputed every few frames, so the cost per frame is bounded.
+//! The values come from the core ([`crate::sim::value::value_at`]).
+
+use super::App;
+use crate::scenario::ErrorModel;
+use crate::sim::Simulation;
+use crate::sim::value::{self, ValueContext, ValueStep};
+use egui::{Color32, Pos2, Rect, Stroke, pos2, vec2};
+
+/// Grid points per side.
+pub const GRID_N: usize = 25;
+/// Recompute the grids every this many frames (while the panel is open).
+pub const REFRESH_FRAMES: u32 = 6;
+/// The plane spans ±this many κ around zero error.
+const SPAN_KAPPAS: f64 = 1.3;
+
+/// One heat map: V̂ of a step's critic on a GRID_N × GRID_N grid of the plotted plane.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ValueGrid {
+    pub step: ValueStep,
+    /// Half the side of the plotted square (plane units: m for step 1, m/s and rad/s for 2).
+    pub half: f64,
+    /// V̂ at grid point (i, j) = values[j * GRID_N + i] (i along x, j along y).
+    pub values: Vec<f64>,
+    /// The context the critic read (reference pose or α̂, and κ).
+    pub context: ValueContext,
+    /// ζ's third component held fixed (step 1, robot frame: −e3); 0 otherwise.
+    pub held: f64,
+    /// Step 1 in the robot frame: the plane is (e1, e2) and ζ1 = −(e1, e2, e3).
+    pub robot_frame: bool,
+    /// The current error in plane coordinates.
+    pub point: [f64; 2],
+    /// −∇V̂ at the current error, in plane coordinates (central differences of V̂).
+    pub descent: [f64; 2],
+    /// The tube's section radius in this plane.
+    pub radius: f64,
+    /// Simulated time of the grid.
+    pub t: f64,
+}
+
+impl ValueGrid {
+    /// Plane coordinates of grid point (i, j).
+    pub fn coords(&self, i: usize, j: usize) -> [f64; 2] {
+        let s = |k: usize| -self.half + 2.0 * self.half * k as f64 / (GRID_N - 1) as f64;
+        [s(i), s(j)]
+    }
+
+    /// The critic's error ζ for a point of the plane.
+    pub fn zeta(&self, p: [f64; 2]) -> [f64; 3] {
+        if self.robot_frame {
+            [-p[0], -p[1], self.held]
+        } else {
+            [p[0], p[1], self.held]
+        }
+    }
+
+    /// Compute V̂ of `step` for the simulation's last step; None without a neural critic.
+    pub fn compute(sim: &Simulation, step: ValueStep) -> Option<ValueGrid> {
+        let p = value::proposed(&sim.controller)?;
+        let last = &sim.last;
+        let c = &last.command;
+        let (context, half, robot_frame, held, point, radius) = match step {
+            ValueStep::One => {
+                let ctx = ValueContext::step1(p, &last.reference, last.kappa1);
+                let rf = sim.scenario.method.error_model == ErrorModel::RobotFrame;
+                let z = c.step1.z;
+                let (held, point) = if rf {
+                    (z[2], [c.step1.e.x, c.step1.e.y])
+                } else {
+                    (0.0, [z[0], z[1]])
+                };
+                let r = (last.kappa1 * last.kappa1 - held * held).max(0.0).sqrt();
+                (ctx, SPAN_KAPPAS * last.kappa1, rf, held, point, r)
+            }
+            ValueStep::Two => (
+                ValueContext::step2(c.alpha, last.kappa2),
+                SPAN_KAPPAS * last.kappa2,
+                false,
+                0.0,
+                [c.z2.x, c.z2.y],
+                last.kappa2,
+            ),
+        };
+        if !(half.is_finite() && half > 0.0) {
+            return None;
+        }
+        let mut g = ValueGrid {
+            step,
+            half,
+            values: Vec::with_capacity(GRID_N * GRID_N),
+            context,
+            held,
+            robot_frame,
+            point,
+            descent: [0.0; 2],
+            radius,
+            t: last.t,
+        };
+        let v = |pt: [f64; 2]| value::value_at(p, step, &g.zeta(pt), &g.context);
+        let mut values = Vec::with_capacity(GRID_N * GRID_N);
+        for j in 0..GRID_N {
+            for i in 0..GRID_N {
+                values.push(v(g.coords(i, j)));
+            }
+        }
+        let h = 1e-4 * half;
+        let d = |k: usize| {
+            let (mut a, mut b) = (point, point);
+            a[k] += h;
+            b[k] -= h;
+            -(v(a) - v(b)) / (2.0 * h)
+        };
+        g.descent = [d(0), d(1)];
+        g.values = values;
+        Some(g)
+    }
+}
+
+/// The panel's grids and their refresh clock.
+#[derive(Default)]
+pub struct ValueState {
+    /// Step 1's and step 2's grids, as last computed.
+    pub grids: [Option<ValueGrid>; 2],
+    frames: u32,
+    generation: Option<(u64, usize)>,
+}
+
+impl ValueState {
+    /// Recompute every [`REFRESH_FRAMES`] frames, or at once for a new run or step.
+    pub fn refresh(&mut self, sim: &Simulation, generation: u64) {
+        let key = (generation, sim.step_index);
+        let stale = self
+            .generation
+            .is_none_or(|(g, s)| g != generation || s != key.1);
+        self.frames += 1;
+        if stale
+            && (self.frames >= REFRESH_FRAMES
+                || self.generation.is_none_or(|(g, _)| g != generation))
+        {
+            self.grids = [
+                ValueGrid::compute(sim, ValueStep::One),
+                ValueGrid::compute(sim, ValueStep::Two),
+            ];
+            self.frames = 0;
+            self.generation = Some(key);
+        }
+    }
+}
+
+/// A blue-to-yellow ramp for x in [0, 1].
+fn ramp(x: f64) -> Color32 {
+    let x = x.clamp(0.0, 1.0) as f32;
+    let stops = [
+        (0.0, [48, 18, 120]),
+        (0.35, [33, 120, 160]),
+        (0.7, [80, 190, 110]),
+        (1.0, [250, 230, 60]),
+    ];
+    for w in stops.windows(2) {
+        let ((a, ca), (b, cb)) = (w[0], w[1]);
+        if x <= b {
+            let u = (x - a) / (b - a);
+            let mix = |k: usize| (ca[k] as f32 + u * (cb[k] as f32 - ca[k] as f32)) as u8;
+            return Color32::from_rgb(mix(0), mix(1), mix(2));
+        }
+    }
+    Color32::from_rgb(250, 230, 60)
+}
+
+/// Contour segments of `level` on the grid (marching squares), in grid coordinates.
+fn contour(values: &[f64], level: f64) -> Vec<[[f64; 2]; 2]> {
+    let n = GRID_N;
+    let at = |i: usize, j: usize| values[j * n + i];
+    let mut out = Vec::new();
+    for j in 0..n - 1 {
+        for i in 0..n - 1 {
+            let corners = [
+                ([i as f64, j as f64], at(i, j)),
+                ([i as f64 + 1.0, j as f64], at(i + 1, j)),
+                ([i as f64 + 1.0, j as f64 + 1.0], at(i + 1, j + 1)),
+                ([i as f64, j as f64 + 1.0], at(i, j + 1)),
+            ];
+            let mut cuts = Vec::with_capacity(4);
+            for k in 0..4 {
+                let (p, a) = corners[k];
+                let (q, b) = corners[(k + 1) % 4];
+                if (a < level) != (b < level) {
+                    let u = (level - a) / (b - a);
+                    cuts.push([p[0] + u * (q[0] - p[0]), p[1] + u * (q[1] - p[1])]);
+                }
+            }
+            if cuts.len() >= 2 {
+                out.push([cuts[0], cuts[1]]);
+            }
+            if cuts.len() == 4 {
+                out.push([cuts[2], cuts[3]]);
+            }
+        }
+    }
+    out
+}
+
+fn draw(ui: &mut egui::Ui, g: &ValueGrid, labels: (&str, &str), side: f32) {
+    let (rect, _) = ui.allocate_exact_size(vec2(side, side), egui::Sense::hover());
+    let painter = ui.painter_at(rect);
+    let (lo, hi) = g
+        .values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+            (l.min(*v), h.max(*v))
+        });
+    let span = (hi - lo).max(1e-12);
+    let n = GRID_N;
+    let cell = side / n as f32;
+    // Plane → screen (y up).
+    let to_screen = |p: [f64; 2]| -> Pos2 {
+        let u = ((p[0] + g.half) / (2.0 * g.half)) as f32;
+        let v = ((p[1] + g.half) / (2.0 * g.half)) as f32;
+        pos2(rect.left() + u * side, rect.bottom() - v * side)
+    };
+    for j in 0..n {
+        for i in 0..n {
+            let c = g.coords(i, j);
+            let centre = to_screen(c);
+            let r = Rect::from_center_size(centre, vec2(cell + 0.5, cell + 0.5));
+            painter.rect_filled(r, 0.0, ramp((g.values[j * n + i] - lo) / span));
+        }
+    }
+    let grid_to_plane = |q: [f64; 2]| -> [f64; 2] {
+        let s = 2.0 * g.half / (n - 1) as f64;
+        [-g.half + q[0] * s, -g.half + q[1] * s]
+    };
+    for k in 1..8 {
+        let level = lo + span * k as f64 / 8.0;
+        for [a, b] in contour(&g.values, level) {
+            painter.line_segment(
+                [to_screen(grid_to_plane(a)), to_screen(grid_to_plane(b))],
+                Stroke::new(1.0, Color32::from_white_alpha(150)),
+            );
+        }
+    }
+    let centre = to_screen([0.0, 0.0]);
+    let px_per_unit = side / (2.0 * g.half) as f32;
+    painter.circle_stroke(
+        centre,
+        g.radius as f32 * px_per_unit,
+        Stroke::new(2.0, Color32::from_rgb(230, 60, 60)),
+    );
+    let p = to_screen(g.point);
+    painter.circle_filled(p, 4.0, Color32::WHITE);
+    painter.circle_stroke(p, 4.0, Stroke::new(1.0, Color32::BLACK));
+    let norm = g.descent[0].hypot(g.descent[1]);
+    if norm > 0.0 && norm.is_finite() {
+        let len = 0.25 * side;
+        let d = vec2(
+            (g.descent[0] / norm) as f32 * len,
+            -(g.descent[1] / norm) as f32 * len,
+        );
+        painter.arrow(p, d, Stroke::new(2.0, Color32::WHITE));
+    }
+    painter.text(
+        rect.left_top() + vec2(3.0, 2.0),
+        egui::Align2::LEFT_TOP,
+        labels.1,
+        egui::FontId::proportional(11.0),
+        Color32::WHITE,
+    );
+    painter.text(
+        rect.right_bottom() - vec2(3.0, 2.0),
+        egui::Align2::RIGHT_BOTTOM,
+        labels.0,
+        egui::FontId::proportional(11.0),
+        Color32::WHITE,
+    );
+    ui.label(
+        egui::RichText::new(format!(
+            "V from {lo:.3} (dark) to {hi:.3} (yellow); |grad V| = {norm:.3}; ±{:.2} shown",
+            g.half
+        ))
+        .small(),
+    );
+}
+
+/// The Value panel.
+pub fn panel(app: &mut App, ui: &mut egui::Ui) {
+    app.view.value.refresh(app.run.sim(), app.run.generation());
+    let [g1, g2] = &app.view.value.grids;
+    let (Some(g1), Some(g2)) = (g1, g2) else {
+        ui.label("This controller has no neural critic (V is the proposed controller's and its ablations').");
+        return;
+    };
+    ui.label(
+        egui::RichText::new(
+            "Heat map: the critic's V (cost to go); lines: equal V; red: the tube; white dot: \
+             the error now; arrow: −grad V, where the learned command pushes.",
+        )
+        .small(),
+    );
+    let side = (ui.available_width() - 8.0).clamp(120.0, 300.0);
+    let title1 = if g1.robot_frame {
+        format!("V1 over (e1, e2) at e3 = {:+.3} rad", -g1.held)
+    } else {
+        "V1 over ζ1 (look-ahead point)".to_string()
+    };
+    ui.label(egui::RichText::new(title1).strong());
+    let labels1 = if g1.robot_frame {
+        ("e1 (m)", "e2 (m)")
+    } else {
+        ("ζ1,x (m)", "ζ1,y (m)")
+    };
+    draw(ui, g1, labels1, side);
+    ui.label(egui::RichText::new("V2 over (ζ2,v, ζ2,ω) at the current α").strong());
+    draw(ui, g2, ("ζ2,v (m/s)", "ζ2,ω (rad/s)"), side);
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn contour_of_a_ramp_is_one_segment_per_crossed_cell() {
+        let n = super::GRID_N;
+        let values: Vec<f64> = (0..n * n).map(|k| (k % n) as f64).collect();
+        let segs = super::contour(&values, 3.5);
+        assert_eq!(segs.len(), n - 1);
+        assert!(
+            segs.iter()
+                .all(|[a, b]| (a[0] - 3.5).abs() < 1e-12 && (b[0] - 3.5).abs() < 1e-12)
+        );
+    }
+}
