@@ -42,6 +42,12 @@ fn hide(id: &str) {
     }
 }
 
+fn unhide(id: &str) {
+    if let Some(e) = document().and_then(|d| d.get_element_by_id(id)) {
+        let _ = e.remove_attribute("hidden");
+    }
+}
+
 /// The page's canvas.
 fn canvas() -> Option<web_sys::HtmlCanvasElement> {
     document()?
@@ -53,8 +59,18 @@ fn canvas() -> Option<web_sys::HtmlCanvasElement> {
 /// Show a readable message instead of the simulator (no WebGPU/WebGL2, a bad link, …).
 fn show_error(message: &str) {
     hide("loading");
-    set_text("message", &format!("safe-lirl cannot start: {message}"));
+    set_text(
+        "message-text",
+        &format!("safe-lirl cannot start: {message}"),
+    );
+    unhide("message");
     web_sys::console::error_1(&JsValue::from_str(&format!("safe-lirl: error: {message}")));
+}
+
+/// A bad link: its error, and the button that opens the default instead.
+fn show_bad_link(message: &str) {
+    show_error(message);
+    unhide("open-default");
 }
 
 /// The graphics API in use, or "starting" before the GPU is up.
@@ -91,6 +107,10 @@ fn after_frame(app: &mut App, frames: u64) {
         "backend": backend(app),
         "adapter": app.view.adapter.as_ref().map(crate::render::gpu::adapter_summary),
         "real_time_factor": app.run.real_time_factor(),
+        "lesson": app.view.lesson.current.as_ref().and_then(|(_, n)| *n),
+        "lesson_title": app.view.lesson.current.as_ref().map(|(l, _)| l.title.clone()),
+        "lesson_fired": app.view.lesson.fired.as_ref().map(|f| f.text.clone()),
+        "plot_layout": app.view.plot_layout,
     });
     set_text("status", &status.to_string());
     for request in std::mem::take(&mut app.view.requests) {
@@ -196,16 +216,30 @@ pub fn start() {
     let hash = web_sys::window()
         .and_then(|w| w.location().hash().ok())
         .unwrap_or_default();
-    match share::parse(&hash) {
-        Ok(shared) => {
+    let app = match crate::lesson::from_fragment(&hash) {
+        // `#lesson=N` (or a built-in lesson's name): the lesson's preset; the address keeps it.
+        Some(Ok((lesson, number))) => {
+            let mut app = App::new(
+                crate::scenario::Scenario::paper(),
+                crate::scenario::ControllerKind::Proposed,
+            );
+            app.open_lesson(lesson, number).map(|()| app)
+        }
+        Some(Err(e)) => Err(e),
+        None => share::parse(&hash).map(|shared| {
             let mut app = App::new(shared.scenario, shared.controller);
             BASE.with(|b| *b.borrow_mut() = Some(shared.base));
             app.run.set_playing(true);
+            app
+        }),
+    };
+    match app {
+        Ok(app) => {
             if let Err(e) = run(app) {
                 show_error(&e);
             }
         }
-        Err(e) => show_error(&e.to_string()),
+        Err(e) => show_bad_link(&e.to_string()),
     }
 }
 

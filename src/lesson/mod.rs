@@ -223,6 +223,36 @@ pub fn load(number_or_path: &str) -> Result<Lesson, ScenarioError> {
     Lesson::from_file(std::path::Path::new(number_or_path))
 }
 
+/// A browser link's lesson: `#lesson=N` or `#lesson=NAME` (a built-in's file name, e.g.
+/// `2-no-barrier`), with its number; None when the fragment names no lesson.
+pub fn from_fragment(fragment: &str) -> Option<Result<(Lesson, Option<usize>), ScenarioError>> {
+    let fragment = fragment.strip_prefix('#').unwrap_or(fragment);
+    let parts: Vec<&str> = fragment.split('&').filter(|p| !p.is_empty()).collect();
+    let value = parts.iter().find_map(|p| p.strip_prefix("lesson="))?;
+    let value = percent_encoding::percent_decode_str(value)
+        .decode_utf8_lossy()
+        .into_owned();
+    if parts.len() > 1 {
+        return Some(Err(ScenarioError(format!(
+            "link: `lesson={value}` takes nothing else (the lesson sets the scenario)"
+        ))));
+    }
+    let number = value.parse::<usize>().ok().or_else(|| {
+        BUILTINS
+            .iter()
+            .position(|(name, _)| *name == value)
+            .map(|i| i + 1)
+    });
+    Some(match number.filter(|n| (1..=BUILTINS.len()).contains(n)) {
+        Some(n) => builtin(n).map(|l| (l, Some(n))),
+        None => Err(ScenarioError(format!(
+            "link: lesson `{value}`: must be 1 to {} or one of {}",
+            BUILTINS.len(),
+            BUILTINS.map(|(n, _)| n).join(", ")
+        ))),
+    })
+}
+
 /// Built-in lesson `n` (1-based).
 pub fn builtin(n: usize) -> Result<Lesson, ScenarioError> {
     match n.checked_sub(1).and_then(|i| BUILTINS.get(i)) {
@@ -295,6 +325,20 @@ mod tests {
         let e = Lesson::from_toml_str(&no_ghost).unwrap_err().to_string();
         assert!(e.contains("check.run"), "{e}");
         assert!(load("9").unwrap_err().to_string().contains("1 to 6"));
+        let (l, n) = from_fragment("#lesson=2").unwrap().unwrap();
+        assert_eq!((l.title.as_str(), n), ("Without the barrier", Some(2)));
+        assert_eq!(
+            from_fragment("lesson=5-forgetting").unwrap().unwrap().1,
+            Some(5)
+        );
+        assert!(from_fragment("#scenario=paper&seed=3").is_none());
+        for bad in ["#lesson=0", "#lesson=7", "#lesson=nope", "#lesson=2&seed=3"] {
+            let e = from_fragment(bad).unwrap().unwrap_err().0;
+            assert!(
+                e.starts_with("link: ") && e.lines().count() == 1,
+                "{bad}: {e}"
+            );
+        }
         assert_eq!(load("2").unwrap(), load("2-no-barrier").unwrap());
     }
 }

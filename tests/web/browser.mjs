@@ -1,7 +1,10 @@
 // The browser build in a real headless Chromium (WebGL2 through SwiftShader): it loads from a
 // local server, reports its first frame, draws the tube and the robot (checked on the pixels of
 // a screenshot), switches task on a key press, restores a shared link, and shows a readable
-// message for a bad one. Usage: node tests/web/browser.mjs [dist-dir] [screenshot.png]
+// message for a bad one. Then, once on WebGL2 and once on WebGPU (SwiftShader's Vulkan), the
+// page a teacher sends: `#lesson=2` opens lesson 2, a bad link's "Open the default" button
+// works, and at 800×900 no plot title is wider than its cell (the app's layout readout).
+// Usage: node tests/web/browser.mjs [dist-dir] [screenshot.png]
 import { chromium } from "playwright-core";
 import { PNG } from "pngjs";
 import { spawn } from "node:child_process";
@@ -58,8 +61,9 @@ async function waitStatus(page, pred, what) {
 }
 
 /// Open `url` and wait for the app's first-frame console line.
-async function open(context, url) {
+async function open(context, url, beforeGoto = () => {}) {
   const page = await context.newPage();
+  beforeGoto(page);
   const lines = [];
   page.on("console", (m) => lines.push(m.text()));
   page.on("pageerror", (e) => lines.push(`pageerror: ${e}`));
@@ -90,6 +94,61 @@ function colourStats(png) {
     distinct.add((r << 16) | (g << 8) | b);
   }
   return { green, robot, distinct: distinct.size, pixels: width * height };
+}
+
+/// The checks of the page a teacher sends, on one graphics API: the first frame reports `api`,
+/// `#lesson=2` opens lesson 2, a bad link's "Open the default" button opens the default, and
+/// at 800×900 every plot title fits its cell. No request of the page fails (no 404s).
+async function teacherChecks(context, base, api) {
+  const failed = [];
+  const listen = (page) => {
+    page.on("response", (r) => { if (r.status() >= 400) failed.push(`${r.status()} ${r.url()}`); });
+    page.on("requestfailed", (r) => failed.push(`failed ${r.url()}`));
+  };
+  const { page, lines } = await open(context, `${base}#lesson=2`, listen);
+  const first = lines.find((l) => l.startsWith("safe-lirl: first frame"));
+  check(first === `safe-lirl: first frame on ${api}`, `${api}: ${first}`);
+  let s = await waitStatus(page, (s) => s.frame >= 2, `${api}: frames of #lesson=2`);
+  check(s.lesson === 2 && s.lesson_title === "Without the barrier" && s.controller === "proposed",
+    `${api}: #lesson=2 opens lesson 2 (${s.lesson}: ${s.lesson_title}, ghost run)`);
+  const hash = await page.evaluate(() => location.hash);
+  check(hash === "#lesson=2", `${api}: the address keeps the lesson (${hash})`);
+  await page.close();
+
+  const bad = await context.newPage();
+  listen(bad);
+  await bad.goto(`${base}#lesson=9`);
+  await bad.waitForFunction(() => document.getElementById("message-text").textContent.length > 0, null, { timeout: TIMEOUT });
+  const msg = await bad.locator("#message-text").textContent();
+  check(msg.includes("lesson") && msg.includes("9"), `${api}: bad link explained: ${msg}`);
+  const button = bad.locator("#open-default");
+  check(await button.isVisible(), `${api}: the bad link offers "Open the default"`);
+  const first2 = bad.waitForEvent("console", {
+    predicate: (m) => m.text().startsWith("safe-lirl: first frame"),
+    timeout: TIMEOUT,
+  });
+  await button.click();
+  await first2;
+  s = await waitStatus(bad, (s) => s.frame >= 2, `${api}: frames of the default`);
+  const after = await bad.evaluate(() => location.hash);
+  check(s.lesson === null && s.task === 0 && await bad.locator("#message").isHidden(),
+    `${api}: "Open the default" opens the default scenario (hash ${after || "none"})`);
+  await bad.close();
+
+  const narrow = await context.newPage();
+  listen(narrow);
+  await narrow.setViewportSize({ width: 800, height: 900 });
+  const first3 = narrow.waitForEvent("console", {
+    predicate: (m) => m.text().startsWith("safe-lirl: first frame"),
+    timeout: TIMEOUT,
+  });
+  await narrow.goto(base);
+  await first3;
+  s = await waitStatus(narrow, (s) => s.frame >= 3 && s.plot_layout.length > 0, `${api}: plots at 800×900`);
+  const wraps = s.plot_layout.filter(([cell, title]) => title > cell);
+  check(wraps.length === 0, `${api}: at 800×900 no plot title wider than its cell (${JSON.stringify(s.plot_layout)})`);
+  await narrow.close();
+  check(failed.length === 0, `${api}: no failed requests (${failed.join(", ") || "none"})`);
 }
 
 const port = await freePort();
@@ -151,11 +210,33 @@ try {
   // 4. A bad link is a readable message, not a blank page.
   const p3 = await context.newPage();
   await p3.goto(`${base}#step1.lambda=-1`);
-  await p3.waitForFunction(() => document.getElementById("message").textContent.length > 0, null, { timeout: TIMEOUT });
-  const msg = await p3.locator("#message").textContent();
+  await p3.waitForFunction(() => document.getElementById("message-text").textContent.length > 0, null, { timeout: TIMEOUT });
+  const msg = await p3.locator("#message-text").textContent();
   check(msg.includes("step1.lambda") && msg.includes("-1"), `bad link explained: ${msg}`);
+  await p3.close();
+  await teacherChecks(context, base, "WebGL2");
   await context.close();
   context = undefined;
+
+  // 6. The same page checks on WebGPU (SwiftShader's Vulkan, without --disable-gpu).
+  const gpuProfile = mkdtempSync(join(tmpdir(), "safe-lirl-chromium-webgpu-"));
+  const webgpu = await chromium.launchPersistentContext(gpuProfile, {
+    executablePath: process.env.CHROMIUM ?? "/usr/bin/chromium",
+    headless: true,
+    viewport: { width: 1280, height: 720 },
+    args: [
+      "--headless", "--no-sandbox", "--disable-background-networking",
+      "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-quic",
+      "--enable-unsafe-webgpu", "--enable-features=Vulkan", "--use-vulkan=swiftshader",
+      "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+    ],
+  });
+  try {
+    await teacherChecks(webgpu, base, "WebGPU");
+  } finally {
+    await webgpu.close();
+    rmSync(gpuProfile, { recursive: true, force: true });
+  }
 
   // 5. A browser with neither WebGPU nor WebGL2 gets a readable message.
   const bare = mkdtempSync(join(tmpdir(), "safe-lirl-chromium-bare-"));
@@ -171,8 +252,9 @@ try {
   try {
     const p4 = await noGpu.newPage();
     await p4.goto(base);
-    await p4.waitForFunction(() => document.getElementById("message").textContent.length > 0, null, { timeout: TIMEOUT });
-    const text = await p4.locator("#message").textContent();
+    await p4.waitForFunction(() => document.getElementById("message-text").textContent.length > 0, null, { timeout: TIMEOUT });
+    const text = await p4.locator("#message-text").textContent();
+    check(await p4.locator("#open-default").isHidden(), "no 'Open the default' button when the browser cannot draw");
     check(/WebGPU/.test(text) && /WebGL2/.test(text), `no WebGPU or WebGL2 explained: ${text}`);
   } finally {
     await noGpu.close();
