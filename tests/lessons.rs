@@ -390,7 +390,7 @@ fn the_value_heat_map_is_the_cores_value_at_its_grid_points() {
     app.run.step_n(3000);
     let (mut h, _rs) = harness(app);
     h.run();
-    h.get_by_label("Value V (critics)").click_accesskit();
+    h.get_by_label("Value V̂ (critics)").click_accesskit();
     h.run();
     let app = h.state();
     let sim = app.run.sim();

@@ -51,8 +51,8 @@ pub struct Fired {
 pub const PLACEHOLDERS: [(&str, &str); 12] = [
     ("t", "the time the check fired (s)"),
     ("value", "the edited value (edit checks)"),
-    ("ratio", "|ζ1|/κ1 of the watched run now"),
-    ("max_ratio", "the largest |ζ1|/κ1 of the main run so far"),
+    ("ratio", "‖ζ1‖/κ1 of the watched run now"),
+    ("max_ratio", "the largest ‖ζ1‖/κ1 of the main run so far"),
     ("iae", "the main run's IAE (m·s)"),
     ("cost", "the main run's feedback cost"),
     ("violations", "the main run's violating steps"),
@@ -90,7 +90,7 @@ impl Check {
         match self {
             Check::Violation { run, .. } => format!("waiting for {} to leave a tube", who(run)),
             Check::Margin { threshold, run, .. } => {
-                format!("waiting for |ζ1|/κ1 of {} to reach {threshold}", who(run))
+                format!("waiting for ‖ζ1‖/κ1 of {} to reach {threshold}", who(run))
             }
             Check::TaskSwitch { .. } => "waiting for a task switch".into(),
             Check::Edit { key, .. } => format!("waiting for you to change {key}"),

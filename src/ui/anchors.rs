@@ -30,7 +30,7 @@ fn record_run(lines: &mut BTreeMap<String, Vec<[f64; 2]>>, sim: &Simulation, who
         for a in &c.memory.anchors {
             if let Some(d) = c.anchor_distance(a.task) {
                 let line = lines
-                    .entry(format!("{who}{name} to task {} anchor", a.task + 1))
+                    .entry(format!("{who}{name} → task {} anchor", a.task + 1))
                     .or_default();
                 if line.len() >= CAP {
                     let mut i = 0;

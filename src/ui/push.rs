@@ -5,7 +5,6 @@
 //! so an exported scenario replays it bit for bit.
 
 use super::App;
-use crate::render::Camera;
 use crate::scenario::{LiveEdit, MAX_PUSH};
 use crate::sim::Simulation;
 use egui::{Color32, Pos2, Rect, Stroke};
@@ -23,30 +22,6 @@ pub struct PushState {
     pub robot_screen: Option<Pos2>,
     /// A push drag in progress: where it started and where the pointer is (world, m).
     dragging: Option<([f64; 2], [f64; 2])>,
-}
-
-/// World (m) → screen (points) in the scene image `rect` under `camera`.
-pub fn to_screen(camera: &Camera, rect: Rect, w: [f64; 2]) -> Pos2 {
-    let aspect = rect.width() / rect.height().max(1.0);
-    let hw = camera.half_width(aspect);
-    let hh = camera.half_height;
-    let u = (w[0] as f32 - camera.centre.x) / hw;
-    let v = (w[1] as f32 - camera.centre.y) / hh;
-    Pos2::new(
-        rect.center().x + u * rect.width() / 2.0,
-        rect.center().y - v * rect.height() / 2.0,
-    )
-}
-
-/// Screen (points) → world (m).
-pub fn to_world(camera: &Camera, rect: Rect, p: Pos2) -> [f64; 2] {
-    let aspect = rect.width() / rect.height().max(1.0);
-    let u = (p.x - rect.center().x) / (rect.width() / 2.0);
-    let v = -(p.y - rect.center().y) / (rect.height() / 2.0);
-    [
-        (camera.centre.x + u * camera.half_width(aspect)) as f64,
-        (camera.centre.y + v * camera.half_height) as f64,
-    ]
 }
 
 /// The largest part s·d (s ≤ 1) of a wanted push `d` that is at most [`MAX_PUSH`] long and
@@ -115,27 +90,39 @@ impl App {
     }
 }
 
-/// The scene image's pointer input: a drag from the robot pushes it (a line shows the push).
-pub fn scene_input(app: &mut App, ui: &egui::Ui, response: &egui::Response) {
-    let rect = response.rect;
-    let Some(camera) = app.view.last_camera else {
-        return;
-    };
+/// The scene view's pointer input after its camera handling: a drag the scene view reserved
+/// for the robot ([`crate::ui::ViewState::robot_drag`], [`App::hit_robot`]) pushes it; an
+/// orange arrow previews the (bounded) push. `rect` is the view in points, `px` its size in
+/// pixels.
+pub fn scene_input(
+    app: &mut App,
+    ui: &egui::Ui,
+    response: &egui::Response,
+    rect: Rect,
+    px: [u32; 2],
+) {
+    let ppp = ui.ctx().pixels_per_point();
+    let camera = app.camera(px[0] as f32 / px[1].max(1) as f32);
     let q = app.run.sim().robot.q;
-    let robot = to_screen(&camera, rect, [q.x, q.y]);
+    let to_points = |w: [f64; 2]| -> Pos2 {
+        let p = camera.world_to_pixel(glam::vec2(w[0] as f32, w[1] as f32), px[0], px[1]);
+        rect.min + egui::vec2(p.x / ppp, p.y / ppp)
+    };
+    let robot = to_points([q.x, q.y]);
     app.view.push.robot_screen = Some(robot);
-    let origin = ui.ctx().input(|i| i.pointer.press_origin());
-    if response.drag_started()
-        && let Some(origin) = origin
-        && origin.distance(robot) <= GRAB_RADIUS
-    {
+    if response.drag_started() && app.view.robot_drag {
         app.view.push.dragging = Some(([q.x, q.y], [q.x, q.y]));
     }
     let Some((start, mut target)) = app.view.push.dragging else {
         return;
     };
     if let Some(pointer) = response.interact_pointer_pos() {
-        target = to_world(&camera, rect, pointer);
+        let p = glam::vec2(
+            (pointer.x - rect.min.x) * ppp,
+            (pointer.y - rect.min.y) * ppp,
+        );
+        let w = camera.pixel_to_world(p, px[0], px[1]);
+        target = [w.x as f64, w.y as f64];
         app.view.push.dragging = Some((start, target));
     }
     let wanted = [target[0] - start[0], target[1] - start[1]];
@@ -145,7 +132,7 @@ pub fn scene_input(app: &mut App, ui: &egui::Ui, response: &egui::Response) {
         return;
     }
     if let Some(b) = bounded_push(app.run.sim(), wanted) {
-        let end = to_screen(&camera, rect, [q.x + b[0], q.y + b[1]]);
+        let end = to_points([q.x + b[0], q.y + b[1]]);
         ui.painter_at(rect).arrow(
             robot,
             end - robot,

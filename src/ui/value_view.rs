@@ -277,7 +277,7 @@ fn draw(ui: &mut egui::Ui, g: &ValueGrid, labels: (&str, &str), side: f32) {
     );
     ui.label(
         egui::RichText::new(format!(
-            "V from {lo:.3} (dark) to {hi:.3} (yellow); |grad V| = {norm:.3}; ±{:.2} shown",
+            "V̂ from {lo:.3} (dark) to {hi:.3} (yellow); |∇V̂| = {norm:.3}; ±{:.2} shown",
             g.half
         ))
         .small(),
@@ -289,21 +289,21 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
     app.view.value.refresh(app.run.sim(), app.run.generation());
     let [g1, g2] = &app.view.value.grids;
     let (Some(g1), Some(g2)) = (g1, g2) else {
-        ui.label("This controller has no neural critic (V is the proposed controller's and its ablations').");
+        ui.label("This controller has no neural critic (V̂ is the proposed controller's and its ablations').");
         return;
     };
     ui.label(
         egui::RichText::new(
-            "Heat map: the critic's V (cost to go); lines: equal V; red: the tube; white dot: \
-             the error now; arrow: −grad V, where the learned command pushes.",
+            "Heat map: the critic's V̂ (cost to go); lines: equal V̂; red: the tube; white dot: \
+             the error now; arrow: −∇V̂, where the learned command pushes.",
         )
         .small(),
     );
     let side = (ui.available_width() - 8.0).clamp(120.0, 300.0);
     let title1 = if g1.robot_frame {
-        format!("V1 over (e1, e2) at e3 = {:+.3} rad", -g1.held)
+        format!("V̂1 over (e1, e2) at e3 = {:+.3} rad", -g1.held)
     } else {
-        "V1 over ζ1 (look-ahead point)".to_string()
+        "V̂1 over ζ1 (look-ahead point)".to_string()
     };
     ui.label(egui::RichText::new(title1).strong());
     let labels1 = if g1.robot_frame {
@@ -312,7 +312,7 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
         ("ζ1,x (m)", "ζ1,y (m)")
     };
     draw(ui, g1, labels1, side);
-    ui.label(egui::RichText::new("V2 over (ζ2,v, ζ2,ω) at the current α").strong());
+    ui.label(egui::RichText::new("V̂2 over (ζ2,v, ζ2,ω) at the current α̂").strong());
     draw(ui, g2, ("ζ2,v (m/s)", "ζ2,ω (rad/s)"), side);
 }
 
