@@ -14,6 +14,7 @@
 //! scene as an egui texture).
 
 pub mod anchors;
+pub mod arrows;
 pub mod fonts;
 pub mod ghost;
 pub mod learning;
@@ -102,6 +103,8 @@ pub struct ViewState {
     pub value: value_view::ValueState,
     /// The critics' distances to their task anchors over time.
     pub anchors: anchors::AnchorHistory,
+    /// Draw the nominal, learned and safety parts of α̂ and τ as arrows over the scene.
+    pub control_arrows: bool,
     /// A push drag of the robot in progress.
     pub push: push::PushState,
     /// The scenario picker's file field.
@@ -148,6 +151,7 @@ impl App {
                 open_panels: None,
                 value: value_view::ValueState::default(),
                 anchors: anchors::AnchorHistory::default(),
+                control_arrows: true,
                 push: push::PushState::default(),
                 picker: picker::PickerState::default(),
                 plot_layout: Vec::new(),

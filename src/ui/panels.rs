@@ -352,7 +352,7 @@ fn camera_controls(app: &mut App, ui: &mut egui::Ui) {
     });
 }
 
-fn readouts(app: &App, ui: &mut egui::Ui) {
+fn readouts(app: &mut App, ui: &mut egui::Ui) {
     let sim = app.run.sim();
     let last = &sim.last;
     let c = &last.command;
@@ -397,6 +397,8 @@ fn readouts(app: &App, ui: &mut egui::Ui) {
         .on_hover_text(
             "α̂ = α_nominal + actor (eq. 13) − (λ1/2)R1⁻¹g1ᵀ∇b1 (eq. 7); τ likewise (eq. 24, 18)",
         );
+    ui.checkbox(&mut app.view.control_arrows, "arrows in the scene")
+        .on_hover_text("The three parts of α̂ at the robot and of τ in an inset, each scaled to be visible (the legend gives the factors)");
     egui::Grid::new("parts")
         .num_columns(4)
         .striped(true)

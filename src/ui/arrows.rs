@@ -1,0 +1,166 @@
+//! The control made visible: the nominal, learned and safety parts of α̂ (eq. 13: α̂ =
+//! α_nominal + actor − (λ1/2)R1⁻¹g1ᵀ∇b1) as three labelled arrows at the robot, and of τ
+//! (eq. 24, 18) as three arrows in an inset, drawn over the scene view. Each part has its own
+//! scale, a 1-2-5 factor that keeps its arrow between 20 and 50 points long, and the legend
+//! says it: a safety part of 0.001 m/s is as visible as a nominal part of 0.5 m/s, and the
+//! legend tells them apart.
+//!
+//! A 2-vector part is drawn in the robot frame: α̂ = (v, ω) as v forward and ω to the left
+//! (1 rad/s drawn like 1 m/s); τ = (τr, τl) as the common torque (τr + τl)/2 forward and the
+//! differential (τr − τl)/2 to the left (it turns the robot left).
+
+use super::App;
+use egui::{Color32, Pos2, Rect, Stroke, pos2, vec2};
+use nalgebra::Vector2;
+
+/// Points per unit at factor 1.
+pub const BASE_PX_PER_UNIT: f32 = 100.0;
+/// An arrow is drawn at most this long (points); its factor is the 1-2-5 number that brings
+/// it closest below.
+pub const TARGET_PX: f32 = 50.0;
+
+/// The colours of the three parts (nominal, learned, safety).
+pub const COLOURS: [Color32; 3] = [
+    Color32::from_rgb(20, 150, 150),
+    Color32::from_rgb(150, 70, 200),
+    Color32::from_rgb(220, 40, 40),
+];
+/// Their names.
+pub const NAMES: [&str; 3] = ["nominal", "learned", "safety"];
+
+/// The 1-2-5 factor f such that |u|·BASE·f is at most [`TARGET_PX`] and more than 0.4 of it;
+/// None for a zero (or non-finite) part.
+pub fn factor(magnitude: f64) -> Option<f64> {
+    if !(magnitude.is_finite() && magnitude > 1e-12) {
+        return None;
+    }
+    let want = f64::from(TARGET_PX) / (magnitude * f64::from(BASE_PX_PER_UNIT));
+    let decade = 10f64.powf(want.log10().floor());
+    let f = [5.0, 2.0, 1.0]
+        .into_iter()
+        .map(|m| m * decade)
+        .find(|f| *f <= want * (1.0 + 1e-12))
+        .unwrap_or(decade);
+    Some(f)
+}
+
+/// A factor as text: ×0.5, ×20, ×2000, ×1e-4.
+pub fn factor_text(f: f64) -> String {
+    if (0.01..1e5).contains(&f) {
+        format!("×{}", (f * 1000.0).round() / 1000.0)
+    } else {
+        format!("×{f:.0e}")
+    }
+}
+
+/// The three parts of α̂ and of τ at the last step, as robot-frame vectors (forward, left).
+pub fn parts(app: &App) -> ([Vector2<f64>; 3], [Vector2<f64>; 3]) {
+    let c = &app.run.sim().last.command;
+    let tau = |t: Vector2<f64>| Vector2::new(0.5 * (t.x + t.y), 0.5 * (t.x - t.y));
+    (
+        [c.alpha_nominal, c.alpha_learned, c.alpha_safety],
+        [tau(c.tau_nominal), tau(c.tau_learned), tau(c.tau_safety)],
+    )
+}
+
+/// Draw three parts from `origin` with forward along `fwd` (a unit screen vector); their
+/// factors, for the legend.
+fn draw_parts(
+    painter: &egui::Painter,
+    origin: Pos2,
+    fwd: egui::Vec2,
+    parts: &[Vector2<f64>; 3],
+) -> [Option<f64>; 3] {
+    let left = vec2(fwd.y, -fwd.x);
+    let mut factors = [None; 3];
+    for (k, p) in parts.iter().enumerate() {
+        let Some(f) = factor(p.norm()) else {
+            continue;
+        };
+        factors[k] = Some(f);
+        let s = (f * f64::from(BASE_PX_PER_UNIT)) as f32;
+        let d = fwd * (p.x as f32 * s) + left * (p.y as f32 * s);
+        painter.arrow(origin, d, Stroke::new(2.5, COLOURS[k]));
+        painter.text(
+            origin + d + d.normalized() * 12.0,
+            egui::Align2::CENTER_CENTER,
+            NAMES[k],
+            egui::FontId::proportional(11.0),
+            COLOURS[k],
+        );
+    }
+    factors
+}
+
+/// Paint the arrows and their legend over the scene view `rect` (`px` its size in pixels).
+pub fn paint(app: &mut App, ui: &egui::Ui, rect: Rect, px: [u32; 2]) {
+    if !app.view.control_arrows || app.run.sim().step_index == 0 {
+        return;
+    }
+    let ppp = ui.ctx().pixels_per_point();
+    let camera = app.camera(px[0] as f32 / px[1].max(1) as f32);
+    let q = app.run.sim().robot.q;
+    let p = camera.world_to_pixel(glam::vec2(q.x as f32, q.y as f32), px[0], px[1]);
+    let robot = rect.min + vec2(p.x / ppp, p.y / ppp);
+    // Screen y points down: the heading ψ (counter-clockwise from +x) is (cos ψ, −sin ψ).
+    let fwd = vec2(q.z.cos() as f32, -(q.z.sin() as f32));
+    let (alpha, tau) = parts(app);
+    let painter = ui.painter_at(rect);
+    let fa = draw_parts(&painter, robot, fwd, &alpha);
+    // The τ inset: forward up.
+    let inset = Rect::from_min_size(rect.min + vec2(8.0, 8.0), vec2(190.0, 170.0));
+    painter.rect_filled(inset, 4.0, Color32::from_black_alpha(170));
+    let centre = pos2(inset.center().x, inset.min.y + 78.0);
+    let ft = draw_parts(&painter, centre, vec2(0.0, -1.0), &tau);
+    let mut lines = vec![
+        "α̂ parts at the robot: v forward, ω left".to_string(),
+        "τ parts here: (τr+τl)/2 up, (τr−τl)/2 left".to_string(),
+    ];
+    for k in 0..3 {
+        let f = |x: Option<f64>| x.map_or("≈ 0".to_string(), factor_text);
+        lines.push(format!("{}: α̂ {}, τ {}", NAMES[k], f(fa[k]), f(ft[k])));
+    }
+    lines.push(format!(
+        "{BASE_PX_PER_UNIT:.0} pt per m/s, rad/s, N·m × the factor"
+    ));
+    for (i, line) in lines.iter().enumerate() {
+        let colour = if (2..5).contains(&i) {
+            COLOURS[i - 2]
+        } else {
+            Color32::WHITE
+        };
+        painter.text(
+            pos2(
+                inset.min.x + 6.0,
+                inset.min.y + 112.0 + 11.0 * i as f32 - 22.0,
+            ),
+            egui::Align2::LEFT_TOP,
+            line,
+            egui::FontId::proportional(10.0),
+            colour,
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_part_is_drawn_between_20_and_50_points_with_a_1_2_5_factor() {
+        for k in -60..=40 {
+            let m = 10f64.powf(k as f64 / 10.0);
+            let f = factor(m).expect("a factor");
+            let len = m * f * f64::from(BASE_PX_PER_UNIT);
+            assert!((20.0 - 1e-9..=50.0 + 1e-9).contains(&len), "{m}: {len}");
+            let mantissa = f / 10f64.powf(f.log10().floor());
+            assert!(
+                [1.0, 2.0, 5.0].iter().any(|x| (mantissa - x).abs() < 1e-9),
+                "{f}"
+            );
+        }
+        assert_eq!(factor(0.0), None);
+        assert_eq!(factor_text(20.0), "×20");
+        assert_eq!(factor_text(0.5), "×0.5");
+    }
+}
