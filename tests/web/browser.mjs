@@ -83,17 +83,18 @@ async function open(context, url, beforeGoto = () => {}) {
 
 function colourStats(png) {
   const { width, height, data } = png;
-  let green = 0, robot = 0;
+  let tube = 0, robot = 0;
   const distinct = new Set();
   for (let i = 0; i < width * height * 4; i += 4) {
     const [r, g, b] = [data[i], data[i + 1], data[i + 2]];
-    // The tube band: the margin colour (green while safe) over the light background.
-    if (g > r + 25 && g > b + 25) green++;
+    // The tube's edge lines, rgb(200, 204, 214) (the scene's neutral tube; the margin colour
+    // is on the step-1 disk only).
+    if (Math.abs(r - 200) < 8 && Math.abs(g - 204) < 8 && Math.abs(b - 214) < 8 && b > r + 8) tube++;
     // The robot body, rgb(40, 90, 200).
     if (Math.abs(r - 40) < 24 && Math.abs(g - 90) < 24 && Math.abs(b - 200) < 24) robot++;
     distinct.add((r << 16) | (g << 8) | b);
   }
-  return { green, robot, distinct: distinct.size, pixels: width * height };
+  return { tube, robot, distinct: distinct.size, pixels: width * height };
 }
 
 /// The checks of the page a teacher sends, on one graphics API: the first frame reports `api`,
@@ -180,7 +181,7 @@ try {
   const shot = await page.locator("#safe-lirl").screenshot();
   writeFileSync(shotPath, shot);
   const st = colourStats(PNG.sync.read(shot));
-  check(st.green > 2000, `tube colour present (${st.green} green pixels)`);
+  check(st.tube > 1500, `tube present (${st.tube} tube-edge pixels)`);
   check(st.robot > 40, `robot present (${st.robot} robot-blue pixels)`);
   check(st.distinct > 200, `canvas not blank (${st.distinct} distinct colours)`);
   check(s.task === 0, `starts in task 1 (task index ${s.task})`);
