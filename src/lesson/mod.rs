@@ -120,14 +120,20 @@ fn field(field: &str, value: impl std::fmt::Display, allowed: &str) -> ScenarioE
 impl Lesson {
     /// Parse and validate a lesson's TOML text (its preset scenario must load too).
     pub fn from_toml_str(text: &str) -> Result<Lesson, ScenarioError> {
+        Lesson::parse(text, None)
+    }
+
+    /// Parse; a relative preset scenario file is taken relative to `dir` (the lesson file's
+    /// folder) when that file exists there.
+    fn parse(text: &str, dir: Option<&std::path::Path>) -> Result<Lesson, ScenarioError> {
         let doc: toml::Table = text.parse::<toml::Table>().map_err(|e| {
             ScenarioError(format!(
                 "malformed lesson TOML: {}",
                 e.to_string().lines().next().unwrap_or("")
             ))
         })?;
-        let lesson: Lesson =
-            serde_path_to_error::deserialize(toml::Value::Table(doc)).map_err(|e| {
+        let mut lesson: Lesson = serde_path_to_error::deserialize(toml::Value::Table(doc))
+            .map_err(|e| {
                 let path = e.path().to_string();
                 let inner = e.into_inner().to_string();
                 let inner = inner.lines().next().unwrap_or("").trim().to_string();
@@ -137,6 +143,14 @@ impl Lesson {
                     ScenarioError(format!("lesson field `{path}`: {inner}"))
                 }
             })?;
+        let named = std::path::Path::new(&lesson.preset.scenario);
+        let beside = dir
+            .filter(|_| scenario::builtin(&lesson.preset.scenario).is_none() && named.is_relative())
+            .map(|d| d.join(named))
+            .filter(|p| p.is_file());
+        if let Some(p) = beside {
+            lesson.preset.scenario = p.display().to_string();
+        }
         lesson.validate()?;
         Ok(lesson)
     }
@@ -145,7 +159,7 @@ impl Lesson {
     pub fn from_file(path: &std::path::Path) -> Result<Lesson, ScenarioError> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| ScenarioError(format!("cannot read lesson `{}`: {e}", path.display())))?;
-        Lesson::from_toml_str(&text)
+        Lesson::parse(&text, path.parent())
     }
 
     /// The preset's scenario, validated (an error names the lesson's field).
@@ -325,6 +339,15 @@ mod tests {
         let e = Lesson::from_toml_str(&no_ghost).unwrap_err().to_string();
         assert!(e.contains("check.run"), "{e}");
         assert!(load("9").unwrap_err().to_string().contains("1 to 6"));
+        // A lesson file's relative preset scenario is found beside it.
+        let dir = std::env::temp_dir().join(format!("safe-lirl-lesson-dir-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("mine.toml"), crate::scenario::FORGETTING_TOML).unwrap();
+        let text = good.replacen("scenario = \"paper\"", "scenario = \"mine.toml\"", 1);
+        std::fs::write(dir.join("lesson.toml"), text).unwrap();
+        let l = Lesson::from_file(&dir.join("lesson.toml")).unwrap();
+        assert_eq!(l.scenario().unwrap().name, "forgetting");
+        let _ = std::fs::remove_dir_all(&dir);
         let (l, n) = from_fragment("#lesson=2").unwrap().unwrap();
         assert_eq!((l.title.as_str(), n), ("Without the barrier", Some(2)));
         assert_eq!(
