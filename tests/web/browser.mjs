@@ -90,8 +90,9 @@ function colourStats(png) {
     // The tube's edge lines, rgb(200, 204, 214) (the scene's neutral tube; the margin colour
     // is on the step-1 disk only).
     if (Math.abs(r - 200) < 8 && Math.abs(g - 204) < 8 && Math.abs(b - 214) < 8 && b > r + 8) tube++;
-    // The robot body, rgb(40, 90, 200).
-    if (Math.abs(r - 40) < 24 && Math.abs(g - 90) < 24 && Math.abs(b - 200) < 24) robot++;
+    // The robot's body, rgb(40, 90, 200) under the constraint disk's tint: a dark blue no
+    // plot line has (the plot's blue is rgb(0, 114, 178)).
+    if (b > r + 50 && b > g + 25 && g < 80 && b > 70 && b < 150) robot++;
     distinct.add((r << 16) | (g << 8) | b);
   }
   return { tube, robot, distinct: distinct.size, pixels: width * height };
@@ -180,7 +181,8 @@ try {
   check(s.backend === "WebGL2", `backend shown: ${s.backend} (${s.adapter})`);
   const shot = await page.locator("#safe-lirl").screenshot();
   writeFileSync(shotPath, shot);
-  const st = colourStats(PNG.sync.read(shot));
+  const png = PNG.sync.read(shot);
+  const st = colourStats(png);
   check(st.tube > 1500, `tube present (${st.tube} tube-edge pixels)`);
   check(st.robot > 40, `robot present (${st.robot} robot-blue pixels)`);
   check(st.distinct > 200, `canvas not blank (${st.distinct} distinct colours)`);
