@@ -16,7 +16,7 @@ use std::path::Path;
 
 /// Size of the GIF (px) and its frames per simulated second.
 const GIF_SIZE: (u16, u16) = (480, 270);
-const GIF_FPS: f64 = 10.0;
+pub const GIF_FPS: f64 = 10.0;
 
 /// What `render` writes.
 #[derive(Clone, Debug)]
@@ -63,6 +63,7 @@ pub fn render(
     opts: &RenderOptions,
     out: &Path,
 ) -> Result<u8, Failure> {
+    crate::preflight::render(scenario, kind, opts)?;
     // SVG figures alone need no graphics adapter.
     let svg_only = opts.figures_only && !opts.gif && opts.figures.format == FigureFormat::Svg;
     let gpu = if svg_only {

@@ -1,10 +1,17 @@
 //! The ghost run's readouts beside the main run's: its margins ‖ζ1‖/κ1 and ‖ζ2‖/κ2 in the
 //! margin colours, its violations and the first one's time, under a heading in the ghost's
-//! scene colour.
+//! colour: its controller's colour in the plots, which the scene draws its outline in.
 
-use super::App;
+use super::{App, ControllerKind};
+use crate::render::Colour;
 use crate::sim::Simulation;
 use egui::{Color32, RichText};
+
+/// The ghost's colour in the scene and the readouts: its controller's in every figure.
+pub fn ghost_colour(kind: ControllerKind) -> Colour {
+    let c = crate::figures::controller_colour(kind.name(), 1);
+    Colour::rgb(c.r(), c.g(), c.b())
+}
 
 /// The margins (‖ζ1‖/κ1, ‖ζ2‖/κ2) of a run's last step (eq. 3); zeros before κ1 is known.
 pub fn margins(sim: &Simulation) -> (f64, f64) {
@@ -29,13 +36,16 @@ pub fn readouts(app: &App, ui: &mut egui::Ui) {
     let (Some(g), Some(kind)) = (app.run.ghost(), app.run.ghost_kind()) else {
         return;
     };
-    let c = crate::render::Style::default().ghost.0;
+    let c = ghost_colour(kind).0;
     ui.label(
         RichText::new(format!("ghost: {}", kind.name()))
             .strong()
             .color(Color32::from_rgb(c[0], c[1], c[2])),
     )
-    .on_hover_text("The second controller on the same reference (orange outline in the scene)");
+    .on_hover_text(
+        "The second controller on the same reference: an outline in the scene, in its \
+         controller's colour in the plots",
+    );
     let (r1, r2) = margins(g);
     egui::Grid::new("ghost_margins")
         .num_columns(2)

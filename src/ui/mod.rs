@@ -73,7 +73,7 @@ pub struct ViewState {
     /// Draw the ghost's own constraint disk (an outline).
     pub ghost_constraint: bool,
     /// A drag that started on the robot is under way (not a pan: see
-    /// [`scene_view::SceneInput`]).
+    /// [`scene_view::show`]).
     pub robot_drag: bool,
     /// Measured frame time (ms, smoothed), set by the window.
     pub frame_ms: Option<f64>,
@@ -282,6 +282,9 @@ impl App {
         let mut scene = rs.frame_with(trace, last, TRAIL_SECONDS, &view);
         scene.camera = camera;
         let since = trace.samples[last].t - TRAIL_SECONDS;
+        if let Some(kind) = self.run.ghost_kind() {
+            scene.style.ghost = ghost::ghost_colour(kind);
+        }
         if let Some(g) = self.run.ghost()
             && let Some(gs) = g.trace.samples.last()
         {
