@@ -1,14 +1,26 @@
 //! The headless render pipeline (no display; any adapter, lavapipe included): the paper's
-//! figures with the chosen controller and `lit` overlaid, PNG frames of the run, and a GIF.
+//! figures with the chosen controller and `lit` overlaid, PNG frames of the run with their
+//! overlay ([`crate::render::overlay`]), a GIF; or just chosen instants (`--at`), as frames
+//! and as the whole window ([`crate::headless_ui`]).
+//!
+//! A frame depends only on the run up to its instant (the camera fits the task paths, the
+//! start pose and the widest tube; the switch marks, the trail and the overlay read the trace
+//! up to the frame's sample), so
+//! `--at T` gives the same pixels as the frame at T of a whole-run render.
 
 use crate::batch::simulate_all;
 use crate::exit::{self, Failure};
 use crate::figures::{Figure, FigureRenderer};
-use crate::render::from_trace::{RunScene, nearest_index};
-use crate::render::{FrameRenderer, GpuContext, encode_png};
+use crate::headless_ui::UiCapture;
+use crate::render::from_trace::{RunScene, nearest_index, task_paths, trail};
+use glam::Vec2;
+use crate::render::overlay::{Hud, HudLevel, reached_switch_marks};
+use crate::render::{
+    Camera, FrameRenderer, GpuContext, HudFrameRenderer, Robot, Scene, encode_png,
+};
 use crate::scenario::{ControllerKind, Scenario};
-use crate::sim::Simulation;
 use crate::sim::trace::Trace;
+use crate::sim::{Simulation, Status};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::Path;
@@ -36,6 +48,40 @@ pub struct RenderOptions {
     pub ablations: bool,
     /// No progress bar.
     pub quiet: bool,
+    /// Only these instants (s): `frames/t<T>.png` (and `ui/t<T>.png` with `ui`); empty: the
+    /// whole run.
+    pub at: Vec<f64>,
+    /// A second controller on the same reference, drawn as the ghost robot.
+    pub ghost: Option<ControllerKind>,
+    /// Also write the whole window at each instant of `at`.
+    pub ui: bool,
+    /// How much of the overlay the frames show.
+    pub hud: HudLevel,
+}
+
+/// The file name of the frame at instant `t`: `t<seconds, 3 decimals>.png`.
+pub fn instant_file_name(t: f64) -> String {
+    format!("t{t:.3}.png")
+}
+
+/// Check `--at`'s instants against a run of `duration` seconds before any work: each finite,
+/// inside [0, duration], and no two with the same file name (the same millisecond).
+pub fn check_instants(at: &[f64], duration: f64) -> Result<(), Failure> {
+    let mut names = std::collections::BTreeMap::new();
+    for &t in at {
+        if !t.is_finite() || t < 0.0 || t > duration {
+            return Err(Failure::BadInput(format!(
+                "--at `{t}`: must be a time inside the run, 0 to {duration} s"
+            )));
+        }
+        if let Some(other) = names.insert(instant_file_name(t), t) {
+            return Err(Failure::BadInput(format!(
+                "--at `{t}`: the same millisecond as `{other}` (both would be {})",
+                instant_file_name(t)
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// The controllers a render simulates: `kind`, then `lit`, then (with ablations) the rest.
@@ -62,17 +108,32 @@ pub fn render(
     opts: &RenderOptions,
     out: &Path,
 ) -> Result<u8, Failure> {
+    check_instants(&opts.at, scenario.duration)?;
+    if !opts.at.is_empty() {
+        return render_instants(scenario, kind, opts, out);
+    }
     let gpu = GpuContext::new_headless()?;
-    let runs = simulate_all(scenario, &render_kinds(kind, opts.ablations));
+    let mut kinds = render_kinds(kind, opts.ablations);
+    if let Some(g) = opts.ghost
+        && !kinds.contains(&g)
+    {
+        kinds.push(g);
+    }
+    let runs = simulate_all(scenario, &kinds);
     let code = exit::runs_code(runs.iter().map(|(sim, _)| sim));
     let traces: Vec<&Trace> = runs.iter().map(|(sim, _)| &sim.trace).collect();
     write_figures(&gpu, &traces, &out.join("figures"))?;
     let (sim, _) = &runs[0];
+    let ghost = opts
+        .ghost
+        .and_then(|g| runs.iter().find(|(s, _)| s.kind == g))
+        .map(|(s, _)| s);
     if !opts.figures_only {
         let n = opts
             .frames
             .unwrap_or((sim.scenario.duration * opts.fps).round() as usize);
-        write_frames(&gpu, sim, opts.size, opts.fps, n, out, opts.quiet)?;
+        let frames = FrameSource::new(sim, ghost, opts.size);
+        frames.write_all(&gpu, opts.fps, n, out, opts.hud, opts.quiet)?;
     }
     if opts.gif {
         write_gif(&gpu, sim, &out.join("run.gif"))?;
@@ -92,58 +153,230 @@ pub fn write_figures(gpu: &GpuContext, traces: &[&Trace], dir: &Path) -> Result<
     Ok(())
 }
 
-/// Render `n` frames at `fps` on this thread; PNG encoding and writing on another.
-pub fn write_frames(
-    gpu: &GpuContext,
-    sim: &Simulation,
-    (w, h): (u32, u32),
-    fps: f64,
-    n: usize,
+/// Run `kind` (and the ghost) until each has recorded a sample at or after the last instant
+/// of `opts.at`, then write `frames/t<T>.png` (and with `ui`, `ui/t<T>.png`) for each; the
+/// exit code of the runs. Each frame is the recorded sample nearest to its instant (every
+/// `record_every` steps: 10 ms in the built-in scenarios), as in a whole-run render.
+fn render_instants(
+    scenario: &Scenario,
+    kind: ControllerKind,
+    opts: &RenderOptions,
     out: &Path,
-    quiet: bool,
-) -> Result<(), Failure> {
+) -> Result<u8, Failure> {
+    let gpu = GpuContext::new_headless()?;
+    let until = opts.at.iter().copied().fold(0.0, f64::max);
+    let mut kinds = vec![kind];
+    kinds.extend(opts.ghost);
+    let sims: Vec<Simulation> = std::thread::scope(|scope| {
+        let handles: Vec<_> = kinds
+            .iter()
+            .map(|&k| scope.spawn(move || simulate_until(scenario, k, until)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("a simulation thread panicked"))
+            .collect()
+    });
+    let code = exit::runs_code(sims.iter());
+    let sim = &sims[0];
+    let ghost = sims.get(1);
+    for s in &sims {
+        let last = s.trace.samples.last().map_or(0.0, |x| x.t);
+        if s.status != Status::Running && last + s.scenario.dt * (s.scenario.record_every as f64) < until {
+            return Err(Failure::Failed(format!(
+                "--at {until}: the {} run ended at t = {last:.3} s ({})",
+                s.kind.name(),
+                match &s.status {
+                    Status::Stopped { .. } => "it left a tube and on_violation = \"stop\"".to_string(),
+                    Status::Diverged { reason, .. } => format!("diverged: {reason}"),
+                    Status::Running | Status::Finished => "finished".to_string(),
+                }
+            )));
+        }
+    }
     let dir = out.join("frames");
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    let scene = RunScene::new(&sim.scenario, &sim.trace, w as f32 / h as f32);
-    let mut frames = FrameRenderer::new(gpu, w, h)?;
-    let bar = if quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(n as u64)
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} frames {per_sec} eta {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    let (tx, rx) = std::sync::mpsc::sync_channel::<(usize, Vec<u8>)>(4);
-    std::thread::scope(|scope| -> Result<(), Failure> {
-        let dir = &dir;
-        let writer = scope.spawn(move || -> anyhow::Result<()> {
-            for (i, rgba) in rx {
-                let png = encode_png(w, h, &rgba)?;
-                std::fs::write(dir.join(format!("frame_{i:05}.png")), png)?;
-            }
-            Ok(())
-        });
-        for i in 0..n {
-            let Some(idx) = nearest_index(&sim.trace, i as f64 / fps) else {
-                break;
-            };
-            let rgba = frames.render(gpu, &scene.frame(&sim.trace, idx, f64::INFINITY))?;
-            if tx.send((i, rgba)).is_err() {
-                break;
-            }
-            bar.inc(1);
-        }
-        drop(tx);
-        writer
-            .join()
-            .expect("the PNG writer panicked")
-            .context("writing frames")?;
-        Ok(())
-    })?;
-    bar.finish_and_clear();
+    let frames = FrameSource::new(sim, ghost, opts.size);
+    let mut renderer = HudFrameRenderer::new(&gpu, opts.size.0, opts.size.1)?;
+    for &t in &opts.at {
+        let Some(idx) = nearest_index(&sim.trace, t) else {
+            continue;
+        };
+        let rgba = frames.render(&gpu, &mut renderer, idx, opts.hud)?;
+        let path = dir.join(instant_file_name(t));
+        let png = encode_png(opts.size.0, opts.size.1, &rgba)?;
+        std::fs::write(&path, png).with_context(|| format!("writing {}", path.display()))?;
+    }
+    if opts.ui {
+        write_ui(&gpu, scenario, kind, opts, &out.join("ui"))?;
+    }
+    Ok(code)
+}
+
+/// Run `kind` on `scenario` until its trace holds a sample at or after `t` (or it ends).
+pub fn simulate_until(scenario: &Scenario, kind: ControllerKind, t: f64) -> Simulation {
+    let mut sim = Simulation::new(scenario, kind);
+    while sim.trace.samples.last().is_none_or(|s| s.t < t) && sim.step() {}
+    sim
+}
+
+/// The whole window at each instant of `opts.at` (in time order), as `dir/t<T>.png`: the
+/// app steps the run to each instant and draws its panels headless.
+fn write_ui(
+    gpu: &GpuContext,
+    scenario: &Scenario,
+    kind: ControllerKind,
+    opts: &RenderOptions,
+    dir: &Path,
+) -> Result<(), Failure> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let mut app = crate::ui::App::new(scenario.clone(), kind);
+    app.run.set_ghost(opts.ghost);
+    app.view.hud = opts.hud;
+    let mut capture = UiCapture::new(gpu, opts.size.0, opts.size.1)?;
+    let mut at = opts.at.clone();
+    at.sort_by(f64::total_cmp);
+    let dt = app.run.sim().scenario.dt;
+    for t in at {
+        let target = (t / dt).round() as usize;
+        let now = app.run.sim().step_index;
+        app.run.step_n(target.saturating_sub(now));
+        let rgba = capture.capture(gpu, &mut app)?;
+        let path = dir.join(instant_file_name(t));
+        let png = encode_png(opts.size.0, opts.size.1, &rgba)?;
+        std::fs::write(&path, png).with_context(|| format!("writing {}", path.display()))?;
+    }
     Ok(())
+}
+
+/// What every frame of one run shares: the run (and ghost), the fixed part of the scene.
+pub struct FrameSource<'a> {
+    sim: &'a Simulation,
+    ghost: Option<&'a Simulation>,
+    scene: RunScene,
+    camera: Camera,
+    size: (u32, u32),
+}
+
+/// Room around the widest tube in every frame (m).
+pub const CAMERA_MARGIN: f32 = 0.15;
+
+impl<'a> FrameSource<'a> {
+    /// Frames of `sim` (with `ghost` as the ghost robot) at `size`. The camera fits the task
+    /// paths and the start pose with the widest tube κ1(0) to spare (plus [`CAMERA_MARGIN`]),
+    /// so no frame depends on the run after it and the tube is whole at t = 0.
+    pub fn new(sim: &'a Simulation, ghost: Option<&'a Simulation>, size: (u32, u32)) -> Self {
+        let aspect = size.0 as f32 / size.1.max(1) as f32;
+        let mut points: Vec<Vec2> = task_paths(&sim.scenario, 0.05).concat();
+        let first = sim.trace.samples.first();
+        points.extend(first.map(|s| Vec2::new(s.x as f32, s.y as f32)));
+        let kappa0 = first.map_or(0.0, |s| s.kappa1 as f32);
+        FrameSource {
+            sim,
+            ghost,
+            scene: RunScene::new(&sim.scenario, &sim.trace, aspect),
+            camera: Camera::fit(&points, kappa0.max(0.0) + CAMERA_MARGIN, aspect),
+            size,
+        }
+    }
+
+    /// The scene and overlay at recorded sample `index`: the whole trail so far, the switch
+    /// marks reached, the ghost at the same time.
+    pub fn frame(&self, index: usize) -> (Scene, Option<Hud>) {
+        let trace = &self.sim.trace;
+        let mut scene = self.scene.frame(trace, index, f64::INFINITY);
+        scene.camera = self.camera;
+        scene.task_switches = reached_switch_marks(trace, index);
+        let t = trace.samples[index].t;
+        let ghost = self.ghost.and_then(|g| {
+            let gi = nearest_index(&g.trace, t)?;
+            let gs = &g.trace.samples[gi];
+            scene.ghost = Some(Robot::new(gs.x as f32, gs.y as f32, gs.psi as f32, 0.3));
+            scene.ghost_trail = trail(&g.trace.samples[..=gi], f64::NEG_INFINITY);
+            Some(Trace {
+                label: g.trace.label.clone(),
+                samples: vec![*gs],
+                task_switches: Vec::new(),
+            })
+        });
+        let hud = Hud::from_trace(
+            &self.sim.scenario,
+            self.sim.kind.name(),
+            trace,
+            index,
+            ghost.as_ref(),
+            scene.camera,
+            &scene.style,
+        );
+        (scene, hud)
+    }
+
+    /// Render the frame at sample `index` with the overlay at `level`.
+    pub fn render(
+        &self,
+        gpu: &GpuContext,
+        renderer: &mut HudFrameRenderer,
+        index: usize,
+        level: HudLevel,
+    ) -> Result<Vec<u8>, Failure> {
+        let (scene, hud) = self.frame(index);
+        Ok(renderer.render(gpu, &scene, hud.as_ref(), level)?)
+    }
+
+    /// Render `n` frames at `fps` on this thread into `out/frames/frame_NNNNN.png`; PNG
+    /// encoding and writing on another.
+    pub fn write_all(
+        &self,
+        gpu: &GpuContext,
+        fps: f64,
+        n: usize,
+        out: &Path,
+        level: HudLevel,
+        quiet: bool,
+    ) -> Result<(), Failure> {
+        let (w, h) = self.size;
+        let dir = out.join("frames");
+        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+        let mut renderer = HudFrameRenderer::new(gpu, w, h)?;
+        let bar = if quiet {
+            ProgressBar::hidden()
+        } else {
+            ProgressBar::new(n as u64)
+        };
+        bar.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} frames {per_sec} eta {eta}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        let (tx, rx) = std::sync::mpsc::sync_channel::<(usize, Vec<u8>)>(4);
+        std::thread::scope(|scope| -> Result<(), Failure> {
+            let dir = &dir;
+            let writer = scope.spawn(move || -> anyhow::Result<()> {
+                for (i, rgba) in rx {
+                    let png = encode_png(w, h, &rgba)?;
+                    std::fs::write(dir.join(format!("frame_{i:05}.png")), png)?;
+                }
+                Ok(())
+            });
+            for i in 0..n {
+                let Some(idx) = nearest_index(&self.sim.trace, i as f64 / fps) else {
+                    break;
+                };
+                let rgba = self.render(gpu, &mut renderer, idx, level)?;
+                if tx.send((i, rgba)).is_err() {
+                    break;
+                }
+                bar.inc(1);
+            }
+            drop(tx);
+            writer
+                .join()
+                .expect("the PNG writer panicked")
+                .context("writing frames")?;
+            Ok(())
+        })?;
+        bar.finish_and_clear();
+        Ok(())
+    }
 }
 
 /// The whole run as a looping GIF, [`GIF_SIZE`] at [`GIF_FPS`] frames per simulated second.

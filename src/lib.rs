@@ -28,6 +28,8 @@ pub mod figures;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod headless;
 #[cfg(not(target_arch = "wasm32"))]
+pub mod headless_ui;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod native;
 pub mod output;
 pub mod render;

@@ -6,6 +6,7 @@ use clap::error::{ContextKind, ContextValue, ErrorKind};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use safe_lirl::exit::Failure;
 use safe_lirl::headless::{self, RenderOptions};
+use safe_lirl::render::overlay::HudLevel;
 use safe_lirl::scenario::{self, ControllerKind, Scenario};
 use safe_lirl::{batch, ui};
 use std::error::Error as _;
@@ -56,8 +57,10 @@ enum Command {
     /// Run all six controllers on the same scenario and seed; write per-controller outputs
     /// and DIR/comparison.{csv,md}.
     Compare(CommonArgs),
-    /// Render a run headless (no display, no GPU needed): DIR/frames/frame_NNNNN.png, the paper's
-    /// figures DIR/figures/*.png (the controller and lit overlaid), and with --gif DIR/run.gif.
+    /// Render a run headless (no display, no GPU needed): DIR/frames/frame_NNNNN.png with their
+    /// overlay (--hud), the paper's figures DIR/figures/*.png (the controller, lit and any ghost
+    /// overlaid), and with --gif DIR/run.gif; or with --at only chosen instants,
+    /// DIR/frames/t<T>.png (and with --ui the whole window, DIR/ui/t<T>.png).
     Render(RenderArgs),
     /// Many runs in parallel: a grid of --vary values × controllers × seeds × random admissible
     /// starts; DIR/runs.csv (one row per run), sweep.json, summary.md and summary.csv (rates
@@ -113,6 +116,47 @@ struct RenderArgs {
     /// Overlay the ablations (no-barrier, no-ll, no-svd, nominal) on the figures too.
     #[arg(long)]
     ablations: bool,
+    /// Only these instants (s, comma-separated, e.g. --at 16,45): DIR/frames/t16.000.png …,
+    /// each the recorded sample nearest to it (samples every record_every steps, 10 ms in the
+    /// built-in scenarios), the same pixels as that frame of a whole-run render; the run is
+    /// simulated only up to the last instant, and no figures are written.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        value_name = "T[,T2,…]",
+        conflicts_with_all = ["frames", "figures_only", "gif", "ablations", "fps"]
+    )]
+    at: Vec<f64>,
+    /// A second controller on the same reference, drawn as the ghost robot in the frames (its
+    /// margins in the overlay) and overlaid on the figures.
+    #[arg(long)]
+    ghost: Option<ControllerArg>,
+    /// With --at: also write the whole window (panels, plots, scene and overlay) at each
+    /// instant, drawn off-screen by the window's own code, as DIR/ui/t<T>.png.
+    #[arg(long, requires = "at")]
+    ui: bool,
+    /// The frames' overlay: none (the scene alone), minimal (time and the margin gauges) or
+    /// full (also task, controller, κ, legend, scale bar, switch labels, error-space insets).
+    #[arg(long, default_value = "full")]
+    hud: HudArg,
+}
+
+/// `--hud` as a command-line value.
+#[derive(Clone, Copy)]
+struct HudArg(HudLevel);
+
+impl ValueEnum for HudArg {
+    fn value_variants<'a>() -> &'a [Self] {
+        &[
+            HudArg(HudLevel::None),
+            HudArg(HudLevel::Minimal),
+            HudArg(HudLevel::Full),
+        ]
+    }
+    fn to_possible_value(&self) -> Option<PossibleValue> {
+        Some(PossibleValue::new(self.0.name()))
+    }
 }
 
 /// Which scenario, with which seed and overrides.
@@ -134,7 +178,7 @@ struct ScenarioArgs {
 struct CommonArgs {
     #[command(flatten)]
     input: ScenarioArgs,
-    /// Output folder.
+    /// Output folder (created if missing; without --out: ./out).
     #[arg(long, default_value = "out")]
     out: PathBuf,
     /// Print nothing but errors.
@@ -325,9 +369,25 @@ fn render(args: &RenderArgs) -> Result<u8, Failure> {
         gif: args.gif,
         ablations: args.ablations,
         quiet: common.quiet,
+        at: args.at.clone(),
+        ghost: args.ghost.map(|g| g.0),
+        ui: args.ui,
+        hud: args.hud.0,
     };
     let code = headless::render(&scenario, kind, &opts, &common.out)?;
-    if !common.quiet {
+    if !common.quiet && !args.at.is_empty() {
+        let names: Vec<String> = args
+            .at
+            .iter()
+            .map(|t| headless::instant_file_name(*t))
+            .collect();
+        println!(
+            "wrote {}/frames/{{{}}}{}",
+            common.out.display(),
+            names.join(","),
+            if args.ui { " and ui/ (the same names)" } else { "" }
+        );
+    } else if !common.quiet {
         println!(
             "wrote {}/figures/*.png{}{}",
             common.out.display(),

@@ -42,11 +42,14 @@
 
 pub mod from_trace;
 pub mod gpu;
+pub mod hud_frames;
 pub mod offscreen;
+pub mod overlay;
 pub mod scene;
 pub mod tess;
 
 pub use gpu::{GpuContext, RenderError, SCENE_FORMAT, SceneRenderer, no_adapter_message};
+pub use hud_frames::HudFrameRenderer;
 pub use offscreen::{FrameRenderer, Offscreen, decode_png, encode_png};
 pub use scene::{
     Arrow, Camera, Colour, Grid, MARGIN_AMBER, MARGIN_AMBER_AT, MARGIN_RED, MARGIN_SAFE, Robot,

@@ -15,6 +15,8 @@ pub struct Offscreen {
     height: u32,
     padded_row: u32,
     format: wgpu::TextureFormat,
+    /// An `Rgba8UnormSrgb` view of an `Rgba8Unorm` target ([`Offscreen::new_with_srgb_view`]).
+    srgb_view: Option<wgpu::TextureView>,
 }
 
 impl Offscreen {
@@ -25,6 +27,34 @@ impl Offscreen {
         width: u32,
         height: u32,
         format: wgpu::TextureFormat,
+    ) -> Result<Self, RenderError> {
+        Self::create(device, width, height, format, &[])
+    }
+
+    /// A `width`×`height` `Rgba8Unorm` target with a second, `Rgba8UnormSrgb` view of the same
+    /// bytes: the scene draws through [`Offscreen::srgb_view`] (as into [`SCENE_FORMAT`]) and
+    /// egui over it through [`Offscreen::view`] (egui blends in gamma space, as in the window).
+    pub fn new_with_srgb_view(
+        device: &wgpu::Device,
+        width: u32,
+        height: u32,
+    ) -> Result<Self, RenderError> {
+        let srgb = wgpu::TextureFormat::Rgba8UnormSrgb;
+        let mut target =
+            Self::create(device, width, height, wgpu::TextureFormat::Rgba8Unorm, &[srgb])?;
+        target.srgb_view = Some(target.texture.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(srgb),
+            ..Default::default()
+        }));
+        Ok(target)
+    }
+
+    fn create(
+        device: &wgpu::Device,
+        width: u32,
+        height: u32,
+        format: wgpu::TextureFormat,
+        view_formats: &[wgpu::TextureFormat],
     ) -> Result<Self, RenderError> {
         let max = device.limits().max_texture_dimension_2d;
         if width == 0 || height == 0 || width > max || height > max {
@@ -42,7 +72,7 @@ impl Offscreen {
             dimension: wgpu::TextureDimension::D2,
             format,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
+            view_formats,
         });
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
         let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
@@ -61,6 +91,7 @@ impl Offscreen {
             height,
             padded_row,
             format,
+            srgb_view: None,
         })
     }
 
@@ -77,6 +108,11 @@ impl Offscreen {
     /// The view to draw into.
     pub fn view(&self) -> &wgpu::TextureView {
         &self.view
+    }
+
+    /// The sRGB view of a [`Offscreen::new_with_srgb_view`] target (else the one view).
+    pub fn srgb_view(&self) -> &wgpu::TextureView {
+        self.srgb_view.as_ref().unwrap_or(&self.view)
     }
 
     /// Append the copy to the readback buffer to `encoder`, submit it (with `extra` command

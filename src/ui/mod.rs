@@ -13,6 +13,7 @@
 //! Rooms: [`run`] (the run state), [`panels`] (what the panels draw), [`scene_view`] (the wgpu
 //! scene as an egui texture).
 
+pub mod hud;
 pub mod learning;
 pub mod panels;
 pub mod run;
@@ -79,6 +80,10 @@ pub struct ViewState {
     pub plots: panels::PlotChoice,
     /// The Learning panel's training run and policy file.
     pub learning: learning::LearningState,
+    /// How much of the overlay the scene view shows (`render`'s `--hud`).
+    pub hud: crate::render::overlay::HudLevel,
+    /// The camera the scene view last drew with (the overlay's scale bar and labels).
+    pub scene_camera: Option<crate::render::Camera>,
     /// The static part of the scene for a view aspect and a run generation.
     run_scene: Option<(f32, u64, RunScene)>,
 }
@@ -112,6 +117,8 @@ impl App {
                 adapter: None,
                 plots: panels::PlotChoice::default(),
                 learning: learning::LearningState::default(),
+                hud: crate::render::overlay::HudLevel::Full,
+                scene_camera: None,
                 run_scene: None,
             },
         }
@@ -179,6 +186,7 @@ impl App {
             return Scene::new(rs.camera());
         };
         let mut scene = rs.frame(trace, last, TRAIL_SECONDS);
+        scene.task_switches = crate::render::overlay::reached_switch_marks(trace, last);
         let since = trace.samples[last].t - TRAIL_SECONDS;
         if let Some(g) = self.run.ghost()
             && let Some(gs) = g.trace.samples.last()
@@ -196,6 +204,7 @@ impl App {
         {
             scene.camera = crate::render::Camera::following(robot.position(), 2.0);
         }
+        self.view.scene_camera = Some(scene.camera);
         scene
     }
 

@@ -528,7 +528,10 @@ fn scene_panel(app: &mut App, ui: &mut egui::Ui) {
     app.view.scene_size_px = px;
     match app.view.scene_texture {
         Some((id, _)) => {
-            ui.add(egui::Image::new(egui::load::SizedTexture::new(id, size)));
+            let rect = ui
+                .add(egui::Image::new(egui::load::SizedTexture::new(id, size)))
+                .rect;
+            super::hud::paint(app, ui, rect);
         }
         None => {
             ui.centered_and_justified(|ui| {

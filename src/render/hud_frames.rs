@@ -1,0 +1,141 @@
+//! Off-screen frames with the overlay: the [`SceneRenderer`] draws the scene into a texture,
+//! then egui-wgpu draws the [`overlay`](super::overlay) over it on the same device, and the
+//! frame is read back as RGBA bytes. The overlay is the window's code ([`overlay::paint`]), in
+//! egui's gamma-space blending as in the window; the scene underneath is byte for byte what
+//! [`FrameRenderer`](super::FrameRenderer) gives.
+
+use super::gpu::{GpuContext, RenderError, SCENE_FORMAT, SceneRenderer, upload_egui_textures};
+use super::offscreen::Offscreen;
+use super::overlay::{self, Hud, HudLevel};
+use super::scene::Scene;
+
+/// Frame height (px) at which the overlay is drawn at one pixel per point; taller frames
+/// scale it up (a 1080p frame looks like the 720p one), shorter ones down to half.
+pub const HUD_REFERENCE_HEIGHT: f32 = 720.0;
+
+/// The overlay's pixels per point on a frame `height` pixels high.
+pub fn hud_pixels_per_point(height: u32) -> f32 {
+    (height as f32 / HUD_REFERENCE_HEIGHT).clamp(0.5, 4.0)
+}
+
+/// Scene + overlay frames of one size, reused frame after frame.
+pub struct HudFrameRenderer {
+    scene: SceneRenderer,
+    egui: egui_wgpu::Renderer,
+    ctx: egui::Context,
+    target: Offscreen,
+}
+
+impl HudFrameRenderer {
+    /// A `width`×`height` frame renderer on `gpu`'s device.
+    pub fn new(gpu: &GpuContext, width: u32, height: u32) -> Result<Self, RenderError> {
+        let target = Offscreen::new_with_srgb_view(&gpu.device, width, height)?;
+        let ctx = egui::Context::default();
+        ctx.set_theme(egui::Theme::Light);
+        Ok(Self {
+            scene: SceneRenderer::new(&gpu.device, SCENE_FORMAT),
+            egui: egui_wgpu::Renderer::new(
+                &gpu.device,
+                target.format(),
+                egui_wgpu::RendererOptions::PREDICTABLE,
+            ),
+            ctx,
+            target,
+        })
+    }
+
+    /// Frame size in pixels.
+    pub fn size(&self) -> (u32, u32) {
+        self.target.size()
+    }
+
+    /// Draw `scene`, then the overlay of `hud` at `level` (none: the scene alone), and read
+    /// the frame back as tightly packed RGBA bytes (sRGB, row 0 on top).
+    pub fn render(
+        &mut self,
+        gpu: &GpuContext,
+        scene: &Scene,
+        hud: Option<&Hud>,
+        level: HudLevel,
+    ) -> Result<Vec<u8>, RenderError> {
+        let (w, h) = self.target.size();
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("hud frame"),
+            });
+        self.scene.draw(
+            &gpu.device,
+            &gpu.queue,
+            &mut encoder,
+            self.target.srgb_view(),
+            (w, h),
+            scene,
+        );
+        let Some(hud) = hud.filter(|_| level != HudLevel::None) else {
+            return self
+                .target
+                .submit_and_read(&gpu.device, &gpu.queue, encoder, Vec::new());
+        };
+        let ppp = hud_pixels_per_point(h);
+        let points = egui::vec2(w as f32 / ppp, h as f32 / ppp);
+        let rect = egui::Rect::from_min_size(egui::Pos2::ZERO, points);
+        let mut input = egui::RawInput {
+            screen_rect: Some(rect),
+            time: Some(0.0),
+            predicted_dt: 1.0 / 60.0,
+            max_texture_side: Some(gpu.device.limits().max_texture_dimension_2d as usize),
+            ..Default::default()
+        };
+        if let Some(vp) = input.viewports.get_mut(&egui::ViewportId::ROOT) {
+            vp.native_pixels_per_point = Some(ppp);
+        }
+        let output = self.ctx.run_ui(input, |ui| {
+            let painter = egui::Painter::new(
+                ui.ctx().clone(),
+                egui::LayerId::new(egui::Order::Foreground, egui::Id::unique("hud")),
+                rect,
+            );
+            overlay::paint(&painter, rect, hud, level);
+        });
+        upload_egui_textures(&mut self.egui, &gpu.device, &gpu.queue, &output.textures_delta);
+        let ppp = output.pixels_per_point;
+        let prims = self.ctx.tessellate(output.shapes, ppp);
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: [w, h],
+            pixels_per_point: ppp,
+        };
+        let user = self
+            .egui
+            .update_buffers(&gpu.device, &gpu.queue, &mut encoder, &prims, &screen);
+        {
+            let mut pass = encoder
+                .begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("hud overlay"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: self.target.view(),
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Load,
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    ..Default::default()
+                })
+                .forget_lifetime();
+            self.egui.render(&mut pass, &prims, &screen);
+        }
+        let rgba = self
+            .target
+            .submit_and_read(&gpu.device, &gpu.queue, encoder, user)?;
+        #[expect(
+            clippy::iter_over_hash_type,
+            reason = "freeing textures does not depend on their order"
+        )]
+        for id in &output.textures_delta.free {
+            self.egui.free_texture(id);
+        }
+        Ok(rgba)
+    }
+}

@@ -1,0 +1,791 @@
+//! The heads-up overlay of a frame, drawn with egui over the wgpu scene: the same code paints
+//! it in the window (over the scene view) and off-screen in `render`'s frames
+//! ([`super::hud_frames`]).
+//!
+//! What it shows ([`HudLevel::Full`]): time, task, controller (and ghost), κ1 and κ2, the
+//! margins ‖ζ1‖/κ1 and ‖ζ2‖/κ2 as gauges in the scene's margin colours, a legend of what each
+//! colour and arrow means, a scale bar (a round length for the camera's metres per pixel),
+//! labels at the task-switch marks once reached, and two error-space insets: the (e1, e2) plane
+//! with the κ1 circle and the disk √(κ1² − e3²) the constraint ‖ζ1‖ < κ1 leaves for the
+//! position errors at the current heading error (the picture of the time-varying barrier
+//! Lyapunov function), and the (ζ2,v, ζ2,ω) plane with κ2. [`HudLevel::Minimal`] keeps time
+//! and gauges; [`HudLevel::None`] draws nothing.
+//!
+//! [`Hud`] is plain data built from a recorded trace up to one sample ([`Hud::from_trace`]),
+//! so a frame depends only on the run up to its instant.
+
+use super::from_trace::{nearest_index, sample_at};
+use super::scene::{Camera, Colour, MARGIN_AMBER_AT, Style, margin_colour};
+use crate::scenario::Scenario;
+use crate::sim::trace::{Sample, Trace};
+use egui::{Align2, Color32, FontId, Pos2, Rect, Stroke, StrokeKind, pos2, vec2};
+use glam::Vec2;
+
+/// How much the overlay shows (`--hud`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum HudLevel {
+    /// Nothing: the scene alone.
+    None,
+    /// Time and the two margin gauges.
+    Minimal,
+    /// Everything (the default for frames).
+    #[default]
+    Full,
+}
+
+impl HudLevel {
+    /// Every level, in the order of `--hud`'s values.
+    pub const ALL: [HudLevel; 3] = [HudLevel::None, HudLevel::Minimal, HudLevel::Full];
+
+    /// The level's name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            HudLevel::None => "none",
+            HudLevel::Minimal => "minimal",
+            HudLevel::Full => "full",
+        }
+    }
+}
+
+/// Seconds of error trail the insets draw.
+pub const INSET_TRAIL_S: f64 = 5.0;
+/// At most this many points of inset trail (older samples are strided).
+const INSET_TRAIL_POINTS: usize = 250;
+
+/// A second controller on the same reference: its name and margins at the frame's instant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GhostHud {
+    /// Controller name.
+    pub name: String,
+    /// ‖ζ1‖/κ1 of the ghost.
+    pub rho1: f64,
+    /// ‖ζ2‖/κ2 of the ghost.
+    pub rho2: f64,
+}
+
+/// A label at a reached task-switch mark.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SwitchLabel {
+    /// World position of the mark (the reference point at the switch, m).
+    pub at: Vec2,
+    /// What it says ("20 s: weave", the switch time and the task switched to).
+    pub text: String,
+}
+
+/// What the overlay shows at one instant (plain data).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Hud {
+    /// Simulated time (s).
+    pub t: f64,
+    /// Active task: index, name, and how many tasks the scenario has.
+    pub task: usize,
+    pub task_name: String,
+    pub task_count: usize,
+    /// The controller drawn as the robot.
+    pub controller: String,
+    /// The ghost, if one runs.
+    pub ghost: Option<GhostHud>,
+    /// Tube radii κ1(t) (m) and κ2(t).
+    pub kappa1: f64,
+    pub kappa2: f64,
+    /// Margins ρ1 = ‖ζ1‖/κ1 and ρ2 = ‖ζ2‖/κ2 (eq. 3's constraints are ρ < 1).
+    pub rho1: f64,
+    pub rho2: f64,
+    /// Robot-frame errors (e1, e2, e3) (eq. 33).
+    pub e: [f64; 3],
+    /// ‖ζ1‖ beyond (e1, e2): e3 in the robot-frame model; the disk radius is √(κ1² − this²).
+    pub z1_rest: f64,
+    /// ζ1 is the robot-frame error e (else the look-ahead error and the disk is not drawn).
+    pub z1_is_e: bool,
+    /// Recent (e1, e2) points, oldest first (m).
+    pub e_trail: Vec<[f64; 2]>,
+    /// κ1 and κ2 at the oldest trail point (the insets draw them faint: the tube shrinks).
+    pub kappa_then: [f64; 2],
+    /// ζ2 = (ζ2,v, ζ2,ω) now and its recent points, oldest first.
+    pub z2: [f64; 2],
+    pub z2_trail: Vec<[f64; 2]>,
+    /// Reached task switches.
+    pub switches: Vec<SwitchLabel>,
+    /// The scene's camera (for the scale bar and the switch labels).
+    pub camera: Camera,
+    /// The scene's style (for the legend's colours).
+    pub style: Style,
+}
+
+/// The task-switch marks reached by sample `index`: the reference point at each switch.
+pub fn reached_switch_marks(trace: &Trace, index: usize) -> Vec<Vec2> {
+    reached_switches(trace, index)
+        .map(|(_, s)| Vec2::new(s.x_ref as f32, s.y_ref as f32))
+        .collect()
+}
+
+/// The switches at or before sample `index`: the switch time and the first sample after it.
+fn reached_switches(trace: &Trace, index: usize) -> impl Iterator<Item = (f64, &Sample)> {
+    let now = trace.samples.get(index).map_or(f64::NEG_INFINITY, |s| s.t);
+    let samples = &trace.samples[..(index + 1).min(trace.samples.len())];
+    trace.task_switches.iter().filter_map(move |&ts| {
+        if ts <= 0.0 || ts > now {
+            return None;
+        }
+        let i = samples.partition_point(|s| s.t < ts);
+        samples.get(i).map(|s| (ts, s))
+    })
+}
+
+/// The samples of the last `seconds` up to `index`, at most `budget` of them (strided).
+fn recent(trace: &Trace, index: usize, seconds: f64, budget: usize) -> Vec<&Sample> {
+    let upto = &trace.samples[..=index];
+    let from = upto.partition_point(|s| s.t < upto[index].t - seconds);
+    let span = &upto[from..];
+    let stride = span.len().div_ceil(budget.max(1)).max(1);
+    // Stride from the newest sample back, so the current point is always in.
+    let mut out: Vec<&Sample> = span.iter().rev().step_by(stride).collect();
+    out.reverse();
+    out
+}
+
+impl Hud {
+    /// The overlay at recorded sample `index` of `trace` (a run of `controller` on `scenario`),
+    /// seen through `camera` in `style`; the ghost's trace, if any, read at the same time.
+    /// Reads nothing after `index`.
+    pub fn from_trace(
+        scenario: &Scenario,
+        controller: &str,
+        trace: &Trace,
+        index: usize,
+        ghost: Option<&Trace>,
+        camera: Camera,
+        style: &Style,
+    ) -> Option<Hud> {
+        let s = trace.samples.get(index)?;
+        let ghost = ghost.and_then(|g| {
+            let gs = sample_at(g, s.t)?;
+            Some(GhostHud {
+                name: g.label.clone(),
+                rho1: gs.z1_norm / gs.kappa1,
+                rho2: gs.z2_norm / gs.kappa2,
+            })
+        });
+        let trail = recent(trace, index, INSET_TRAIL_S, INSET_TRAIL_POINTS);
+        let e_sq = s.e1 * s.e1 + s.e2 * s.e2 + s.e3 * s.e3;
+        let z1_is_e = (s.z1_norm * s.z1_norm - e_sq).abs() <= 1e-9 * e_sq.max(1e-12);
+        let switches = reached_switches(trace, index)
+            .map(|(ts, at)| SwitchLabel {
+                at: Vec2::new(at.x_ref as f32, at.y_ref as f32),
+                text: format!(
+                    "{ts:.0} s: {}",
+                    scenario.tasks.get(at.task).map_or("?", |t| t.name.as_str())
+                ),
+            })
+            .collect();
+        Some(Hud {
+            t: s.t,
+            task: s.task,
+            task_name: scenario
+                .tasks
+                .get(s.task)
+                .map_or_else(|| "?".into(), |t| t.name.clone()),
+            task_count: scenario.tasks.len(),
+            controller: controller.to_string(),
+            ghost,
+            kappa1: s.kappa1,
+            kappa2: s.kappa2,
+            rho1: s.z1_norm / s.kappa1,
+            rho2: s.z2_norm / s.kappa2,
+            e: [s.e1, s.e2, s.e3],
+            z1_rest: s.e3.abs(),
+            z1_is_e,
+            e_trail: trail.iter().map(|p| [p.e1, p.e2]).collect(),
+            kappa_then: trail
+                .first()
+                .map_or([s.kappa1, s.kappa2], |p| [p.kappa1, p.kappa2]),
+            z2: [s.z2_v, s.z2_omega],
+            z2_trail: trail.iter().map(|p| [p.z2_v, p.z2_omega]).collect(),
+            switches,
+            camera,
+            style: style.clone(),
+        })
+    }
+
+    /// [`Hud::from_trace`] at the recorded sample nearest to time `t`.
+    pub fn at_time(
+        scenario: &Scenario,
+        controller: &str,
+        trace: &Trace,
+        t: f64,
+        ghost: Option<&Trace>,
+        camera: Camera,
+        style: &Style,
+    ) -> Option<Hud> {
+        let i = nearest_index(trace, t)?;
+        Self::from_trace(scenario, controller, trace, i, ghost, camera, style)
+    }
+
+    /// The radius of the position disk the constraint leaves: √(κ1² − e3²) (0 when |e3| ≥ κ1).
+    pub fn disk_radius(&self) -> f64 {
+        (self.kappa1 * self.kappa1 - self.z1_rest * self.z1_rest)
+            .max(0.0)
+            .sqrt()
+    }
+}
+
+/// How a legend entry's sample is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Swatch {
+    /// A line sample.
+    Line,
+    /// A filled dot.
+    Dot,
+    /// An arrow.
+    Arrow,
+    /// A filled band (the tube): its colour blends from the first to the second colour.
+    Band,
+    /// A small robot body.
+    Body,
+}
+
+/// One line of the legend: a sample and what it means. Push more to [`legend_entries`]'s
+/// output to extend it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LegendEntry {
+    pub swatch: Swatch,
+    pub colour: Color32,
+    pub label: String,
+}
+
+/// egui colour of a scene colour.
+pub fn egui_colour(c: Colour) -> Color32 {
+    Color32::from_rgba_unmultiplied(c.0[0], c.0[1], c.0[2], c.0[3])
+}
+
+/// What each colour, arrow and marker of the scene means, in `style`'s colours.
+pub fn legend_entries(style: &Style, ghost: bool) -> Vec<LegendEntry> {
+    let e = |swatch, colour: Colour, label: &str| LegendEntry {
+        swatch,
+        colour: egui_colour(colour),
+        label: label.to_string(),
+    };
+    let mut out = vec![
+        e(Swatch::Body, style.robot_body, "robot (yellow nose: heading)"),
+        e(Swatch::Dot, style.reference_point, "reference point (tracked now)"),
+        e(Swatch::Line, style.reference, "current task's path"),
+        e(Swatch::Line, style.other_reference, "other tasks' paths"),
+        e(Swatch::Line, style.trail, "robot's trail"),
+        e(
+            Swatch::Band,
+            super::scene::MARGIN_SAFE,
+            "tube κ1: green safe, amber near, red |ζ1| ≥ κ1",
+        ),
+        e(
+            Swatch::Arrow,
+            style.nominal_arrow,
+            "command: nominal + learned (1 s of motion)",
+        ),
+        e(Swatch::Arrow, style.safety_arrow, "barrier's safety push"),
+        e(Swatch::Dot, style.task_switch, "task switch (once reached)"),
+    ];
+    if ghost {
+        out.push(e(Swatch::Body, style.ghost, "ghost: second controller"));
+    }
+    out
+}
+
+/// A round length (1, 2 or 5 × 10ᵏ m) whose bar is at most `max_points` long at
+/// `metres_per_point`, and its label.
+pub fn scale_bar_length(metres_per_point: f64, max_points: f64) -> Option<(f64, String)> {
+    if !(metres_per_point.is_finite() && metres_per_point > 0.0 && max_points > 0.0) {
+        return None;
+    }
+    let max_m = metres_per_point * max_points;
+    let mut k = max_m.log10().floor();
+    loop {
+        let decade = 10f64.powf(k);
+        for m in [5.0, 2.0, 1.0] {
+            let len = m * decade;
+            if len <= max_m * (1.0 + 1e-9) {
+                let label = if len >= 1.0 {
+                    format!("{} m", trim(len))
+                } else if len >= 0.01 {
+                    format!("{} cm", trim(len * 100.0))
+                } else {
+                    format!("{} mm", trim(len * 1000.0))
+                };
+                return Some((len, label));
+            }
+        }
+        k -= 1.0;
+        if k < -9.0 {
+            return None;
+        }
+    }
+}
+
+fn trim(x: f64) -> String {
+    let r = (x * 1000.0).round() / 1000.0;
+    if r.fract() == 0.0 {
+        format!("{r:.0}")
+    } else {
+        format!("{r}")
+    }
+}
+
+/// World → screen point for a camera filling `rect` (points, y down).
+pub fn world_to_screen(camera: &Camera, rect: Rect, p: Vec2) -> Pos2 {
+    let aspect = rect.width().max(1e-3) / rect.height().max(1e-3);
+    let clip = camera.view_proj(aspect).transform_point3(p.extend(0.0));
+    pos2(
+        rect.min.x + (clip.x + 1.0) * 0.5 * rect.width(),
+        rect.min.y + (1.0 - clip.y) * 0.5 * rect.height(),
+    )
+}
+
+/// Text and panel colours of the overlay.
+const INK: Color32 = Color32::from_rgb(25, 25, 30);
+const MUTED: Color32 = Color32::from_rgb(90, 92, 100);
+const PANEL: Color32 = Color32::from_rgba_premultiplied(250, 250, 247, 225);
+const PANEL_EDGE: Color32 = Color32::from_rgb(190, 194, 202);
+/// Margin around the overlay's boxes (points).
+const PAD: f32 = 8.0;
+
+fn font(size: f32) -> FontId {
+    FontId::proportional(size)
+}
+
+fn rgba(c: Color32, a: u8) -> Color32 {
+    Color32::from_rgba_unmultiplied(c.r(), c.g(), c.b(), a)
+}
+
+fn margin32(rho: f64) -> Color32 {
+    egui_colour(margin_colour(rho as f32))
+}
+
+/// Paint the overlay for `hud` at `level` over the scene that fills `rect` (points).
+pub fn paint(painter: &egui::Painter, rect: Rect, hud: &Hud, level: HudLevel) {
+    if level == HudLevel::None {
+        return;
+    }
+    let painter = painter.with_clip_rect(rect);
+    if level == HudLevel::Full {
+        switch_labels(&painter, rect, hud);
+    }
+    let info = info_box(&painter, rect, hud, level);
+    if level == HudLevel::Full {
+        let scale = scale_bar(&painter, rect, hud);
+        let insets = insets(&painter, rect, hud);
+        legend(&painter, rect, hud, &[info, scale, insets]);
+    }
+}
+
+/// Time, task, controller, κ and the gauges, top left; returns the box.
+fn info_box(painter: &egui::Painter, rect: Rect, hud: &Hud, level: HudLevel) -> Rect {
+    let mut lines: Vec<(String, Color32, f32)> = vec![(format!("t = {:.2} s", hud.t), INK, 17.0)];
+    if level == HudLevel::Full {
+        lines.push((
+            format!(
+                "task {}/{}: {}",
+                hud.task + 1,
+                hud.task_count,
+                hud.task_name
+            ),
+            INK,
+            13.0,
+        ));
+        let ghost = hud
+            .ghost
+            .as_ref()
+            .map_or(String::new(), |g| format!("   ghost: {}", g.name));
+        lines.push((format!("controller: {}{ghost}", hud.controller), INK, 13.0));
+        lines.push((
+            format!("κ1 = {:.3} m   κ2 = {:.3}", hud.kappa1, hud.kappa2),
+            MUTED,
+            13.0,
+        ));
+    }
+    let mut gauges = vec![("|ζ1|/κ1", hud.rho1), ("|ζ2|/κ2", hud.rho2)];
+    let ghost_gauges = hud.ghost.as_ref().map(|g| [g.rho1, g.rho2]);
+    if let Some([g1, g2]) = ghost_gauges {
+        gauges.push(("ghost |ζ1|/κ1", g1));
+        gauges.push(("ghost |ζ2|/κ2", g2));
+    }
+    let width = 250.0;
+    let line_h = |s: f32| s + 4.0;
+    let gauge_h = 20.0;
+    let height = lines.iter().map(|l| line_h(l.2)).sum::<f32>()
+        + gauges.len() as f32 * gauge_h
+        + 2.0 * PAD;
+    let panel = Rect::from_min_size(rect.min + vec2(PAD, PAD), vec2(width, height));
+    painter.rect_filled(panel, 4.0, PANEL);
+    painter.rect_stroke(panel, 4.0, Stroke::new(1.0, PANEL_EDGE), StrokeKind::Inside);
+    let mut y = panel.min.y + PAD;
+    let x = panel.min.x + PAD;
+    for (text, colour, size) in &lines {
+        painter.text(pos2(x, y), Align2::LEFT_TOP, text, font(*size), *colour);
+        y += line_h(*size);
+    }
+    for (label, rho) in gauges {
+        gauge(painter, pos2(x, y), width - 2.0 * PAD, label, rho);
+        y += gauge_h;
+    }
+    panel
+}
+
+/// Full scale of the gauges (ρ).
+const GAUGE_MAX: f64 = 1.25;
+
+/// One margin gauge: label, bar to [`GAUGE_MAX`] with ticks at amber and at the limit 1, value.
+fn gauge(painter: &egui::Painter, at: Pos2, width: f32, label: &str, rho: f64) {
+    let label_w = 92.0;
+    let value_w = 44.0;
+    painter.text(
+        at + vec2(0.0, 7.0),
+        Align2::LEFT_CENTER,
+        label,
+        font(12.0),
+        INK,
+    );
+    let bar = Rect::from_min_size(
+        at + vec2(label_w, 2.0),
+        vec2(width - label_w - value_w, 11.0),
+    );
+    painter.rect_filled(bar, 2.0, Color32::from_rgb(228, 230, 234));
+    let frac = if rho.is_finite() {
+        (rho / GAUGE_MAX).clamp(0.0, 1.0) as f32
+    } else {
+        1.0
+    };
+    let fill = Rect::from_min_max(bar.min, pos2(bar.min.x + frac * bar.width(), bar.max.y));
+    painter.rect_filled(fill, 2.0, margin32(rho));
+    for (mark, w) in [(f64::from(MARGIN_AMBER_AT), 1.0), (1.0, 2.0)] {
+        let x = bar.min.x + (mark / GAUGE_MAX) as f32 * bar.width();
+        painter.line_segment(
+            [pos2(x, bar.min.y - 2.0), pos2(x, bar.max.y + 2.0)],
+            Stroke::new(w, INK),
+        );
+    }
+    painter.rect_stroke(bar, 2.0, Stroke::new(1.0, MUTED), StrokeKind::Inside);
+    let text = if rho.is_finite() {
+        format!("{rho:.3}")
+    } else {
+        "—".into()
+    };
+    painter.text(
+        pos2(bar.max.x + 6.0, at.y + 7.0),
+        Align2::LEFT_CENTER,
+        text,
+        font(12.0),
+        if rho >= 1.0 { margin32(rho) } else { INK },
+    );
+}
+
+/// The legend: top right, else below the info box, wherever it covers none of `taken`; left
+/// out when the view has no room for it.
+fn legend(painter: &egui::Painter, rect: Rect, hud: &Hud, taken: &[Rect]) {
+    let entries = legend_entries(&hud.style, hud.ghost.is_some());
+    let row = 17.0;
+    let sample_w = 26.0;
+    let galleys: Vec<_> = entries
+        .iter()
+        .map(|e| painter.layout_no_wrap(e.label.clone(), font(12.0), INK))
+        .collect();
+    let text_w = galleys.iter().map(|g| g.size().x).fold(0.0, f32::max);
+    let size = vec2(
+        sample_w + 6.0 + text_w + 2.0 * PAD,
+        entries.len() as f32 * row + 2.0 * PAD,
+    );
+    let below_info = taken.first().map_or(rect.min.y, |r| r.max.y);
+    let candidates = [
+        pos2(rect.max.x - PAD - size.x, rect.min.y + PAD),
+        pos2(rect.min.x + PAD, below_info + PAD),
+    ];
+    let free = |r: &Rect| {
+        rect.contains_rect(*r) && taken.iter().all(|t| !t.expand(PAD * 0.5).intersects(*r))
+    };
+    let Some(panel) = candidates
+        .iter()
+        .map(|min| Rect::from_min_size(*min, size))
+        .find(free)
+    else {
+        return;
+    };
+    painter.rect_filled(panel, 4.0, PANEL);
+    painter.rect_stroke(panel, 4.0, Stroke::new(1.0, PANEL_EDGE), StrokeKind::Inside);
+    for (i, (e, g)) in entries.iter().zip(galleys).enumerate() {
+        let y = panel.min.y + PAD + i as f32 * row + row * 0.5;
+        let x0 = panel.min.x + PAD;
+        let sample = Rect::from_min_max(pos2(x0, y - 5.0), pos2(x0 + sample_w, y + 5.0));
+        match e.swatch {
+            Swatch::Line => {
+                painter.line_segment(
+                    [pos2(sample.min.x, y), pos2(sample.max.x, y)],
+                    Stroke::new(2.0, e.colour),
+                );
+            }
+            Swatch::Dot => {
+                painter.circle_filled(sample.center(), 4.0, e.colour);
+            }
+            Swatch::Arrow => {
+                painter.arrow(
+                    pos2(sample.min.x, y),
+                    vec2(sample_w, 0.0),
+                    Stroke::new(2.0, e.colour),
+                );
+            }
+            Swatch::Band => {
+                let third = sample.width() / 3.0;
+                for (k, rho) in [0.0, f64::from(MARGIN_AMBER_AT), 1.0].iter().enumerate() {
+                    let r = Rect::from_min_size(
+                        sample.min + vec2(k as f32 * third, 0.0),
+                        vec2(third, sample.height()),
+                    );
+                    painter.rect_filled(r, 0.0, rgba(margin32(*rho), 150));
+                }
+            }
+            Swatch::Body => {
+                let body = Rect::from_center_size(sample.center(), vec2(14.0, 10.0));
+                painter.rect_filled(body, 2.0, e.colour);
+                painter.circle_filled(
+                    pos2(body.max.x, y),
+                    2.5,
+                    egui_colour(hud.style.robot_heading),
+                );
+            }
+        }
+        painter.galley(pos2(x0 + sample_w + 6.0, y - g.size().y * 0.5), g, INK);
+    }
+}
+
+/// A round length at the camera's scale, bottom left; returns its box.
+fn scale_bar(painter: &egui::Painter, rect: Rect, hud: &Hud) -> Rect {
+    let mpp = f64::from(2.0 * hud.camera.half_height / rect.height().max(1.0));
+    let Some((len, label)) = scale_bar_length(mpp, 150.0) else {
+        return Rect::NOTHING;
+    };
+    let px = (len / mpp) as f32;
+    let y = rect.max.y - PAD - 10.0;
+    let x0 = rect.min.x + PAD + 6.0;
+    let back = Rect::from_min_max(
+        pos2(x0 - 6.0, y - 22.0),
+        pos2(x0 + px.max(40.0) + 6.0, y + 8.0),
+    );
+    painter.rect_filled(back, 4.0, PANEL);
+    let stroke = Stroke::new(2.0, INK);
+    painter.line_segment([pos2(x0, y), pos2(x0 + px, y)], stroke);
+    for x in [x0, x0 + px] {
+        painter.line_segment([pos2(x, y - 5.0), pos2(x, y + 4.0)], stroke);
+    }
+    painter.text(
+        pos2(x0 + px * 0.5, y - 6.0),
+        Align2::CENTER_BOTTOM,
+        label,
+        font(12.0),
+        INK,
+    );
+    back
+}
+
+/// The labels of the reached task-switch marks, beside each mark.
+fn switch_labels(painter: &egui::Painter, rect: Rect, hud: &Hud) {
+    let colour = egui_colour(hud.style.task_switch);
+    for s in &hud.switches {
+        let p = world_to_screen(&hud.camera, rect, s.at);
+        if !rect.contains(p) {
+            continue;
+        }
+        let g = painter.layout_no_wrap(s.text.clone(), font(12.0), colour);
+        let at = p + vec2(7.0, -7.0 - g.size().y);
+        let back = Rect::from_min_size(at, g.size()).expand(2.0);
+        painter.rect_filled(back, 3.0, PANEL);
+        painter.line_segment([p, back.left_bottom()], Stroke::new(1.0, colour));
+        painter.galley(at, g, colour);
+    }
+}
+
+/// Largest side of each error-space inset (points); smaller in a small view.
+const INSET: f32 = 168.0;
+
+/// The two error-space insets, bottom right; returns the box around both.
+fn insets(painter: &egui::Painter, rect: Rect, hud: &Hud) -> Rect {
+    let side = INSET
+        .min(rect.height() * 0.4)
+        .min((rect.width() - 3.0 * PAD) * 0.25)
+        .max(90.0);
+    let y0 = rect.max.y - PAD - side;
+    let step2 = Rect::from_min_size(pos2(rect.max.x - PAD - side, y0), vec2(side, side));
+    let step1 = step2.translate(vec2(-(side + PAD), 0.0));
+    let disk = hud.z1_is_e.then(|| hud.disk_radius());
+    error_plane(
+        painter,
+        step1,
+        ErrorPlane {
+            title: "(e1, e2) m",
+            kappa: hud.kappa1,
+            kappa_then: hud.kappa_then[0],
+            disk,
+            rho: hud.rho1,
+            now: [hud.e[0], hud.e[1]],
+            trail: &hud.e_trail,
+            trail_colour: egui_colour(hud.style.trail),
+        },
+    );
+    error_plane(
+        painter,
+        step2,
+        ErrorPlane {
+            title: "(ζ2,v m/s, ζ2,ω rad/s)",
+            kappa: hud.kappa2,
+            kappa_then: hud.kappa_then[1],
+            disk: Some(hud.kappa2),
+            rho: hud.rho2,
+            now: hud.z2,
+            trail: &hud.z2_trail,
+            trail_colour: egui_colour(hud.style.trail),
+        },
+    );
+    step1.union(step2)
+}
+
+/// One error-space inset's content.
+struct ErrorPlane<'a> {
+    title: &'a str,
+    /// The tube radius κ (the dashed circle).
+    kappa: f64,
+    /// κ at the trail's start (a faint circle, when larger).
+    kappa_then: f64,
+    /// The allowed region's radius (filled in the margin colour), if known.
+    disk: Option<f64>,
+    rho: f64,
+    now: [f64; 2],
+    trail: &'a [[f64; 2]],
+    trail_colour: Color32,
+}
+
+/// An error plane: axes through 0, the κ circle (dashed) and κ at the trail's start (faint),
+/// the allowed disk (margin colour), the trail and the current point; the view spans the
+/// circles and the trail.
+fn error_plane(painter: &egui::Painter, r: Rect, p: ErrorPlane<'_>) {
+    painter.rect_filled(r, 4.0, PANEL);
+    painter.rect_stroke(r, 4.0, Stroke::new(1.0, PANEL_EDGE), StrokeKind::Inside);
+    painter.text(
+        r.min + vec2(6.0, 4.0),
+        Align2::LEFT_TOP,
+        p.title,
+        font(11.0),
+        INK,
+    );
+    let plot = Rect::from_min_max(r.min + vec2(6.0, 20.0), r.max - vec2(6.0, 16.0));
+    let c = plot.center();
+    let extent = p
+        .trail
+        .iter()
+        .chain(std::iter::once(&p.now))
+        .filter(|q| q[0].is_finite() && q[1].is_finite())
+        .map(|q| q[0].abs().max(q[1].abs()))
+        .fold(p.kappa.max(p.kappa_then), f64::max);
+    let half = if extent.is_finite() && extent > 0.0 {
+        1.1 * extent
+    } else {
+        1.0
+    };
+    let k = f64::from(plot.width().min(plot.height()) * 0.5) / half;
+    let to = |q: [f64; 2]| c + vec2((q[0] * k) as f32, (-q[1] * k) as f32);
+    let plane = painter.with_clip_rect(plot);
+    let axis = Stroke::new(1.0, Color32::from_rgb(200, 203, 210));
+    plane.line_segment([pos2(plot.min.x, c.y), pos2(plot.max.x, c.y)], axis);
+    plane.line_segment([pos2(c.x, plot.min.y), pos2(c.x, plot.max.y)], axis);
+    let colour = margin32(p.rho);
+    if let Some(d) = p.disk {
+        let rad = (d * k) as f32;
+        plane.circle_filled(c, rad, rgba(colour, 90));
+        plane.circle_stroke(c, rad, Stroke::new(1.5, colour));
+    }
+    if p.kappa_then > p.kappa * 1.01 {
+        plane.circle_stroke(
+            c,
+            (p.kappa_then * k) as f32,
+            Stroke::new(1.0, Color32::from_rgb(175, 178, 186)),
+        );
+    }
+    let rk = (p.kappa * k) as f32;
+    let circle: Vec<Pos2> = (0..=96)
+        .map(|i| {
+            let a = i as f32 / 96.0 * std::f32::consts::TAU;
+            c + vec2(a.cos(), a.sin()) * rk
+        })
+        .collect();
+    plane.extend(egui::Shape::dashed_line(
+        &circle,
+        Stroke::new(1.0, INK),
+        4.0,
+        3.0,
+    ));
+    let trail: Vec<Pos2> = p
+        .trail
+        .iter()
+        .filter(|q| q[0].is_finite() && q[1].is_finite())
+        .map(|q| to(*q))
+        .collect();
+    if trail.len() >= 2 {
+        plane.line(trail, Stroke::new(1.5, p.trail_colour));
+    }
+    if p.now[0].is_finite() && p.now[1].is_finite() {
+        let at = to(p.now);
+        plane.circle_filled(at, 4.0, if p.rho >= 1.0 { colour } else { INK });
+        plane.circle_stroke(at, 4.0, Stroke::new(1.0, Color32::WHITE));
+    }
+    painter.text(
+        pos2(r.min.x + 6.0, r.max.y - 3.0),
+        Align2::LEFT_BOTTOM,
+        format!("±{} shown, κ = {:.3}", trim_sig(half), p.kappa),
+        font(10.0),
+        MUTED,
+    );
+}
+
+/// Three significant digits.
+fn trim_sig(x: f64) -> String {
+    if x >= 1.0 {
+        format!("{x:.2}")
+    } else if x >= 0.1 {
+        format!("{x:.3}")
+    } else {
+        format!("{x:.4}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scale_bar_is_a_round_length_under_the_limit() {
+        // 1 cm per point: at most 1.5 m in 150 points → 1 m.
+        assert_eq!(scale_bar_length(0.01, 150.0), Some((1.0, "1 m".into())));
+        // 1 mm per point: 15 cm → 10 cm.
+        assert_eq!(scale_bar_length(0.001, 150.0), Some((0.1, "10 cm".into())));
+        // 4 cm per point: 6 m → 5 m.
+        assert_eq!(scale_bar_length(0.04, 150.0), Some((5.0, "5 m".into())));
+        assert_eq!(scale_bar_length(0.0, 150.0), None);
+        assert_eq!(scale_bar_length(f64::NAN, 150.0), None);
+        let (len, _) = scale_bar_length(0.0123, 100.0).expect("a length");
+        assert!(len <= 1.23 && len > 1.23 / 2.5, "{len}");
+    }
+
+    #[test]
+    fn reached_switches_only() {
+        let samples: Vec<Sample> = (0..100)
+            .map(|i| Sample {
+                t: f64::from(i) * 0.1,
+                x_ref: f64::from(i),
+                ..Default::default()
+            })
+            .collect();
+        let trace = Trace {
+            label: "x".into(),
+            samples,
+            task_switches: vec![0.0, 2.0, 5.0],
+        };
+        assert!(reached_switch_marks(&trace, 10).is_empty(), "t = 1 s");
+        assert_eq!(reached_switch_marks(&trace, 20), vec![Vec2::new(20.0, 0.0)]);
+        assert_eq!(reached_switch_marks(&trace, 99).len(), 2);
+    }
+}

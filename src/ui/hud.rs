@@ -1,0 +1,29 @@
+//! The window's overlay: the frame's [`Hud`] built from the live run and painted over the
+//! scene view by the same code as `render`'s frames ([`overlay::paint`]).
+
+use super::App;
+use crate::render::Style;
+use crate::render::overlay::{self, Hud};
+
+/// The overlay of the app's run now, seen through the camera the scene view last drew with.
+pub fn hud(app: &App) -> Option<Hud> {
+    let sim = app.run.sim();
+    let last = sim.trace.samples.len().checked_sub(1)?;
+    let camera = app.view.scene_camera?;
+    Hud::from_trace(
+        &sim.scenario,
+        sim.kind.name(),
+        &sim.trace,
+        last,
+        app.run.ghost().map(|g| &g.trace),
+        camera,
+        &Style::default(),
+    )
+}
+
+/// Paint the overlay over the scene view's `rect` at the view's level.
+pub fn paint(app: &App, ui: &egui::Ui, rect: egui::Rect) {
+    if let Some(h) = hud(app) {
+        overlay::paint(&ui.painter_at(rect), rect, &h, app.view.hud);
+    }
+}
