@@ -26,7 +26,9 @@ impl UiCapture {
     /// A `width`×`height` capture (one pixel per point) on `gpu`'s device.
     pub fn new(gpu: &GpuContext, width: u32, height: u32) -> Result<Self, RenderError> {
         let ctx = egui::Context::default();
-        // The window's own look: the theme and style egui gives a fresh window.
+        // The light theme (a window follows the system's; an image should not depend on the
+        // machine), no animation or cursor blink (each image is one instant).
+        ctx.set_theme(egui::Theme::Light);
         ctx.all_styles_mut(|style| {
             style.animation_time = 0.0;
             style.visuals.text_cursor.blink = false;

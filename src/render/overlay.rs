@@ -605,13 +605,7 @@ const INSET: f32 = 168.0;
 
 /// The two error-space insets, bottom right; returns the box around both.
 fn insets(painter: &egui::Painter, rect: Rect, hud: &Hud) -> Rect {
-    let side = INSET
-        .min(rect.height() * 0.4)
-        .min((rect.width() - 3.0 * PAD) * 0.25)
-        .max(90.0);
-    let y0 = rect.max.y - PAD - side;
-    let step2 = Rect::from_min_size(pos2(rect.max.x - PAD - side, y0), vec2(side, side));
-    let step1 = step2.translate(vec2(-(side + PAD), 0.0));
+    let [step1, step2] = inset_rects(rect);
     let disk = hud.z1_is_e.then(|| hud.disk_radius());
     error_plane(
         painter,
@@ -644,6 +638,49 @@ fn insets(painter: &egui::Painter, rect: Rect, hud: &Hud) -> Rect {
     step1.union(step2)
 }
 
+/// Where the two error-space insets go in a view `rect`: (e1, e2), then ζ2; bottom right.
+pub fn inset_rects(rect: Rect) -> [Rect; 2] {
+    let side = INSET
+        .min(rect.height() * 0.4)
+        .min((rect.width() - 3.0 * PAD) * 0.25)
+        .max(90.0);
+    let y0 = rect.max.y - PAD - side;
+    let step2 = Rect::from_min_size(pos2(rect.max.x - PAD - side, y0), vec2(side, side));
+    [step2.translate(vec2(-(side + PAD), 0.0)), step2]
+}
+
+/// The (e1, e2) inset's plane in a view `rect`: its origin (points) and points per metre.
+pub fn step1_plane(rect: Rect, hud: &Hud) -> (Pos2, f64) {
+    let plot = plane_plot(inset_rects(rect)[0]);
+    let extent = plane_extent(hud.kappa1, hud.kappa_then[0], &hud.e_trail, [hud.e[0], hud.e[1]]);
+    (plot.center(), plane_scale(plot, extent))
+}
+
+/// The plotting area of an inset `r` (below its title, above its range note).
+fn plane_plot(r: Rect) -> Rect {
+    Rect::from_min_max(r.min + vec2(6.0, 20.0), r.max - vec2(6.0, 16.0))
+}
+
+/// Half the range a plane shows: 1.1 × the largest of κ, κ then and the trail's coordinates.
+fn plane_extent(kappa: f64, kappa_then: f64, trail: &[[f64; 2]], now: [f64; 2]) -> f64 {
+    let extent = trail
+        .iter()
+        .chain(std::iter::once(&now))
+        .filter(|q| q[0].is_finite() && q[1].is_finite())
+        .map(|q| q[0].abs().max(q[1].abs()))
+        .fold(kappa.max(kappa_then), f64::max);
+    if extent.is_finite() && extent > 0.0 {
+        1.1 * extent
+    } else {
+        1.0
+    }
+}
+
+/// Points per unit of a plane showing ±`half` in `plot`.
+fn plane_scale(plot: Rect, half: f64) -> f64 {
+    f64::from(plot.width().min(plot.height()) * 0.5) / half
+}
+
 /// One error-space inset's content.
 struct ErrorPlane<'a> {
     title: &'a str,
@@ -672,21 +709,10 @@ fn error_plane(painter: &egui::Painter, r: Rect, p: ErrorPlane<'_>) {
         font(11.0),
         INK,
     );
-    let plot = Rect::from_min_max(r.min + vec2(6.0, 20.0), r.max - vec2(6.0, 16.0));
+    let plot = plane_plot(r);
     let c = plot.center();
-    let extent = p
-        .trail
-        .iter()
-        .chain(std::iter::once(&p.now))
-        .filter(|q| q[0].is_finite() && q[1].is_finite())
-        .map(|q| q[0].abs().max(q[1].abs()))
-        .fold(p.kappa.max(p.kappa_then), f64::max);
-    let half = if extent.is_finite() && extent > 0.0 {
-        1.1 * extent
-    } else {
-        1.0
-    };
-    let k = f64::from(plot.width().min(plot.height()) * 0.5) / half;
+    let half = plane_extent(p.kappa, p.kappa_then, p.trail, p.now);
+    let k = plane_scale(plot, half);
     let to = |q: [f64; 2]| c + vec2((q[0] * k) as f32, (-q[1] * k) as f32);
     let plane = painter.with_clip_rect(plot);
     let axis = Stroke::new(1.0, Color32::from_rgb(200, 203, 210));

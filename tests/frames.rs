@@ -1,0 +1,377 @@
+//! Frames that explain themselves: the egui overlay over the scene (golden, geometry in pixels,
+//! every glyph present), `--hud none` giving the scene alone, `render --at` frames equal to a
+//! whole-run render's, `render --ui` capturing the window's panels, bad `--at` refused.
+//!
+//! Run: `WGPU_BACKEND=vulkan cargo test --release --test frames` (lavapipe is enough).
+//! Regenerate the golden after looking at it: `UPDATE_SNAPSHOTS=1 cargo test --release --test
+//! frames`.
+
+mod common;
+
+use glam::Vec2;
+use safe_lirl::headless::FrameSource;
+use safe_lirl::render::overlay::{self, GhostHud, Hud, HudLevel, SwitchLabel};
+use safe_lirl::render::{
+    Camera, FrameRenderer, GpuContext, HudFrameRenderer, MARGIN_SAFE, Scene, Style, decode_png,
+};
+use safe_lirl::scenario::{ControllerKind, Scenario};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::{LazyLock, Mutex, MutexGuard};
+
+static GPU: LazyLock<Result<GpuContext, String>> =
+    LazyLock::new(|| GpuContext::new_headless().map_err(|e| e.to_string()));
+static LOCK: Mutex<()> = Mutex::new(());
+
+fn gpu() -> (MutexGuard<'static, ()>, &'static GpuContext) {
+    let guard = LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    match &*GPU {
+        Ok(g) => (guard, g),
+        Err(e) => panic!("{e}"),
+    }
+}
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_safe-lirl"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("safe-lirl-frames-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("create the test folder");
+    d
+}
+
+fn run_ok(args: &[&str]) {
+    let out = bin().args(args).output().expect("run the binary");
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn png(path: &Path) -> (u32, u32, Vec<u8>) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    decode_png(&bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+const W: u32 = 1280;
+const H: u32 = 720;
+
+/// A made-up instant with every part of the overlay: a ghost, a reached switch, trails, a
+/// heading error large enough that the position disk is visibly inside the κ1 circle.
+fn example_hud(camera: Camera) -> Hud {
+    let e_trail: Vec<[f64; 2]> = (0..50)
+        .map(|i| {
+            let a = f64::from(i) * 0.08;
+            [0.25 - 0.003 * f64::from(i), 0.1 * a.sin()]
+        })
+        .collect();
+    let z2_trail: Vec<[f64; 2]> = (0..50)
+        .map(|i| [0.002 * f64::from(i), -0.001 * f64::from(i)])
+        .collect();
+    let (e, z2) = ([0.1, 0.1, 0.3], [0.2, -0.08]);
+    let (kappa1, kappa2) = (0.5, 0.2);
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    Hud {
+        t: 16.0,
+        task: 1,
+        task_name: "weave".into(),
+        task_count: 2,
+        controller: "no-barrier".into(),
+        ghost: Some(GhostHud {
+            name: "proposed".into(),
+            rho1: 0.31,
+            rho2: 0.12,
+        }),
+        kappa1,
+        kappa2,
+        rho1: norm(&e) / kappa1,
+        rho2: norm(&z2) / kappa2,
+        e,
+        z1_rest: 0.3,
+        z1_is_e: true,
+        e_trail,
+        kappa_then: [0.5, 0.2],
+        z2,
+        z2_trail,
+        switches: vec![SwitchLabel {
+            at: Vec2::new(-1.0, 0.5),
+            text: "10 s: weave".into(),
+        }],
+        camera,
+        style: Style::default(),
+    }
+}
+
+/// A scene of grid alone, so the golden tests the overlay and not the scene's geometry.
+fn grid_scene(camera: Camera) -> Scene {
+    Scene::new(camera)
+}
+
+fn check_golden(name: &str, w: u32, h: u32, rgba: &[u8]) {
+    let Some(image) = image::RgbaImage::from_raw(w, h, rgba.to_vec()) else {
+        panic!("{name}: {} bytes are not a {w}x{h} RGBA image", rgba.len());
+    };
+    if let Err(e) =
+        egui_kittest::try_image_snapshot_options(&image, name, &common::snapshot_options(name))
+    {
+        panic!("{name}: {e}");
+    }
+}
+
+fn px(rgba: &[u8], w: u32, x: u32, y: u32) -> [u8; 4] {
+    let i = ((y * w + x) * 4) as usize;
+    [rgba[i], rgba[i + 1], rgba[i + 2], rgba[i + 3]]
+}
+
+fn close(a: [u8; 4], b: [u8; 4], tol: i32) -> bool {
+    (0..3).all(|k| (i32::from(a[k]) - i32::from(b[k])).abs() <= tol)
+}
+
+/// The full overlay over a plain grid: a golden, plus the scale bar and the (e1, e2) disk
+/// measured in pixels against what they claim.
+#[test]
+fn full_hud_golden_and_its_geometry_in_pixels() {
+    let (_g, gpu) = gpu();
+    // 5 m of height on 720 px: 144 px per metre; the longest round length within 150 px is
+    // 1 m, a bar of 144 px.
+    let camera = Camera::new(Vec2::ZERO, 2.5);
+    let hud = example_hud(camera);
+    let mut fr = HudFrameRenderer::new(gpu, W, H).expect("renderer");
+    let rgba = fr
+        .render(gpu, &grid_scene(camera), Some(&hud), HudLevel::Full)
+        .expect("render");
+    check_golden("hud-full", W, H, &rgba);
+
+    // The scale bar: the longest run of near-black pixels in the bottom-left corner is the
+    // bar, 1 m at 144 px per metre.
+    let (len, label) = overlay::scale_bar_length(2.0 * 2.5 / f64::from(H), 150.0).expect("bar");
+    assert_eq!(label, "1 m");
+    let expected = len * f64::from(H) / 5.0;
+    let longest = (H - 40..H)
+        .map(|y| {
+            let (mut best, mut run) = (0, 0);
+            for x in 0..300 {
+                let p = px(&rgba, W, x, y);
+                run = if p[0] < 90 && p[1] < 90 && p[2] < 90 {
+                    run + 1
+                } else {
+                    0
+                };
+                best = best.max(run);
+            }
+            best
+        })
+        .max()
+        .unwrap_or(0);
+    assert!(
+        (f64::from(longest) - expected).abs() <= 3.0,
+        "scale bar {longest} px, expected {expected} px"
+    );
+
+    // The (e1, e2) inset: the disk √(κ1² − e3²) = 0.4 m drawn in the margin colour around the
+    // plane's origin at the plane's scale (its outline's outer edges on the row 20 px above).
+    assert!((hud.disk_radius() - 0.4).abs() < 1e-12);
+    let rect = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(W as f32, H as f32));
+    let (centre, k) = overlay::step1_plane(rect, &hud);
+    let r = hud.disk_radius() * k;
+    let dy = 20.0;
+    let y = (centre.y - dy as f32).round() as u32;
+    let want = safe_lirl::render::margin_colour(hud.rho1 as f32).0;
+    let xs: Vec<u32> = (0..W)
+        .filter(|&x| (x as f32 - centre.x).abs() < (r as f32 + 10.0))
+        .filter(|&x| close(px(&rgba, W, x, y), want, 30))
+        .collect();
+    let (Some(lo), Some(hi)) = (xs.first(), xs.last()) else {
+        panic!("no disk outline on row {y}");
+    };
+    let chord = 2.0 * (r * r - dy * dy).sqrt();
+    let measured = f64::from(hi - lo + 1);
+    assert!(
+        (measured - chord).abs() <= 4.0,
+        "disk chord {measured} px, expected {chord:.1} px (r = {r:.1} px)"
+    );
+}
+
+/// `--hud none` is the scene alone, byte for byte what the scene renderer gives; `minimal`
+/// draws time and gauges (top left) but no insets (bottom right); full draws the insets.
+#[test]
+fn hud_none_is_the_scene_alone_and_minimal_leaves_out_the_insets() {
+    let (_g, gpu) = gpu();
+    let scenario = Scenario::from_toml_str(
+        safe_lirl::scenario::PAPER_TOML,
+        &["duration=4.0".to_string()],
+    )
+    .expect("scenario");
+    let (sim, _) = safe_lirl::batch::simulate(&scenario, ControllerKind::Proposed);
+    let frames = FrameSource::new(&sim, None, (W, H));
+    let idx = sim.trace.samples.len() - 1;
+    let (scene, hud) = frames.frame(idx);
+    let hud = hud.expect("a hud");
+    let mut plain = FrameRenderer::new(gpu, W, H).expect("renderer");
+    let scene_only = plain.render(gpu, &scene).expect("render");
+    let mut fr = HudFrameRenderer::new(gpu, W, H).expect("renderer");
+    let none = fr
+        .render(gpu, &scene, Some(&hud), HudLevel::None)
+        .expect("render");
+    assert!(none == scene_only, "--hud none differs from the scene alone");
+    let minimal = fr
+        .render(gpu, &scene, Some(&hud), HudLevel::Minimal)
+        .expect("render");
+    let full = fr
+        .render(gpu, &scene, Some(&hud), HudLevel::Full)
+        .expect("render");
+    let differs = |a: &[u8], b: &[u8], r: egui::Rect| {
+        let mut n = 0;
+        for y in r.min.y as u32..r.max.y as u32 {
+            for x in r.min.x as u32..r.max.x as u32 {
+                n += usize::from(px(a, W, x, y) != px(b, W, x, y));
+            }
+        }
+        n
+    };
+    let top_left = egui::Rect::from_min_max(egui::pos2(8.0, 8.0), egui::pos2(250.0, 60.0));
+    let rect = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(W as f32, H as f32));
+    let [i1, i2] = overlay::inset_rects(rect);
+    let insets = i1.union(i2);
+    assert!(differs(&minimal, &none, top_left) > 500, "minimal: no time");
+    assert_eq!(differs(&minimal, &none, insets), 0, "minimal draws insets");
+    assert!(differs(&full, &none, insets) > 5000, "full: no insets");
+}
+
+/// Every glyph the overlay writes is in the fonts (missing glyphs panic here).
+#[test]
+fn every_overlay_glyph_renders() {
+    let ctx = egui::Context::default();
+    ctx.set_missing_glyph_policy(egui::MissingGlyphPolicy::Panic);
+    let camera = Camera::new(Vec2::ZERO, 2.5);
+    let mut hud = example_hud(camera);
+    hud.rho1 = f64::NAN;
+    let rect = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1280.0, 720.0));
+    for _ in 0..2 {
+        let _ = ctx.run_ui(
+            egui::RawInput {
+                screen_rect: Some(rect),
+                ..Default::default()
+            },
+            |ui| {
+                overlay::paint(ui.painter(), rect, &hud, HudLevel::Full);
+                overlay::paint(ui.painter(), rect.shrink(300.0), &hud, HudLevel::Full);
+            },
+        );
+    }
+    assert_eq!(
+        overlay::legend_entries(&Style::default(), true).len(),
+        overlay::legend_entries(&Style::default(), false).len() + 1,
+        "the ghost has its legend line"
+    );
+    assert_eq!(MARGIN_SAFE, safe_lirl::render::margin_colour(0.0));
+}
+
+/// `render --at` frames are the whole-run render's frames at the same instants, pixel for
+/// pixel (overlay, ghost and a reached task switch included), and are named t<T>.png.
+#[test]
+fn at_frames_equal_the_whole_run_render() {
+    let whole = tmp("whole");
+    let at = tmp("at");
+    let common = [
+        "render",
+        "--quiet",
+        "--set",
+        "duration=22",
+        "--size",
+        "640x360",
+        "--controller",
+        "no-barrier",
+        "--ghost",
+        "proposed",
+    ];
+    let mut args = common.to_vec();
+    let out = whole.to_string_lossy().into_owned();
+    args.extend(["--fps", "2", "--frames", "44", "--out", &out]);
+    run_ok(&args);
+    let mut args = common.to_vec();
+    let out = at.to_string_lossy().into_owned();
+    args.extend(["--at", "0,3.5,21", "--out", &out]);
+    run_ok(&args);
+    for (t, frame) in [("0.000", 0), ("3.500", 7), ("21.000", 42)] {
+        let a = png(&at.join("frames").join(format!("t{t}.png")));
+        let b = png(&whole.join("frames").join(format!("frame_{frame:05}.png")));
+        assert_eq!((a.0, a.1), (640, 360));
+        assert!(a == b, "t = {t}: --at frame differs from frame {frame}");
+    }
+    assert!(!at.join("figures").exists(), "--at writes only the instants");
+}
+
+/// `render --ui` writes the whole window: the left panel in egui's panel colour, the scene
+/// view with the robot, the plots with curves; not blank.
+#[test]
+fn render_ui_writes_the_window_with_its_panels() {
+    let d = tmp("ui");
+    let out = d.to_string_lossy().into_owned();
+    run_ok(&["render", "--quiet", "--at", "12", "--ui", "--out", &out]);
+    let (w, h, rgba) = png(&d.join("ui").join("t12.000.png"));
+    assert_eq!((w, h), (W, H));
+    let panel = egui::Visuals::light().panel_fill;
+    let panel = [panel.r(), panel.g(), panel.b(), 255];
+    let count = |x0: u32, y0: u32, x1: u32, y1: u32, f: &dyn Fn([u8; 4]) -> bool| {
+        let mut n = 0;
+        for y in y0..y1 {
+            for x in x0..x1 {
+                n += usize::from(f(px(&rgba, w, x, y)));
+            }
+        }
+        n
+    };
+    // The left panel (controls): mostly panel colour, with text on it.
+    let left = (10, 40, 300, 700);
+    let area = ((left.2 - left.0) * (left.3 - left.1)) as usize;
+    let fill = count(left.0, left.1, left.2, left.3, &|p| p == panel);
+    let ink = count(left.0, left.1, left.2, left.3, &|p| !close(p, panel, 40));
+    assert!(fill > area / 2, "left panel: {fill} of {area} px in {panel:?}");
+    assert!(ink > area / 50, "left panel: only {ink} px of content");
+    // The scene view holds the robot (its body colour) and the overlay's gauges.
+    let body = Style::default().robot_body.0;
+    let robot = count(380, 30, w, 390, &|p| close(p, body, 4));
+    assert!(robot > 50, "no robot in the scene view ({robot} px)");
+    // The plots (bottom): coloured curves on the plot backgrounds.
+    let curves = count(380, 430, w, h, &|p| {
+        let (r, g, b) = (i32::from(p[0]), i32::from(p[1]), i32::from(p[2]));
+        (r - g).abs().max((g - b).abs()).max((r - b).abs()) > 80
+    });
+    assert!(curves > 300, "no curves in the plots ({curves} px)");
+}
+
+/// Bad `--at`: negative, past the end, not a number, NaN, the same millisecond twice, and
+/// `--ui` without `--at`: one line, exit 2, nothing written.
+#[test]
+fn bad_instants_are_refused_before_any_work() {
+    let d = tmp("bad");
+    let out = d.join("o");
+    let out = out.to_string_lossy().into_owned();
+    for (at, needle) in [
+        ("-1", "--at `-1`"),
+        ("51", "--at `51`"),
+        ("NaN", "--at `NaN`"),
+        ("abc", "--at `abc`"),
+        ("3,3.0001", "same millisecond"),
+    ] {
+        let o = bin()
+            .args(["render", "--at", at, "--out", &out])
+            .output()
+            .expect("run");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "--at {at}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "--at {at}: {err}");
+        assert!(err.contains(needle), "--at {at}: `{needle}` not in {err}");
+        assert!(!Path::new(&out).exists(), "--at {at} wrote {out}");
+    }
+    let o = bin()
+        .args(["render", "--ui", "--out", &out])
+        .output()
+        .expect("run");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--at"));
+}
