@@ -375,3 +375,37 @@ fn bad_instants_are_refused_before_any_work() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--at"));
 }
+
+/// Benchmark (ignored by default): median time to render and read back a 1280×720 frame of
+/// the paper run at t = 16 s with each overlay level, on this adapter. Run with
+/// `WGPU_BACKEND=vulkan cargo test --release --test frames -- --ignored --nocapture bench`.
+#[test]
+#[ignore = "a benchmark; run it on purpose"]
+fn bench_overlay_levels() {
+    let (_g, gpu) = gpu();
+    let scenario = Scenario::from_toml_str(
+        safe_lirl::scenario::PAPER_TOML,
+        &["duration=16.0".to_string()],
+    )
+    .expect("scenario");
+    let (sim, _) = safe_lirl::batch::simulate(&scenario, ControllerKind::Proposed);
+    let frames = FrameSource::new(&sim, None, (W, H));
+    let (scene, hud) = frames.frame(sim.trace.samples.len() - 1);
+    let mut fr = HudFrameRenderer::new(gpu, W, H).expect("renderer");
+    for level in overlay::HudLevel::ALL {
+        let mut times: Vec<f64> = (0..25)
+            .map(|_| {
+                let t = std::time::Instant::now();
+                let _ = fr.render(gpu, &scene, hud.as_ref(), level).expect("render");
+                t.elapsed().as_secs_f64() * 1e3
+            })
+            .collect();
+        times.sort_by(f64::total_cmp);
+        println!(
+            "--hud {}: median {:.1} ms per 1280x720 frame (render + readback, 25 frames, {})",
+            level.name(),
+            times[times.len() / 2],
+            gpu.adapter_summary()
+        );
+    }
+}
