@@ -12,12 +12,9 @@ use crate::batch::simulate_all;
 use crate::exit::{self, Failure};
 use crate::figures::{Figure, FigureRenderer};
 use crate::headless_ui::UiCapture;
-use crate::render::from_trace::{RunScene, nearest_index, task_paths, trail};
-use glam::Vec2;
-use crate::render::overlay::{Hud, HudLevel, reached_switch_marks};
-use crate::render::{
-    Camera, FrameRenderer, GpuContext, HudFrameRenderer, Robot, Scene, encode_png,
-};
+use crate::render::from_trace::{FrameView, RunScene, nearest_index, trail};
+use crate::render::overlay::{FrameGeometry, Hud, HudLevel};
+use crate::render::{Camera, GpuContext, HudFrameRenderer, Scene, encode_png};
 use crate::scenario::{ControllerKind, Scenario};
 use crate::sim::trace::Trace;
 use crate::sim::{Simulation, Status};
@@ -136,7 +133,7 @@ pub fn render(
         frames.write_all(&gpu, opts.fps, n, out, opts.hud, opts.quiet)?;
     }
     if opts.gif {
-        write_gif(&gpu, sim, &out.join("run.gif"))?;
+        write_gif(&gpu, sim, ghost, &out.join("run.gif"))?;
     }
     Ok(code)
 }
@@ -182,12 +179,15 @@ fn render_instants(
     let ghost = sims.get(1);
     for s in &sims {
         let last = s.trace.samples.last().map_or(0.0, |x| x.t);
-        if s.status != Status::Running && last + s.scenario.dt * (s.scenario.record_every as f64) < until {
+        if s.status != Status::Running
+            && last + s.scenario.dt * (s.scenario.record_every as f64) < until
+        {
             return Err(Failure::Failed(format!(
                 "--at {until}: the {} run ended at t = {last:.3} s ({})",
                 s.kind.name(),
                 match &s.status {
-                    Status::Stopped { .. } => "it left a tube and on_violation = \"stop\"".to_string(),
+                    Status::Stopped { .. } =>
+                        "it left a tube and on_violation = \"stop\"".to_string(),
                     Status::Diverged { reason, .. } => format!("diverged: {reason}"),
                     Status::Running | Status::Finished => "finished".to_string(),
                 }
@@ -197,7 +197,7 @@ fn render_instants(
     let dir = out.join("frames");
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let frames = FrameSource::new(sim, ghost, opts.size);
-    let mut renderer = HudFrameRenderer::new(&gpu, opts.size.0, opts.size.1)?;
+    let mut renderer = frame_renderer(&gpu, opts.size)?;
     for &t in &opts.at {
         let Some(idx) = nearest_index(&sim.trace, t) else {
             continue;
@@ -213,10 +213,13 @@ fn render_instants(
     Ok(code)
 }
 
-/// Run `kind` on `scenario` until its trace holds a sample at or after `t` (or it ends).
+/// Run `kind` on `scenario` until its trace holds a sample more than one recording interval
+/// after `t` (or it ends): the sample nearest `t` and the one after it (which the scene reads
+/// for a switch at `t`) are then recorded.
 pub fn simulate_until(scenario: &Scenario, kind: ControllerKind, t: f64) -> Simulation {
     let mut sim = Simulation::new(scenario, kind);
-    while sim.trace.samples.last().is_none_or(|s| s.t < t) && sim.step() {}
+    let interval = sim.scenario.dt * sim.scenario.record_every as f64;
+    while sim.trace.samples.last().is_none_or(|s| s.t <= t + interval) && sim.step() {}
     sim
 }
 
@@ -249,6 +252,13 @@ fn write_ui(
     Ok(())
 }
 
+/// A frame renderer of `size` whose overlay has the window's fonts.
+pub fn frame_renderer(gpu: &GpuContext, size: (u32, u32)) -> Result<HudFrameRenderer, Failure> {
+    let renderer = HudFrameRenderer::new(gpu, size.0, size.1)?;
+    crate::ui::fonts::install(renderer.context());
+    Ok(renderer)
+}
+
 /// What every frame of one run shares: the run (and ghost), the fixed part of the scene.
 pub struct FrameSource<'a> {
     sim: &'a Simulation,
@@ -258,40 +268,37 @@ pub struct FrameSource<'a> {
     size: (u32, u32),
 }
 
-/// Room around the widest tube in every frame (m).
-pub const CAMERA_MARGIN: f32 = 0.15;
-
 impl<'a> FrameSource<'a> {
-    /// Frames of `sim` (with `ghost` as the ghost robot) at `size`. The camera fits the task
-    /// paths and the start pose with the widest tube κ1(0) to spare (plus [`CAMERA_MARGIN`]),
-    /// so no frame depends on the run after it and the tube is whole at t = 0.
+    /// Frames of `sim` (with `ghost` as the ghost robot) at `size`. The camera is the fit the
+    /// scene would make of the task paths and the start pose alone (with its room for the
+    /// widest tube and the robot), so no frame depends on the run after it.
     pub fn new(sim: &'a Simulation, ghost: Option<&'a Simulation>, size: (u32, u32)) -> Self {
         let aspect = size.0 as f32 / size.1.max(1) as f32;
-        let mut points: Vec<Vec2> = task_paths(&sim.scenario, 0.05).concat();
-        let first = sim.trace.samples.first();
-        points.extend(first.map(|s| Vec2::new(s.x as f32, s.y as f32)));
-        let kappa0 = first.map_or(0.0, |s| s.kappa1 as f32);
+        let start = Trace {
+            label: sim.trace.label.clone(),
+            samples: sim.trace.samples.iter().take(1).copied().collect(),
+            task_switches: Vec::new(),
+        };
         FrameSource {
             sim,
             ghost,
             scene: RunScene::new(&sim.scenario, &sim.trace, aspect),
-            camera: Camera::fit(&points, kappa0.max(0.0) + CAMERA_MARGIN, aspect),
+            camera: RunScene::new(&sim.scenario, &start, aspect).camera(),
             size,
         }
     }
 
     /// The scene and overlay at recorded sample `index`: the whole trail so far, the switch
-    /// marks reached, the ghost at the same time.
+    /// marks reached, the ghost (drawn as in the window) at the same time.
     pub fn frame(&self, index: usize) -> (Scene, Option<Hud>) {
         let trace = &self.sim.trace;
         let mut scene = self.scene.frame(trace, index, f64::INFINITY);
         scene.camera = self.camera;
-        scene.task_switches = reached_switch_marks(trace, index);
         let t = trace.samples[index].t;
         let ghost = self.ghost.and_then(|g| {
             let gi = nearest_index(&g.trace, t)?;
             let gs = &g.trace.samples[gi];
-            scene.ghost = Some(Robot::new(gs.x as f32, gs.y as f32, gs.psi as f32, 0.3));
+            scene.ghost = Some(self.scene.robot(gs, FrameView::default().robot_scale));
             scene.ghost_trail = trail(&g.trace.samples[..=gi], f64::NEG_INFINITY);
             Some(Trace {
                 label: g.trace.label.clone(),
@@ -305,8 +312,7 @@ impl<'a> FrameSource<'a> {
             trace,
             index,
             ghost.as_ref(),
-            scene.camera,
-            &scene.style,
+            FrameGeometry::of(&scene, self.size.0, self.size.1),
         );
         (scene, hud)
     }
@@ -337,7 +343,7 @@ impl<'a> FrameSource<'a> {
         let (w, h) = self.size;
         let dir = out.join("frames");
         std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-        let mut renderer = HudFrameRenderer::new(gpu, w, h)?;
+        let mut renderer = frame_renderer(gpu, (w, h))?;
         let bar = if quiet {
             ProgressBar::hidden()
         } else {
@@ -379,11 +385,18 @@ impl<'a> FrameSource<'a> {
     }
 }
 
-/// The whole run as a looping GIF, [`GIF_SIZE`] at [`GIF_FPS`] frames per simulated second.
-pub fn write_gif(gpu: &GpuContext, sim: &Simulation, path: &Path) -> Result<(), Failure> {
+/// The whole run as a looping GIF, [`GIF_SIZE`] at [`GIF_FPS`] frames per simulated second: the
+/// frames' scenes (the same camera, marks and ghost) without the overlay, too small to read
+/// at this size.
+pub fn write_gif(
+    gpu: &GpuContext,
+    sim: &Simulation,
+    ghost: Option<&Simulation>,
+    path: &Path,
+) -> Result<(), Failure> {
     let (w, h) = GIF_SIZE;
-    let scene = RunScene::new(&sim.scenario, &sim.trace, w as f32 / h as f32);
-    let mut frames = FrameRenderer::new(gpu, w as u32, h as u32)?;
+    let source = FrameSource::new(sim, ghost, (u32::from(w), u32::from(h)));
+    let mut frames = HudFrameRenderer::new(gpu, u32::from(w), u32::from(h))?;
     let file =
         std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
     let mut enc =
@@ -395,7 +408,7 @@ pub fn write_gif(gpu: &GpuContext, sim: &Simulation, path: &Path) -> Result<(), 
         let Some(idx) = nearest_index(&sim.trace, i as f64 / GIF_FPS) else {
             break;
         };
-        let mut rgba = frames.render(gpu, &scene.frame(&sim.trace, idx, f64::INFINITY))?;
+        let mut rgba = source.render(gpu, &mut frames, idx, HudLevel::None)?;
         let mut frame = gif::Frame::from_rgba_speed(w, h, &mut rgba, 20);
         frame.delay = (100.0 / GIF_FPS) as u16;
         enc.write_frame(&frame).context("writing a GIF frame")?;

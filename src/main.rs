@@ -385,7 +385,11 @@ fn render(args: &RenderArgs) -> Result<u8, Failure> {
             "wrote {}/frames/{{{}}}{}",
             common.out.display(),
             names.join(","),
-            if args.ui { " and ui/ (the same names)" } else { "" }
+            if args.ui {
+                " and ui/ (the same names)"
+            } else {
+                ""
+            }
         );
     } else if !common.quiet {
         println!(

@@ -10,9 +10,9 @@ mod common;
 
 use glam::Vec2;
 use safe_lirl::headless::FrameSource;
-use safe_lirl::render::overlay::{self, GhostHud, Hud, HudLevel, SwitchLabel};
+use safe_lirl::render::overlay::{self, FrameGeometry, GhostHud, Hud, HudLevel};
 use safe_lirl::render::{
-    Camera, FrameRenderer, GpuContext, HudFrameRenderer, MARGIN_SAFE, Scene, Style, decode_png,
+    Camera, FrameRenderer, GpuContext, MARGIN_SAFE, Scene, Style, TaskMark, decode_png,
 };
 use safe_lirl::scenario::{ControllerKind, Scenario};
 use std::path::{Path, PathBuf};
@@ -59,9 +59,9 @@ fn png(path: &Path) -> (u32, u32, Vec<u8>) {
 const W: u32 = 1280;
 const H: u32 = 720;
 
-/// A made-up instant with every part of the overlay: a ghost, a reached switch, trails, a
-/// heading error large enough that the position disk is visibly inside the κ1 circle.
-fn example_hud(camera: Camera) -> Hud {
+/// A made-up instant with every part of the overlay over `scene`: a ghost, trails, a heading
+/// error large enough that the position disk is visibly inside the κ1 circle.
+fn example_hud(scene: &Scene) -> Hud {
     let e_trail: Vec<[f64; 2]> = (0..50)
         .map(|i| {
             let a = f64::from(i) * 0.08;
@@ -77,8 +77,7 @@ fn example_hud(camera: Camera) -> Hud {
     Hud {
         t: 16.0,
         task: 1,
-        task_name: "weave".into(),
-        task_count: 2,
+        task_names: vec!["circle".into(), "weave".into()],
         controller: "no-barrier".into(),
         ghost: Some(GhostHud {
             name: "proposed".into(),
@@ -96,18 +95,21 @@ fn example_hud(camera: Camera) -> Hud {
         kappa_then: [0.5, 0.2],
         z2,
         z2_trail,
-        switches: vec![SwitchLabel {
-            at: Vec2::new(-1.0, 0.5),
-            text: "10 s: weave".into(),
-        }],
-        camera,
-        style: Style::default(),
+        geometry: FrameGeometry::of(scene, W, H),
     }
 }
 
-/// A scene of grid alone, so the golden tests the overlay and not the scene's geometry.
+/// A scene of grid, scale bar and one task-switch mark, so the golden tests the overlay and
+/// hardly the scene's drawing.
 fn grid_scene(camera: Camera) -> Scene {
-    Scene::new(camera)
+    let mut scene = Scene::new(camera);
+    scene.scale_bar = true;
+    scene.task_switches = vec![TaskMark {
+        at: Vec2::new(-1.0, 0.5),
+        t: 10.0,
+        task: 1,
+    }];
+    scene
 }
 
 fn check_golden(name: &str, w: u32, h: u32, rgba: &[u8]) {
@@ -130,46 +132,43 @@ fn close(a: [u8; 4], b: [u8; 4], tol: i32) -> bool {
     (0..3).all(|k| (i32::from(a[k]) - i32::from(b[k])).abs() <= tol)
 }
 
-/// The full overlay over a plain grid: a golden, plus the scale bar and the (e1, e2) disk
-/// measured in pixels against what they claim.
+/// The full overlay over a plain grid: a golden, plus the scale bar's label centred over the
+/// scene's bar and the (e1, e2) disk measured in pixels against what they claim.
 #[test]
 fn full_hud_golden_and_its_geometry_in_pixels() {
     let (_g, gpu) = gpu();
-    // 5 m of height on 720 px: 144 px per metre; the longest round length within 150 px is
-    // 1 m, a bar of 144 px.
     let camera = Camera::new(Vec2::ZERO, 2.5);
-    let hud = example_hud(camera);
-    let mut fr = HudFrameRenderer::new(gpu, W, H).expect("renderer");
+    let scene = grid_scene(camera);
+    let hud = example_hud(&scene);
+    let mut fr = safe_lirl::headless::frame_renderer(gpu, (W, H)).expect("renderer");
     let rgba = fr
-        .render(gpu, &grid_scene(camera), Some(&hud), HudLevel::Full)
+        .render(gpu, &scene, Some(&hud), HudLevel::Full)
         .expect("render");
     check_golden("hud-full", W, H, &rgba);
+    let none = fr
+        .render(gpu, &scene, Some(&hud), HudLevel::None)
+        .expect("render");
 
-    // The scale bar: the longest run of near-black pixels in the bottom-left corner is the
-    // bar, 1 m at 144 px per metre.
-    let (len, label) = overlay::scale_bar_length(2.0 * 2.5 / f64::from(H), 150.0).expect("bar");
-    assert_eq!(label, "1 m");
-    let expected = len * f64::from(H) / 5.0;
-    let longest = (H - 40..H)
-        .map(|y| {
-            let (mut best, mut run) = (0, 0);
-            for x in 0..300 {
-                let p = px(&rgba, W, x, y);
-                run = if p[0] < 90 && p[1] < 90 && p[2] < 90 {
-                    run + 1
-                } else {
-                    0
-                };
-                best = best.max(run);
+    // The scale bar's label: the overlay's pixels in the band just above the scene's bar are
+    // centred on the bar (within 3 px).
+    let bar = hud.geometry.layout.scale_bar;
+    let (mut n, mut sum_x) = (0.0, 0.0);
+    for y in (bar.from_px.y - 28.0) as u32..(bar.from_px.y - 6.0) as u32 {
+        for x in 0..(bar.to_px.x + 40.0) as u32 {
+            if px(&rgba, W, x, y) != px(&none, W, x, y) && px(&rgba, W, x, y)[0] < 200 {
+                n += 1.0;
+                sum_x += f64::from(x);
             }
-            best
-        })
-        .max()
-        .unwrap_or(0);
+        }
+    }
+    let mid = 0.5 * f64::from(bar.from_px.x + bar.to_px.x);
+    assert!(n > 20.0, "no scale bar label ({n} px)");
     assert!(
-        (f64::from(longest) - expected).abs() <= 3.0,
-        "scale bar {longest} px, expected {expected} px"
+        (sum_x / n - mid).abs() <= 3.0,
+        "label centred at x = {:.1}, the bar's middle is {mid:.1}",
+        sum_x / n
     );
+    assert_eq!(overlay::length_label(f64::from(bar.metres)), "1 m");
 
     // The (e1, e2) inset: the disk √(κ1² − e3²) = 0.4 m drawn in the margin colour around the
     // plane's origin at the plane's scale (its outline's outer edges on the row 20 px above).
@@ -212,11 +211,14 @@ fn hud_none_is_the_scene_alone_and_minimal_leaves_out_the_insets() {
     let hud = hud.expect("a hud");
     let mut plain = FrameRenderer::new(gpu, W, H).expect("renderer");
     let scene_only = plain.render(gpu, &scene).expect("render");
-    let mut fr = HudFrameRenderer::new(gpu, W, H).expect("renderer");
+    let mut fr = safe_lirl::headless::frame_renderer(gpu, (W, H)).expect("renderer");
     let none = fr
         .render(gpu, &scene, Some(&hud), HudLevel::None)
         .expect("render");
-    assert!(none == scene_only, "--hud none differs from the scene alone");
+    assert!(
+        none == scene_only,
+        "--hud none differs from the scene alone"
+    );
     let minimal = fr
         .render(gpu, &scene, Some(&hud), HudLevel::Minimal)
         .expect("render");
@@ -234,20 +236,21 @@ fn hud_none_is_the_scene_alone_and_minimal_leaves_out_the_insets() {
     };
     let top_left = egui::Rect::from_min_max(egui::pos2(8.0, 8.0), egui::pos2(250.0, 60.0));
     let rect = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(W as f32, H as f32));
-    let [i1, i2] = overlay::inset_rects(rect);
+    let [i1, i2] = overlay::inset_rects(rect, hud.magnifier_rect(rect));
     let insets = i1.union(i2);
     assert!(differs(&minimal, &none, top_left) > 500, "minimal: no time");
     assert_eq!(differs(&minimal, &none, insets), 0, "minimal draws insets");
     assert!(differs(&full, &none, insets) > 5000, "full: no insets");
 }
 
-/// Every glyph the overlay writes is in the fonts (missing glyphs panic here).
+/// Every glyph the overlay writes is in the window's fonts, which the headless frames use too
+/// (missing glyphs panic here).
 #[test]
 fn every_overlay_glyph_renders() {
     let ctx = egui::Context::default();
+    safe_lirl::ui::fonts::install(&ctx);
     ctx.set_missing_glyph_policy(egui::MissingGlyphPolicy::Panic);
-    let camera = Camera::new(Vec2::ZERO, 2.5);
-    let mut hud = example_hud(camera);
+    let mut hud = example_hud(&grid_scene(Camera::new(Vec2::ZERO, 2.5)));
     hud.rho1 = f64::NAN;
     let rect = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1280.0, 720.0));
     for _ in 0..2 {
@@ -302,7 +305,10 @@ fn at_frames_equal_the_whole_run_render() {
         assert_eq!((a.0, a.1), (640, 360));
         assert!(a == b, "t = {t}: --at frame differs from frame {frame}");
     }
-    assert!(!at.join("figures").exists(), "--at writes only the instants");
+    assert!(
+        !at.join("figures").exists(),
+        "--at writes only the instants"
+    );
 }
 
 /// `render --ui` writes the whole window: the left panel in egui's panel colour, the scene
@@ -330,11 +336,15 @@ fn render_ui_writes_the_window_with_its_panels() {
     let area = ((left.2 - left.0) * (left.3 - left.1)) as usize;
     let fill = count(left.0, left.1, left.2, left.3, &|p| p == panel);
     let ink = count(left.0, left.1, left.2, left.3, &|p| !close(p, panel, 40));
-    assert!(fill > area / 2, "left panel: {fill} of {area} px in {panel:?}");
+    assert!(
+        fill > area / 2,
+        "left panel: {fill} of {area} px in {panel:?}"
+    );
     assert!(ink > area / 50, "left panel: only {ink} px of content");
-    // The scene view holds the robot (its body colour) and the overlay's gauges.
-    let body = Style::default().robot_body.0;
-    let robot = count(380, 30, w, 390, &|p| close(p, body, 4));
+    // The scene view holds the robot (its blue body, under the translucent constraint disk).
+    let robot = count(380, 30, w, 390, &|p| {
+        i32::from(p[2]) > i32::from(p[0]) + 90 && i32::from(p[2]) > i32::from(p[1]) + 60
+    });
     assert!(robot > 50, "no robot in the scene view ({robot} px)");
     // The plots (bottom): coloured curves on the plot backgrounds.
     let curves = count(380, 430, w, h, &|p| {
@@ -391,7 +401,7 @@ fn bench_overlay_levels() {
     let (sim, _) = safe_lirl::batch::simulate(&scenario, ControllerKind::Proposed);
     let frames = FrameSource::new(&sim, None, (W, H));
     let (scene, hud) = frames.frame(sim.trace.samples.len() - 1);
-    let mut fr = HudFrameRenderer::new(gpu, W, H).expect("renderer");
+    let mut fr = safe_lirl::headless::frame_renderer(gpu, (W, H)).expect("renderer");
     for level in overlay::HudLevel::ALL {
         let mut times: Vec<f64> = (0..25)
             .map(|_| {

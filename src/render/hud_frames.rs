@@ -49,6 +49,11 @@ impl HudFrameRenderer {
         self.target.size()
     }
 
+    /// The egui context the overlay is laid out in (e.g. to add fonts to it).
+    pub fn context(&self) -> &egui::Context {
+        &self.ctx
+    }
+
     /// Draw `scene`, then the overlay of `hud` at `level` (none: the scene alone), and read
     /// the frame back as tightly packed RGBA bytes (sRGB, row 0 on top).
     pub fn render(
@@ -98,7 +103,12 @@ impl HudFrameRenderer {
             );
             overlay::paint(&painter, rect, hud, level);
         });
-        upload_egui_textures(&mut self.egui, &gpu.device, &gpu.queue, &output.textures_delta);
+        upload_egui_textures(
+            &mut self.egui,
+            &gpu.device,
+            &gpu.queue,
+            &output.textures_delta,
+        );
         let ppp = output.pixels_per_point;
         let prims = self.ctx.tessellate(output.shapes, ppp);
         let screen = egui_wgpu::ScreenDescriptor {

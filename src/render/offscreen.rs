@@ -40,8 +40,13 @@ impl Offscreen {
         height: u32,
     ) -> Result<Self, RenderError> {
         let srgb = wgpu::TextureFormat::Rgba8UnormSrgb;
-        let mut target =
-            Self::create(device, width, height, wgpu::TextureFormat::Rgba8Unorm, &[srgb])?;
+        let mut target = Self::create(
+            device,
+            width,
+            height,
+            wgpu::TextureFormat::Rgba8Unorm,
+            &[srgb],
+        )?;
         target.srgb_view = Some(target.texture.create_view(&wgpu::TextureViewDescriptor {
             format: Some(srgb),
             ..Default::default()

@@ -4,18 +4,22 @@
 //!
 //! What it shows ([`HudLevel::Full`]): time, task, controller (and ghost), κ1 and κ2, the
 //! margins ‖ζ1‖/κ1 and ‖ζ2‖/κ2 as gauges in the scene's margin colours, a legend of what each
-//! colour and arrow means, a scale bar (a round length for the camera's metres per pixel),
-//! labels at the task-switch marks once reached, and two error-space insets: the (e1, e2) plane
+//! colour and arrow means, the length of the scene's scale bar (and of the magnifier's, with
+//! its zoom), labels at the task-switch marks the scene shows (once reached), and two
+//! error-space insets: the (e1, e2) plane
 //! with the κ1 circle and the disk √(κ1² − e3²) the constraint ‖ζ1‖ < κ1 leaves for the
 //! position errors at the current heading error (the picture of the time-varying barrier
 //! Lyapunov function), and the (ζ2,v, ζ2,ω) plane with κ2. [`HudLevel::Minimal`] keeps time
 //! and gauges; [`HudLevel::None`] draws nothing.
 //!
 //! [`Hud`] is plain data built from a recorded trace up to one sample ([`Hud::from_trace`]),
-//! so a frame depends only on the run up to its instant.
+//! so a frame depends only on the run up to its instant. Where the scene's parts landed comes
+//! from the scene itself ([`FrameGeometry`], its [`SceneLayout`]), so labels and bars agree to
+//! the pixel.
 
 use super::from_trace::{nearest_index, sample_at};
-use super::scene::{Camera, Colour, MARGIN_AMBER_AT, Style, margin_colour};
+use super::layout::{ScaleBar, SceneLayout};
+use super::scene::{Colour, MARGIN_AMBER_AT, Scene, Style, margin_colour};
 use crate::scenario::Scenario;
 use crate::sim::trace::{Sample, Trace};
 use egui::{Align2, Color32, FontId, Pos2, Rect, Stroke, StrokeKind, pos2, vec2};
@@ -63,13 +67,24 @@ pub struct GhostHud {
     pub rho2: f64,
 }
 
-/// A label at a reached task-switch mark.
+/// Where a drawn scene's parts are, for the overlay over it: its pixel layout, whether it drew
+/// its scale bar, and its style (the legend's colours).
 #[derive(Clone, Debug, PartialEq)]
-pub struct SwitchLabel {
-    /// World position of the mark (the reference point at the switch, m).
-    pub at: Vec2,
-    /// What it says ("20 s: weave", the switch time and the task switched to).
-    pub text: String,
+pub struct FrameGeometry {
+    pub layout: SceneLayout,
+    pub scale_bar: bool,
+    pub style: Style,
+}
+
+impl FrameGeometry {
+    /// The geometry of `scene` drawn on a `width`×`height` target.
+    pub fn of(scene: &Scene, width: u32, height: u32) -> FrameGeometry {
+        FrameGeometry {
+            layout: SceneLayout::new(scene, width, height),
+            scale_bar: scene.scale_bar,
+            style: scene.style.clone(),
+        }
+    }
 }
 
 /// What the overlay shows at one instant (plain data).
@@ -77,10 +92,10 @@ pub struct SwitchLabel {
 pub struct Hud {
     /// Simulated time (s).
     pub t: f64,
-    /// Active task: index, name, and how many tasks the scenario has.
+    /// Active task (index into `task_names`).
     pub task: usize,
-    pub task_name: String,
-    pub task_count: usize,
+    /// Every task's name, in the scenario's order.
+    pub task_names: Vec<String>,
     /// The controller drawn as the robot.
     pub controller: String,
     /// The ghost, if one runs.
@@ -104,32 +119,8 @@ pub struct Hud {
     /// ζ2 = (ζ2,v, ζ2,ω) now and its recent points, oldest first.
     pub z2: [f64; 2],
     pub z2_trail: Vec<[f64; 2]>,
-    /// Reached task switches.
-    pub switches: Vec<SwitchLabel>,
-    /// The scene's camera (for the scale bar and the switch labels).
-    pub camera: Camera,
-    /// The scene's style (for the legend's colours).
-    pub style: Style,
-}
-
-/// The task-switch marks reached by sample `index`: the reference point at each switch.
-pub fn reached_switch_marks(trace: &Trace, index: usize) -> Vec<Vec2> {
-    reached_switches(trace, index)
-        .map(|(_, s)| Vec2::new(s.x_ref as f32, s.y_ref as f32))
-        .collect()
-}
-
-/// The switches at or before sample `index`: the switch time and the first sample after it.
-fn reached_switches(trace: &Trace, index: usize) -> impl Iterator<Item = (f64, &Sample)> {
-    let now = trace.samples.get(index).map_or(f64::NEG_INFINITY, |s| s.t);
-    let samples = &trace.samples[..(index + 1).min(trace.samples.len())];
-    trace.task_switches.iter().filter_map(move |&ts| {
-        if ts <= 0.0 || ts > now {
-            return None;
-        }
-        let i = samples.partition_point(|s| s.t < ts);
-        samples.get(i).map(|s| (ts, s))
-    })
+    /// The scene under the overlay.
+    pub geometry: FrameGeometry,
 }
 
 /// The samples of the last `seconds` up to `index`, at most `budget` of them (strided).
@@ -145,17 +136,16 @@ fn recent(trace: &Trace, index: usize, seconds: f64, budget: usize) -> Vec<&Samp
 }
 
 impl Hud {
-    /// The overlay at recorded sample `index` of `trace` (a run of `controller` on `scenario`),
-    /// seen through `camera` in `style`; the ghost's trace, if any, read at the same time.
-    /// Reads nothing after `index`.
+    /// The overlay at recorded sample `index` of `trace` (a run of `controller` on `scenario`)
+    /// over a scene of `geometry`; the ghost's trace, if any, read at the same time. Reads
+    /// nothing after `index`.
     pub fn from_trace(
         scenario: &Scenario,
         controller: &str,
         trace: &Trace,
         index: usize,
         ghost: Option<&Trace>,
-        camera: Camera,
-        style: &Style,
+        geometry: FrameGeometry,
     ) -> Option<Hud> {
         let s = trace.samples.get(index)?;
         let ghost = ghost.and_then(|g| {
@@ -169,23 +159,10 @@ impl Hud {
         let trail = recent(trace, index, INSET_TRAIL_S, INSET_TRAIL_POINTS);
         let e_sq = s.e1 * s.e1 + s.e2 * s.e2 + s.e3 * s.e3;
         let z1_is_e = (s.z1_norm * s.z1_norm - e_sq).abs() <= 1e-9 * e_sq.max(1e-12);
-        let switches = reached_switches(trace, index)
-            .map(|(ts, at)| SwitchLabel {
-                at: Vec2::new(at.x_ref as f32, at.y_ref as f32),
-                text: format!(
-                    "{ts:.0} s: {}",
-                    scenario.tasks.get(at.task).map_or("?", |t| t.name.as_str())
-                ),
-            })
-            .collect();
         Some(Hud {
             t: s.t,
             task: s.task,
-            task_name: scenario
-                .tasks
-                .get(s.task)
-                .map_or_else(|| "?".into(), |t| t.name.clone()),
-            task_count: scenario.tasks.len(),
+            task_names: scenario.tasks.iter().map(|t| t.name.clone()).collect(),
             controller: controller.to_string(),
             ghost,
             kappa1: s.kappa1,
@@ -201,9 +178,7 @@ impl Hud {
                 .map_or([s.kappa1, s.kappa2], |p| [p.kappa1, p.kappa2]),
             z2: [s.z2_v, s.z2_omega],
             z2_trail: trail.iter().map(|p| [p.z2_v, p.z2_omega]).collect(),
-            switches,
-            camera,
-            style: style.clone(),
+            geometry,
         })
     }
 
@@ -214,11 +189,10 @@ impl Hud {
         trace: &Trace,
         t: f64,
         ghost: Option<&Trace>,
-        camera: Camera,
-        style: &Style,
+        geometry: FrameGeometry,
     ) -> Option<Hud> {
         let i = nearest_index(trace, t)?;
-        Self::from_trace(scenario, controller, trace, i, ghost, camera, style)
+        Self::from_trace(scenario, controller, trace, i, ghost, geometry)
     }
 
     /// The radius of the position disk the constraint leaves: √(κ1² − e3²) (0 when |e3| ≥ κ1).
@@ -226,6 +200,30 @@ impl Hud {
         (self.kappa1 * self.kappa1 - self.z1_rest * self.z1_rest)
             .max(0.0)
             .sqrt()
+    }
+
+    /// The active task's name.
+    pub fn task_name(&self) -> &str {
+        self.task_names.get(self.task).map_or("?", String::as_str)
+    }
+
+    /// Pixels of the scene → points of a view `rect` it fills.
+    pub fn to_points(&self, rect: Rect, px: Vec2) -> Pos2 {
+        let (w, h) = self.geometry.layout.size;
+        pos2(
+            rect.min.x + px.x * rect.width() / w.max(1) as f32,
+            rect.min.y + px.y * rect.height() / h.max(1) as f32,
+        )
+    }
+
+    /// The magnifier's square in a view `rect` (points), if the scene has one.
+    pub fn magnifier_rect(&self, rect: Rect) -> Option<Rect> {
+        let m = self.geometry.layout.magnifier?;
+        let side = Vec2::splat(m.side_px as f32);
+        Some(Rect::from_min_max(
+            self.to_points(rect, m.min_px),
+            self.to_points(rect, m.min_px + side),
+        ))
     }
 }
 
@@ -242,6 +240,8 @@ pub enum Swatch {
     Band,
     /// A small robot body.
     Body,
+    /// A robot outline (the target, the ghost).
+    Outline,
 }
 
 /// One line of the legend: a sample and what it means. Push more to [`legend_entries`]'s
@@ -266,57 +266,56 @@ pub fn legend_entries(style: &Style, ghost: bool) -> Vec<LegendEntry> {
         label: label.to_string(),
     };
     let mut out = vec![
-        e(Swatch::Body, style.robot_body, "robot (yellow nose: heading)"),
-        e(Swatch::Dot, style.reference_point, "reference point (tracked now)"),
-        e(Swatch::Line, style.reference, "current task's path"),
-        e(Swatch::Line, style.other_reference, "other tasks' paths"),
-        e(Swatch::Line, style.trail, "robot's trail"),
+        e(
+            Swatch::Body,
+            style.robot_body,
+            "robot, real size (nose: heading)",
+        ),
+        e(
+            Swatch::Outline,
+            style.target,
+            "target: the reference pose now",
+        ),
         e(
             Swatch::Band,
             super::scene::MARGIN_SAFE,
-            "tube κ1: green safe, amber near, red |ζ1| ≥ κ1",
+            "allowed region ‖ζ1‖ < κ1: green, amber, red",
         ),
         e(
             Swatch::Arrow,
-            style.nominal_arrow,
-            "command: nominal + learned (1 s of motion)",
+            style.error_vector,
+            "error: reference point to robot",
         ),
-        e(Swatch::Arrow, style.safety_arrow, "barrier's safety push"),
+        e(Swatch::Line, style.reference, "current task's path"),
+        e(Swatch::Line, style.other_reference, "other tasks' paths"),
+        e(Swatch::Line, style.trail, "trail in this task"),
+        e(Swatch::Line, style.past_trail, "trail in earlier tasks"),
+        e(
+            Swatch::Arrow,
+            style.nominal_arrow,
+            "command: nominal + learned (1 s)",
+        ),
+        e(
+            Swatch::Arrow,
+            style.safety_arrow,
+            "barrier's safety push (1 s)",
+        ),
         e(Swatch::Dot, style.task_switch, "task switch (once reached)"),
     ];
     if ghost {
-        out.push(e(Swatch::Body, style.ghost, "ghost: second controller"));
+        out.push(e(Swatch::Outline, style.ghost, "ghost: second controller"));
     }
     out
 }
 
-/// A round length (1, 2 or 5 × 10ᵏ m) whose bar is at most `max_points` long at
-/// `metres_per_point`, and its label.
-pub fn scale_bar_length(metres_per_point: f64, max_points: f64) -> Option<(f64, String)> {
-    if !(metres_per_point.is_finite() && metres_per_point > 0.0 && max_points > 0.0) {
-        return None;
-    }
-    let max_m = metres_per_point * max_points;
-    let mut k = max_m.log10().floor();
-    loop {
-        let decade = 10f64.powf(k);
-        for m in [5.0, 2.0, 1.0] {
-            let len = m * decade;
-            if len <= max_m * (1.0 + 1e-9) {
-                let label = if len >= 1.0 {
-                    format!("{} m", trim(len))
-                } else if len >= 0.01 {
-                    format!("{} cm", trim(len * 100.0))
-                } else {
-                    format!("{} mm", trim(len * 1000.0))
-                };
-                return Some((len, label));
-            }
-        }
-        k -= 1.0;
-        if k < -9.0 {
-            return None;
-        }
+/// A length's label in m, cm or mm (e.g. "2 m", "50 cm", "5 mm").
+pub fn length_label(metres: f64) -> String {
+    if metres >= 1.0 {
+        format!("{} m", trim(metres))
+    } else if metres >= 0.01 {
+        format!("{} cm", trim(metres * 100.0))
+    } else {
+        format!("{} mm", trim(metres * 1000.0))
     }
 }
 
@@ -327,16 +326,6 @@ fn trim(x: f64) -> String {
     } else {
         format!("{r}")
     }
-}
-
-/// World → screen point for a camera filling `rect` (points, y down).
-pub fn world_to_screen(camera: &Camera, rect: Rect, p: Vec2) -> Pos2 {
-    let aspect = rect.width().max(1e-3) / rect.height().max(1e-3);
-    let clip = camera.view_proj(aspect).transform_point3(p.extend(0.0));
-    pos2(
-        rect.min.x + (clip.x + 1.0) * 0.5 * rect.width(),
-        rect.min.y + (1.0 - clip.y) * 0.5 * rect.height(),
-    )
 }
 
 /// Text and panel colours of the overlay.
@@ -370,9 +359,10 @@ pub fn paint(painter: &egui::Painter, rect: Rect, hud: &Hud, level: HudLevel) {
     }
     let info = info_box(&painter, rect, hud, level);
     if level == HudLevel::Full {
-        let scale = scale_bar(&painter, rect, hud);
+        let scale = scale_bar_labels(&painter, rect, hud);
+        let magnifier = hud.magnifier_rect(rect).unwrap_or(Rect::NOTHING);
         let insets = insets(&painter, rect, hud);
-        legend(&painter, rect, hud, &[info, scale, insets]);
+        legend(&painter, rect, hud, &[info, scale, insets, magnifier]);
     }
 }
 
@@ -384,8 +374,8 @@ fn info_box(painter: &egui::Painter, rect: Rect, hud: &Hud, level: HudLevel) -> 
             format!(
                 "task {}/{}: {}",
                 hud.task + 1,
-                hud.task_count,
-                hud.task_name
+                hud.task_names.len(),
+                hud.task_name()
             ),
             INK,
             13.0,
@@ -401,18 +391,17 @@ fn info_box(painter: &egui::Painter, rect: Rect, hud: &Hud, level: HudLevel) -> 
             13.0,
         ));
     }
-    let mut gauges = vec![("|ζ1|/κ1", hud.rho1), ("|ζ2|/κ2", hud.rho2)];
+    let mut gauges = vec![("‖ζ1‖/κ1", hud.rho1), ("‖ζ2‖/κ2", hud.rho2)];
     let ghost_gauges = hud.ghost.as_ref().map(|g| [g.rho1, g.rho2]);
     if let Some([g1, g2]) = ghost_gauges {
-        gauges.push(("ghost |ζ1|/κ1", g1));
-        gauges.push(("ghost |ζ2|/κ2", g2));
+        gauges.push(("ghost ‖ζ1‖/κ1", g1));
+        gauges.push(("ghost ‖ζ2‖/κ2", g2));
     }
     let width = 250.0;
     let line_h = |s: f32| s + 4.0;
     let gauge_h = 20.0;
-    let height = lines.iter().map(|l| line_h(l.2)).sum::<f32>()
-        + gauges.len() as f32 * gauge_h
-        + 2.0 * PAD;
+    let height =
+        lines.iter().map(|l| line_h(l.2)).sum::<f32>() + gauges.len() as f32 * gauge_h + 2.0 * PAD;
     let panel = Rect::from_min_size(rect.min + vec2(PAD, PAD), vec2(width, height));
     painter.rect_filled(panel, 4.0, PANEL);
     painter.rect_stroke(panel, 4.0, Stroke::new(1.0, PANEL_EDGE), StrokeKind::Inside);
@@ -480,7 +469,7 @@ fn gauge(painter: &egui::Painter, at: Pos2, width: f32, label: &str, rho: f64) {
 /// The legend: top right, else below the info box, wherever it covers none of `taken`; left
 /// out when the view has no room for it.
 fn legend(painter: &egui::Painter, rect: Rect, hud: &Hud, taken: &[Rect]) {
-    let entries = legend_entries(&hud.style, hud.ghost.is_some());
+    let entries = legend_entries(&hud.geometry.style, hud.ghost.is_some());
     let row = 17.0;
     let sample_w = 26.0;
     let galleys: Vec<_> = entries
@@ -546,52 +535,61 @@ fn legend(painter: &egui::Painter, rect: Rect, hud: &Hud, taken: &[Rect]) {
                 painter.circle_filled(
                     pos2(body.max.x, y),
                     2.5,
-                    egui_colour(hud.style.robot_heading),
+                    egui_colour(hud.geometry.style.robot_heading),
                 );
+            }
+            Swatch::Outline => {
+                let body = Rect::from_center_size(sample.center(), vec2(14.0, 10.0));
+                painter.rect_stroke(body, 2.0, Stroke::new(1.75, e.colour), StrokeKind::Middle);
             }
         }
         painter.galley(pos2(x0 + sample_w + 6.0, y - g.size().y * 0.5), g, INK);
     }
 }
 
-/// A round length at the camera's scale, bottom left; returns its box.
-fn scale_bar(painter: &egui::Painter, rect: Rect, hud: &Hud) -> Rect {
-    let mpp = f64::from(2.0 * hud.camera.half_height / rect.height().max(1.0));
-    let Some((len, label)) = scale_bar_length(mpp, 150.0) else {
-        return Rect::NOTHING;
+/// The lengths of the scene's scale bars, written above them: the main view's centred on its
+/// bar (returns the box), the magnifier's from its bar's left end with the zoom.
+fn scale_bar_labels(painter: &egui::Painter, rect: Rect, hud: &Hud) -> Rect {
+    let layout = &hud.geometry.layout;
+    let label = |bar: &ScaleBar, extra: &str, centred: bool| {
+        let from = hud.to_points(rect, bar.from_px);
+        let to = hud.to_points(rect, bar.to_px);
+        let text = format!("{}{extra}", length_label(f64::from(bar.metres)));
+        let g = painter.layout_no_wrap(text, font(12.0), INK);
+        let x = if centred {
+            0.5 * (from.x + to.x) - 0.5 * g.size().x
+        } else {
+            from.x
+        };
+        let at = pos2(x, from.y - 8.0 - g.size().y);
+        let back = Rect::from_min_size(at, g.size()).expand(2.0);
+        painter.rect_filled(back, 3.0, PANEL);
+        painter.galley(at, g, INK);
+        back.union(Rect::from_two_pos(from, to).expand(6.0))
     };
-    let px = (len / mpp) as f32;
-    let y = rect.max.y - PAD - 10.0;
-    let x0 = rect.min.x + PAD + 6.0;
-    let back = Rect::from_min_max(
-        pos2(x0 - 6.0, y - 22.0),
-        pos2(x0 + px.max(40.0) + 6.0, y + 8.0),
-    );
-    painter.rect_filled(back, 4.0, PANEL);
-    let stroke = Stroke::new(2.0, INK);
-    painter.line_segment([pos2(x0, y), pos2(x0 + px, y)], stroke);
-    for x in [x0, x0 + px] {
-        painter.line_segment([pos2(x, y - 5.0), pos2(x, y + 4.0)], stroke);
+    let main = if hud.geometry.scale_bar {
+        label(&layout.scale_bar, "", true)
+    } else {
+        Rect::NOTHING
+    };
+    if let Some(m) = &layout.magnifier {
+        let zoom = m.camera.pixels_per_metre(m.side_px) / layout.pixels_per_metre.max(1e-9);
+        label(&m.scale_bar, &format!("  (magnifier ×{zoom:.0})"), false);
     }
-    painter.text(
-        pos2(x0 + px * 0.5, y - 6.0),
-        Align2::CENTER_BOTTOM,
-        label,
-        font(12.0),
-        INK,
-    );
-    back
+    main
 }
 
-/// The labels of the reached task-switch marks, beside each mark.
+/// The labels of the task-switch marks the scene drew ("20 s: weave"), beside each mark.
 fn switch_labels(painter: &egui::Painter, rect: Rect, hud: &Hud) {
-    let colour = egui_colour(hud.style.task_switch);
-    for s in &hud.switches {
-        let p = world_to_screen(&hud.camera, rect, s.at);
+    let colour = egui_colour(hud.geometry.style.task_switch);
+    for (px, mark) in &hud.geometry.layout.task_marks {
+        let p = hud.to_points(rect, *px);
         if !rect.contains(p) {
             continue;
         }
-        let g = painter.layout_no_wrap(s.text.clone(), font(12.0), colour);
+        let name = hud.task_names.get(mark.task).map_or("?", String::as_str);
+        let text = format!("{:.0} s → {name}", mark.t);
+        let g = painter.layout_no_wrap(text, font(12.0), colour);
         let at = p + vec2(7.0, -7.0 - g.size().y);
         let back = Rect::from_min_size(at, g.size()).expand(2.0);
         painter.rect_filled(back, 3.0, PANEL);
@@ -605,7 +603,7 @@ const INSET: f32 = 168.0;
 
 /// The two error-space insets, bottom right; returns the box around both.
 fn insets(painter: &egui::Painter, rect: Rect, hud: &Hud) -> Rect {
-    let [step1, step2] = inset_rects(rect);
+    let [step1, step2] = inset_rects(rect, hud.magnifier_rect(rect));
     let disk = hud.z1_is_e.then(|| hud.disk_radius());
     error_plane(
         painter,
@@ -618,7 +616,7 @@ fn insets(painter: &egui::Painter, rect: Rect, hud: &Hud) -> Rect {
             rho: hud.rho1,
             now: [hud.e[0], hud.e[1]],
             trail: &hud.e_trail,
-            trail_colour: egui_colour(hud.style.trail),
+            trail_colour: egui_colour(hud.geometry.style.trail),
         },
     );
     error_plane(
@@ -632,27 +630,34 @@ fn insets(painter: &egui::Painter, rect: Rect, hud: &Hud) -> Rect {
             rho: hud.rho2,
             now: hud.z2,
             trail: &hud.z2_trail,
-            trail_colour: egui_colour(hud.style.trail),
+            trail_colour: egui_colour(hud.geometry.style.trail),
         },
     );
     step1.union(step2)
 }
 
-/// Where the two error-space insets go in a view `rect`: (e1, e2), then ζ2; bottom right.
-pub fn inset_rects(rect: Rect) -> [Rect; 2] {
+/// Where the two error-space insets go in a view `rect`: (e1, e2), then ζ2; bottom right, or
+/// left of the scene's `magnifier` inset when it has one.
+pub fn inset_rects(rect: Rect, magnifier: Option<Rect>) -> [Rect; 2] {
     let side = INSET
         .min(rect.height() * 0.4)
         .min((rect.width() - 3.0 * PAD) * 0.25)
         .max(90.0);
+    let right = magnifier.map_or(rect.max.x, |m| m.min.x);
     let y0 = rect.max.y - PAD - side;
-    let step2 = Rect::from_min_size(pos2(rect.max.x - PAD - side, y0), vec2(side, side));
+    let step2 = Rect::from_min_size(pos2(right - PAD - side, y0), vec2(side, side));
     [step2.translate(vec2(-(side + PAD), 0.0)), step2]
 }
 
 /// The (e1, e2) inset's plane in a view `rect`: its origin (points) and points per metre.
 pub fn step1_plane(rect: Rect, hud: &Hud) -> (Pos2, f64) {
-    let plot = plane_plot(inset_rects(rect)[0]);
-    let extent = plane_extent(hud.kappa1, hud.kappa_then[0], &hud.e_trail, [hud.e[0], hud.e[1]]);
+    let plot = plane_plot(inset_rects(rect, hud.magnifier_rect(rect))[0]);
+    let extent = plane_extent(
+        hud.kappa1,
+        hud.kappa_then[0],
+        &hud.e_trail,
+        [hud.e[0], hud.e[1]],
+    );
     (plot.center(), plane_scale(plot, extent))
 }
 
@@ -783,35 +788,11 @@ mod tests {
     use super::*;
 
     #[test]
-    fn scale_bar_is_a_round_length_under_the_limit() {
-        // 1 cm per point: at most 1.5 m in 150 points → 1 m.
-        assert_eq!(scale_bar_length(0.01, 150.0), Some((1.0, "1 m".into())));
-        // 1 mm per point: 15 cm → 10 cm.
-        assert_eq!(scale_bar_length(0.001, 150.0), Some((0.1, "10 cm".into())));
-        // 4 cm per point: 6 m → 5 m.
-        assert_eq!(scale_bar_length(0.04, 150.0), Some((5.0, "5 m".into())));
-        assert_eq!(scale_bar_length(0.0, 150.0), None);
-        assert_eq!(scale_bar_length(f64::NAN, 150.0), None);
-        let (len, _) = scale_bar_length(0.0123, 100.0).expect("a length");
-        assert!(len <= 1.23 && len > 1.23 / 2.5, "{len}");
-    }
-
-    #[test]
-    fn reached_switches_only() {
-        let samples: Vec<Sample> = (0..100)
-            .map(|i| Sample {
-                t: f64::from(i) * 0.1,
-                x_ref: f64::from(i),
-                ..Default::default()
-            })
-            .collect();
-        let trace = Trace {
-            label: "x".into(),
-            samples,
-            task_switches: vec![0.0, 2.0, 5.0],
-        };
-        assert!(reached_switch_marks(&trace, 10).is_empty(), "t = 1 s");
-        assert_eq!(reached_switch_marks(&trace, 20), vec![Vec2::new(20.0, 0.0)]);
-        assert_eq!(reached_switch_marks(&trace, 99).len(), 2);
+    fn lengths_read_in_m_cm_mm() {
+        assert_eq!(length_label(2.0), "2 m");
+        assert_eq!(length_label(0.5), "50 cm");
+        assert_eq!(length_label(0.05), "5 cm");
+        assert_eq!(length_label(0.002), "2 mm");
+        assert_eq!(length_label(0.0005), "0.5 mm");
     }
 }

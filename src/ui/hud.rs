@@ -2,22 +2,19 @@
 //! scene view by the same code as `render`'s frames ([`overlay::paint`]).
 
 use super::App;
-use crate::render::Style;
 use crate::render::overlay::{self, Hud};
 
-/// The overlay of the app's run now, seen through the camera the scene view last drew with.
+/// The overlay of the app's run now, over the scene the view last drew.
 pub fn hud(app: &App) -> Option<Hud> {
     let sim = app.run.sim();
     let last = sim.trace.samples.len().checked_sub(1)?;
-    let camera = app.view.scene_camera?;
     Hud::from_trace(
         &sim.scenario,
         sim.kind.name(),
         &sim.trace,
         last,
         app.run.ghost().map(|g| &g.trace),
-        camera,
-        &Style::default(),
+        app.view.scene_geometry.clone()?,
     )
 }
 
