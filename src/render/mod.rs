@@ -18,6 +18,10 @@
 //!   [`SceneRenderer`] (pipeline from `shaders/scene.wgsl`, one sample per pixel into any
 //!   target view: window surface, canvas or [`Offscreen`]), [`Offscreen`] (texture + padded readback
 //!   to RGBA bytes), [`FrameRenderer`] (the two together), [`encode_png`] / [`decode_png`].
+//! - [`overlay`] — the egui overlay that explains a frame ([`overlay::Hud`]: time, task,
+//!   controller, κ, margin gauges, legend, bar and mark labels, error-space insets), painted by
+//!   the window over its scene view and by [`hud_frames`] ([`HudFrameRenderer`]: the scene,
+//!   then egui-wgpu over it on the same device) into `render`'s frames.
 //!
 //! Figures (egui_plot, live and headless) live in [`crate::figures`] and reuse [`GpuContext`]
 //! and [`Offscreen`].

@@ -354,15 +354,14 @@ pub fn paint(painter: &egui::Painter, rect: Rect, hud: &Hud, level: HudLevel) {
         return;
     }
     let painter = painter.with_clip_rect(rect);
-    if level == HudLevel::Full {
-        switch_labels(&painter, rect, hud);
-    }
     let info = info_box(&painter, rect, hud, level);
     if level == HudLevel::Full {
         let scale = scale_bar_labels(&painter, rect, hud);
         let magnifier = hud.magnifier_rect(rect).unwrap_or(Rect::NOTHING);
         let insets = insets(&painter, rect, hud);
         legend(&painter, rect, hud, &[info, scale, insets, magnifier]);
+        // Last, so no box hides which switch a mark is.
+        switch_labels(&painter, rect, hud);
     }
 }
 
@@ -608,7 +607,7 @@ fn insets(painter: &egui::Painter, rect: Rect, hud: &Hud) -> Rect {
     error_plane(
         painter,
         step1,
-        ErrorPlane {
+        &ErrorPlane {
             title: "(e1, e2) m",
             kappa: hud.kappa1,
             kappa_then: hud.kappa_then[0],
@@ -622,7 +621,7 @@ fn insets(painter: &egui::Painter, rect: Rect, hud: &Hud) -> Rect {
     error_plane(
         painter,
         step2,
-        ErrorPlane {
+        &ErrorPlane {
             title: "(ζ2,v m/s, ζ2,ω rad/s)",
             kappa: hud.kappa2,
             kappa_then: hud.kappa_then[1],
@@ -704,7 +703,7 @@ struct ErrorPlane<'a> {
 /// An error plane: axes through 0, the κ circle (dashed) and κ at the trail's start (faint),
 /// the allowed disk (margin colour), the trail and the current point; the view spans the
 /// circles and the trail.
-fn error_plane(painter: &egui::Painter, r: Rect, p: ErrorPlane<'_>) {
+fn error_plane(painter: &egui::Painter, r: Rect, p: &ErrorPlane<'_>) {
     painter.rect_filled(r, 4.0, PANEL);
     painter.rect_stroke(r, 4.0, Stroke::new(1.0, PANEL_EDGE), StrokeKind::Inside);
     painter.text(
@@ -719,7 +718,7 @@ fn error_plane(painter: &egui::Painter, r: Rect, p: ErrorPlane<'_>) {
     let half = plane_extent(p.kappa, p.kappa_then, p.trail, p.now);
     let k = plane_scale(plot, half);
     let to = |q: [f64; 2]| c + vec2((q[0] * k) as f32, (-q[1] * k) as f32);
-    let plane = painter.with_clip_rect(plot);
+    let plane = painter;
     let axis = Stroke::new(1.0, Color32::from_rgb(200, 203, 210));
     plane.line_segment([pos2(plot.min.x, c.y), pos2(plot.max.x, c.y)], axis);
     plane.line_segment([pos2(c.x, plot.min.y), pos2(c.x, plot.max.y)], axis);
