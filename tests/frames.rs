@@ -419,3 +419,23 @@ fn bench_overlay_levels() {
         );
     }
 }
+
+/// The window's overlay selector sets what its scene view draws (the same levels as `--hud`).
+#[test]
+fn the_window_overlay_selector_sets_the_level() {
+    use egui_kittest::kittest::Queryable;
+    let scenario = Scenario::from_toml_str(safe_lirl::scenario::PAPER_TOML, &[]).expect("paper");
+    let app = safe_lirl::ui::App::new(scenario, ControllerKind::Proposed);
+    assert_eq!(app.view.hud, HudLevel::Full, "full by default");
+    let mut h = egui_kittest::Harness::builder()
+        .with_size(egui::vec2(1280.0, 720.0))
+        .build_ui_state(|ui, app: &mut safe_lirl::ui::App| app.ui(ui), app);
+    h.run();
+    let button = egui::accesskit::Role::Button;
+    h.get_by_role_and_label(button, "minimal").click();
+    h.run();
+    assert_eq!(h.state().view.hud, HudLevel::Minimal);
+    h.get_by_role_and_label(button, "none").click();
+    h.run();
+    assert_eq!(h.state().view.hud, HudLevel::None);
+}

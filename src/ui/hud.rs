@@ -2,7 +2,7 @@
 //! scene view by the same code as `render`'s frames ([`overlay::paint`]).
 
 use super::App;
-use crate::render::overlay::{self, Hud};
+use crate::render::overlay::{self, Hud, HudLevel};
 
 /// The overlay of the app's run now, over the scene the view last drew.
 pub fn hud(app: &App) -> Option<Hud> {
@@ -23,4 +23,18 @@ pub fn paint(app: &App, ui: &egui::Ui, rect: egui::Rect) {
     if let Some(h) = hud(app) {
         overlay::paint(&ui.painter_at(rect), rect, &h, app.view.hud);
     }
+}
+
+/// How much of the overlay the scene view shows: none, minimal (time and gauges) or full.
+pub fn controls(app: &mut App, ui: &mut egui::Ui) {
+    ui.horizontal(|ui| {
+        ui.label("overlay").on_hover_text(
+            "What the scene view writes over the scene (as `render --hud`): minimal is time and \
+             the margin gauges; full adds task, controller, κ, legend, scale and switch \
+             labels, and the error-space insets",
+        );
+        for level in HudLevel::ALL {
+            ui.selectable_value(&mut app.view.hud, level, level.name());
+        }
+    });
 }

@@ -309,6 +309,7 @@ fn camera_controls(app: &mut App, ui: &mut egui::Ui) {
         ui.checkbox(&mut app.view.ghost_constraint, "ghost's disk")
             .on_hover_text("Draw the ghost's own constraint disk as an orange outline");
     });
+    super::hud::controls(app, ui);
 }
 
 fn readouts(app: &App, ui: &mut egui::Ui) {
