@@ -465,6 +465,9 @@ fn gauge(painter: &egui::Painter, at: Pos2, width: f32, label: &str, rho: f64) {
     );
 }
 
+/// The most of a view the legend may cover (a small frame shows the scene, not the key).
+const LEGEND_MAX_SHARE: f32 = 0.12;
+
 /// The legend: top right, else below the info box, wherever it covers none of `taken`; left
 /// out when the view has no room for it.
 fn legend(painter: &egui::Painter, rect: Rect, hud: &Hud, taken: &[Rect]) {
@@ -480,6 +483,9 @@ fn legend(painter: &egui::Painter, rect: Rect, hud: &Hud, taken: &[Rect]) {
         sample_w + 6.0 + text_w + 2.0 * PAD,
         entries.len() as f32 * row + 2.0 * PAD,
     );
+    if size.x * size.y > LEGEND_MAX_SHARE * rect.area() {
+        return;
+    }
     let below_info = taken.first().map_or(rect.min.y, |r| r.max.y);
     let candidates = [
         pos2(rect.max.x - PAD - size.x, rect.min.y + PAD),
@@ -622,7 +628,7 @@ fn insets(painter: &egui::Painter, rect: Rect, hud: &Hud) -> Rect {
         painter,
         step2,
         &ErrorPlane {
-            title: "(ζ2,v m/s, ζ2,ω rad/s)",
+            title: "(ζ2,v, ζ2,ω) m/s, rad/s",
             kappa: hud.kappa2,
             kappa_then: hud.kappa_then[1],
             disk: Some(hud.kappa2),
@@ -639,7 +645,7 @@ fn insets(painter: &egui::Painter, rect: Rect, hud: &Hud) -> Rect {
 /// left of the scene's `magnifier` inset when it has one.
 pub fn inset_rects(rect: Rect, magnifier: Option<Rect>) -> [Rect; 2] {
     let side = INSET
-        .min(rect.height() * 0.4)
+        .min(rect.height() * 0.3)
         .min((rect.width() - 3.0 * PAD) * 0.25)
         .max(90.0);
     let right = magnifier.map_or(rect.max.x, |m| m.min.x);
@@ -765,7 +771,7 @@ fn error_plane(painter: &egui::Painter, r: Rect, p: &ErrorPlane<'_>) {
     painter.text(
         pos2(r.min.x + 6.0, r.max.y - 3.0),
         Align2::LEFT_BOTTOM,
-        format!("±{} shown, κ = {:.3}", trim_sig(half), p.kappa),
+        format!("±{}  κ = {:.3}", trim_sig(half), p.kappa),
         font(10.0),
         MUTED,
     );
