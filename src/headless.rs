@@ -10,7 +10,8 @@
 
 use crate::batch::simulate_all;
 use crate::exit::{self, Failure};
-use crate::figures::{Figure, FigureRenderer};
+use crate::figures::Figure;
+use crate::figures::export::{FigureFormat, FigureOptions, FigureWriter};
 use crate::headless_ui::UiCapture;
 use crate::render::from_trace::{FrameView, RunScene, nearest_index, trail};
 use crate::render::overlay::{FrameGeometry, Hud, HudLevel};
@@ -22,11 +23,9 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::Path;
 
-/// Size of each figure PNG (px).
-const FIGURE_SIZE: (u32, u32) = (960, 640);
 /// Size of the GIF (px) and its frames per simulated second.
 const GIF_SIZE: (u16, u16) = (480, 270);
-const GIF_FPS: f64 = 10.0;
+pub const GIF_FPS: f64 = 10.0;
 
 /// What `render` writes.
 #[derive(Clone, Debug)]
@@ -45,6 +44,8 @@ pub struct RenderOptions {
     pub ablations: bool,
     /// No progress bar.
     pub quiet: bool,
+    /// Size, resolution and format of the figures.
+    pub figures: FigureOptions,
     /// Only these instants (s): `frames/t<T>.png` (and `ui/t<T>.png` with `ui`); empty: the
     /// whole run.
     pub at: Vec<f64>,
@@ -97,7 +98,7 @@ pub fn render_kinds(kind: ControllerKind, ablations: bool) -> Vec<ControllerKind
     kinds
 }
 
-/// Simulate, then write `out/figures/*.png`, `out/frames/frame_NNNNN.png` (unless figures
+/// Simulate, then write `out/figures/*.png` (or `.svg`), `out/frames/frame_NNNNN.png` (unless figures
 /// only) and `out/run.gif` (if asked); the exit code of the runs (3 if any diverged).
 pub fn render(
     scenario: &Scenario,
@@ -107,9 +108,23 @@ pub fn render(
 ) -> Result<u8, Failure> {
     check_instants(&opts.at, scenario.duration)?;
     if !opts.at.is_empty() {
+        // No whole-run frames and no figures: only the trace's size is the preflight's.
+        let trace_only = RenderOptions {
+            figures_only: true,
+            gif: false,
+            ..opts.clone()
+        };
+        crate::preflight::render(scenario, kind, &trace_only)?;
         return render_instants(scenario, kind, opts, out);
     }
-    let gpu = GpuContext::new_headless()?;
+    crate::preflight::render(scenario, kind, opts)?;
+    // SVG figures alone need no graphics adapter.
+    let svg_only = opts.figures_only && !opts.gif && opts.figures.format == FigureFormat::Svg;
+    let gpu = if svg_only {
+        None
+    } else {
+        Some(GpuContext::new_headless()?)
+    };
     let mut kinds = render_kinds(kind, opts.ablations);
     if let Some(g) = opts.ghost
         && !kinds.contains(&g)
@@ -119,34 +134,37 @@ pub fn render(
     let runs = simulate_all(scenario, &kinds);
     let code = exit::runs_code(runs.iter().map(|(sim, _)| sim));
     let traces: Vec<&Trace> = runs.iter().map(|(sim, _)| &sim.trace).collect();
-    write_figures(&gpu, &traces, &out.join("figures"))?;
+    write_figures(gpu.as_ref(), &traces, &out.join("figures"), &opts.figures)?;
     let (sim, _) = &runs[0];
     let ghost = opts
         .ghost
         .and_then(|g| runs.iter().find(|(s, _)| s.kind == g))
         .map(|(s, _)| s);
+    let Some(gpu) = &gpu else {
+        return Ok(code);
+    };
     if !opts.figures_only {
         let n = opts
             .frames
             .unwrap_or((sim.scenario.duration * opts.fps).round() as usize);
         let frames = FrameSource::new(sim, ghost, opts.size);
-        frames.write_all(&gpu, opts.fps, n, out, opts.hud, opts.quiet)?;
+        frames.write_all(gpu, opts.fps, n, out, opts.hud, opts.quiet)?;
     }
     if opts.gif {
-        write_gif(&gpu, sim, ghost, &out.join("run.gif"))?;
+        write_gif(gpu, sim, ghost, &out.join("run.gif"))?;
     }
     Ok(code)
 }
 
-/// Every figure of the paper, the traces overlaid, as `dir/STEM.png`.
-pub fn write_figures(gpu: &GpuContext, traces: &[&Trace], dir: &Path) -> Result<(), Failure> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let mut figures = FigureRenderer::new(gpu);
-    for fig in Figure::ALL {
-        let png = figures.render_png(gpu, fig, traces, FIGURE_SIZE.0, FIGURE_SIZE.1)?;
-        let path = dir.join(format!("{}.png", fig.stem()));
-        std::fs::write(&path, png).with_context(|| format!("writing {}", path.display()))?;
-    }
+/// Every figure, the traces overlaid, as `dir/STEM.png` or `dir/STEM.svg` (`gpu` is needed
+/// for PNG).
+pub fn write_figures(
+    gpu: Option<&GpuContext>,
+    traces: &[&Trace],
+    dir: &Path,
+    opts: &FigureOptions,
+) -> Result<(), Failure> {
+    FigureWriter::new(gpu, *opts).write_all(&Figure::ALL, traces, dir)?;
     Ok(())
 }
 

@@ -5,10 +5,11 @@ use clap::builder::PossibleValue;
 use clap::error::{ContextKind, ContextValue, ErrorKind};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use safe_lirl::exit::Failure;
+use safe_lirl::figures::export as figure_export;
 use safe_lirl::headless::{self, RenderOptions};
 use safe_lirl::render::overlay::HudLevel;
 use safe_lirl::scenario::{self, ControllerKind, Scenario};
-use safe_lirl::{batch, ui};
+use safe_lirl::{batch, preflight, ui};
 use std::error::Error as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -58,9 +59,9 @@ enum Command {
     /// and DIR/comparison.{csv,md}.
     Compare(CommonArgs),
     /// Render a run headless (no display, no GPU needed): DIR/frames/frame_NNNNN.png with their
-    /// overlay (--hud), the paper's figures DIR/figures/*.png (the controller, lit and any ghost
-    /// overlaid), and with --gif DIR/run.gif; or with --at only chosen instants,
-    /// DIR/frames/t<T>.png (and with --ui the whole window, DIR/ui/t<T>.png).
+    /// overlay (--hud), the paper's figures and the tube ratios DIR/figures/*.png or *.svg (the
+    /// controller, lit and any ghost overlaid), and with --gif DIR/run.gif; or with --at only
+    /// chosen instants, DIR/frames/t<T>.png (and with --ui the whole window, DIR/ui/t<T>.png).
     Render(RenderArgs),
     /// Many runs in parallel: a grid of --vary values × controllers × seeds × random admissible
     /// starts; DIR/runs.csv (one row per run), sweep.json, summary.md and summary.csv (rates
@@ -101,10 +102,10 @@ struct RenderArgs {
     /// Frame size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
     size: (u32, u32),
-    /// Frames per simulated second.
+    /// Frames per simulated second (at most the trace's samples per second, 1/(dt·record_every)).
     #[arg(long, default_value_t = 30.0, value_parser = parse_fps)]
     fps: f64,
-    /// Number of frames (default: the whole run at --fps).
+    /// Number of frames (default: the whole run at --fps; never past the run's end, at most 100000).
     #[arg(long)]
     frames: Option<usize>,
     /// Only the figures, no frames.
@@ -125,7 +126,9 @@ struct RenderArgs {
         value_delimiter = ',',
         allow_negative_numbers = true,
         value_name = "T[,T2,…]",
-        conflicts_with_all = ["frames", "figures_only", "gif", "ablations", "fps"]
+        conflicts_with_all = [
+            "frames", "figures_only", "gif", "ablations", "fps", "figure_size", "dpi", "figure_format"
+        ]
     )]
     at: Vec<f64>,
     /// A second controller on the same reference, drawn as the ghost robot in the frames (its
@@ -140,6 +143,8 @@ struct RenderArgs {
     /// full (also task, controller, κ, legend, scale bar, switch labels, error-space insets).
     #[arg(long, default_value = "full")]
     hud: HudArg,
+    #[command(flatten)]
+    figure: FigureArgs,
 }
 
 /// `--hud` as a command-line value.
@@ -159,14 +164,30 @@ impl ValueEnum for HudArg {
     }
 }
 
+/// Size, resolution and format of the figures.
+#[derive(Args, Clone)]
+struct FigureArgs {
+    /// Figure size, WIDTHxHEIGHT in inches or pixels, e.g. 6x4in or 1600x1000px
+    /// (default 960x640px).
+    #[arg(long, value_name = "WxH[in|px]", value_parser = figure_export::parse_figure_size)]
+    figure_size: Option<figure_export::FigureSize>,
+    /// Figure resolution (dots per inch, 50 to 1200; default 96): text and lines keep their
+    /// printed size, the PNG's pHYs chunk carries it.
+    #[arg(long, value_parser = figure_export::parse_dpi)]
+    dpi: Option<f64>,
+    /// Figure file format: png, or svg (vector, text as text; DIR/figures/<name>.svg).
+    #[arg(long, default_value = "png", value_parser = figure_export::FigureFormat::parse)]
+    figure_format: figure_export::FigureFormat,
+}
+
 /// Which scenario, with which seed and overrides.
 #[derive(Args, Clone)]
 struct ScenarioArgs {
     /// Scenario file, or a built-in name: paper (default), paper-literal, forgetting.
     #[arg(long, default_value = "paper")]
     scenario: String,
-    /// Seed of the run's one RNG (overrides the scenario's `seed`).
-    #[arg(long)]
+    /// Seed of the run's one RNG, 0 to 18446744073709551615 (overrides the scenario's `seed`).
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_seed)]
     seed: Option<u64>,
     /// Override a scenario value by its dotted TOML key, e.g. --set step1.lambda=0.2
     /// --set initial_pose=[1,2,0.4] --set tasks.1.plant.mass=14 (repeatable).
@@ -247,6 +268,11 @@ fn parse_speed(text: &str) -> Result<Speed, String> {
     }
 }
 
+fn parse_seed(text: &str) -> Result<u64, String> {
+    text.parse::<u64>()
+        .map_err(|_| "must be a whole number 0 to 18446744073709551615".into())
+}
+
 fn parse_start_at(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(t) if t.is_finite() && t >= 0.0 => Ok(t),
@@ -303,11 +329,12 @@ fn flag_failure(e: &clap::Error) -> Option<Failure> {
 }
 
 fn load(args: &ScenarioArgs) -> Result<Scenario, Failure> {
-    let mut sets = args.sets.clone();
+    let mut scenario = scenario::load(&args.scenario, &args.sets)?;
+    // Set after parsing: a TOML integer stops at i64::MAX, a seed is any u64.
     if let Some(seed) = args.seed {
-        sets.push(format!("seed={seed}"));
+        scenario.seed = seed;
     }
-    Ok(scenario::load(&args.scenario, &sets)?)
+    Ok(scenario)
 }
 
 /// The controller flag, or the scenario's own.
@@ -330,6 +357,7 @@ fn run(cmd: &RunCmd) -> Result<u8, Failure> {
     let args = &cmd.run;
     let scenario = load(&args.common.input)?;
     let out = &args.common.out;
+    preflight::out_dir(out, &["trace.csv", "summary.json"])?;
     let outcome = match &cmd.policy {
         Some(path) => {
             let kind = args.controller.map_or(ControllerKind::IrlPi, |c| c.0);
@@ -346,6 +374,7 @@ fn run(cmd: &RunCmd) -> Result<u8, Failure> {
 
 fn compare(args: &CommonArgs) -> Result<u8, Failure> {
     let scenario = load(&args.input)?;
+    preflight::out_dir(&args.out, &["comparison.csv", "comparison.md"])?;
     let outcome = batch::compare(&scenario, &args.out)?;
     if !args.quiet {
         print!("{}", outcome.console_table);
@@ -361,6 +390,11 @@ fn render(args: &RenderArgs) -> Result<u8, Failure> {
     let common = &args.run.common;
     let scenario = load(&common.input)?;
     let kind = kind_or_default(args.run.controller, &scenario);
+    let f = &args.figure;
+    let figures = figure_export::FigureOptions::new(f.figure_size, f.dpi, f.figure_format)
+        .map_err(Failure::BadInput)?;
+    headless::check_instants(&args.at, scenario.duration)?;
+    preflight::out_dir(&common.out, &["run.gif"])?;
     let opts = RenderOptions {
         size: args.size,
         fps: args.fps,
@@ -373,6 +407,7 @@ fn render(args: &RenderArgs) -> Result<u8, Failure> {
         ghost: args.ghost.map(|g| g.0),
         ui: args.ui,
         hud: args.hud.0,
+        figures,
     };
     let code = headless::render(&scenario, kind, &opts, &common.out)?;
     if !common.quiet && !args.at.is_empty() {
@@ -393,8 +428,9 @@ fn render(args: &RenderArgs) -> Result<u8, Failure> {
         );
     } else if !common.quiet {
         println!(
-            "wrote {}/figures/*.png{}{}",
+            "wrote {}/figures/*.{}{}{}",
             common.out.display(),
+            figures.format.extension(),
             if args.figures_only { "" } else { ", frames/" },
             if args.gif { ", run.gif" } else { "" }
         );
@@ -404,6 +440,10 @@ fn render(args: &RenderArgs) -> Result<u8, Failure> {
 
 fn gui(args: &GuiArgs) -> Result<u8, Failure> {
     let scenario = load(&args.input)?;
+    if let Some(t) = args.start_at {
+        preflight::start_at(&scenario, t)?;
+    }
+    preflight::display()?;
     let kind = kind_or_default(args.controller, &scenario);
     let mut app = ui::App::new(scenario, kind);
     app.run.set_ghost(args.ghost.map(|g| g.0));
@@ -433,6 +473,24 @@ fn gui(args: &GuiArgs) -> Result<u8, Failure> {
 
 mod sweep_cli;
 
+/// Headless commands keep Mesa's Vulkan device-select layer from trying a Wayland connection
+/// that cannot exist (no `XDG_RUNTIME_DIR`), which prints `error: XDG_RUNTIME_DIR is invalid
+/// …` on every GPU start; `RUST_LOG` set keeps every driver message. Runs before any thread.
+fn quiet_graphics_drivers(cli: &Cli) {
+    let headless = matches!(cli.command, Some(ref c) if !matches!(c, Command::Gui(_)));
+    let unset = |var: &str| std::env::var_os(var).is_none_or(|v| v.is_empty());
+    if headless && unset("RUST_LOG") && unset("XDG_RUNTIME_DIR") && unset("NODEVICE_SELECT") {
+        // SAFETY: called first in `main`, while the process has one thread.
+        #[expect(
+            unsafe_code,
+            reason = "set_var is unsafe in edition 2024; main is still single-threaded"
+        )]
+        unsafe {
+            std::env::set_var("NODEVICE_SELECT", "1");
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -441,6 +499,7 @@ fn main() -> ExitCode {
             None => e.exit(),
         },
     };
+    quiet_graphics_drivers(&cli);
     let result = match cli.command {
         Some(Command::Scenario { name }) => print_scenario(&name),
         Some(Command::Run(args)) => run(&args),
