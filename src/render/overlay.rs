@@ -628,7 +628,7 @@ fn insets(painter: &egui::Painter, rect: Rect, hud: &Hud) -> Rect {
         painter,
         step2,
         &ErrorPlane {
-            title: "(ζ2,v, ζ2,ω) m/s, rad/s",
+            title: "(ζ2,v, ζ2,ω)",
             kappa: hud.kappa2,
             kappa_then: hud.kappa_then[1],
             disk: Some(hud.kappa2),
