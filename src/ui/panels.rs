@@ -254,7 +254,7 @@ fn run_panel(app: &mut App, ui: &mut egui::Ui) {
         app.run.set_ghost(g);
     })
     .response
-    .on_hover_text("A second controller on the same reference, drawn as an orange outline");
+    .on_hover_text("A second controller on the same reference, drawn as an outline in its controller's plot colour");
     ui.horizontal(|ui| {
         let l = ui.label("Seed");
         ui.add(egui::DragValue::new(&mut app.run.draft_mut().seed))
@@ -307,7 +307,9 @@ fn camera_controls(app: &mut App, ui: &mut egui::Ui) {
         )
         .on_hover_text("Drawn size of the robot; ×1 is its real size (axle 2R, the plant's R)");
         ui.checkbox(&mut app.view.ghost_constraint, "ghost's disk")
-            .on_hover_text("Draw the ghost's own constraint disk as an orange outline");
+            .on_hover_text(
+                "Draw the ghost's own constraint disk as an outline in the ghost's colour",
+            );
     });
     super::hud::controls(app, ui);
 }

@@ -1,6 +1,6 @@
 // The browser build in a real headless Chromium (WebGL2 through SwiftShader): it loads from a
-// local server, reports its first frame, draws the tube and the robot (checked on the pixels of
-// a screenshot), switches task on a key press, restores a shared link, and shows a readable
+// local server, reports its first frame, draws the constraint disk and the robot (checked on
+// the pixels of a screenshot), switches task on a key press, restores a shared link, and shows a readable
 // message for a bad one. Usage: node tests/web/browser.mjs [dist-dir] [screenshot.png]
 import { chromium } from "playwright-core";
 import { PNG } from "pngjs";
@@ -83,8 +83,12 @@ function colourStats(png) {
   const distinct = new Set();
   for (let i = 0; i < width * height * 4; i += 4) {
     const [r, g, b] = [data[i], data[i + 1], data[i + 2]];
-    // The tube band: the margin colour (green while safe) over the light background.
-    if (g > r + 25 && g > b + 25) green++;
+    // The constraint disk about the reference point: the margin colour (green while safe, as
+    // the run is when the screenshot is taken), counted in the scene's part of the canvas
+    // (right of the left panel, above the plots), since the plots and readouts use it too.
+    const x = (i / 4) % width, y = Math.floor(i / 4 / width);
+    const inScene = x > 0.3 * width && y > 0.06 * height && y < 0.5 * height;
+    if (inScene && g > r + 25 && g > b + 25) green++;
     // The robot body, rgb(40, 90, 200).
     if (Math.abs(r - 40) < 24 && Math.abs(g - 90) < 24 && Math.abs(b - 200) < 24) robot++;
     distinct.add((r << 16) | (g << 8) | b);
@@ -116,12 +120,13 @@ try {
   const t0 = Date.now();
   const { page } = await open(context, base);
   const loadMs = Date.now() - t0;
-  let s = await waitStatus(page, (s) => s.frame >= 5 && s.t > 0, "a few frames and simulated time");
+  // Past t = 2 s the default run's margin is green (‖ζ1‖/κ1 < 0.35), the colour counted below.
+  let s = await waitStatus(page, (s) => s.frame >= 5 && s.t > 2, "a few frames and 2 simulated s");
   check(s.backend === "WebGL2", `backend shown: ${s.backend} (${s.adapter})`);
   const shot = await page.locator("#safe-lirl").screenshot();
   writeFileSync(shotPath, shot);
   const st = colourStats(PNG.sync.read(shot));
-  check(st.green > 2000, `tube colour present (${st.green} green pixels)`);
+  check(st.green > 300, `constraint disk present (${st.green} green scene pixels)`);
   check(st.robot > 40, `robot present (${st.robot} robot-blue pixels)`);
   check(st.distinct > 200, `canvas not blank (${st.distinct} distinct colours)`);
   check(s.task === 0, `starts in task 1 (task index ${s.task})`);
