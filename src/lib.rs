@@ -29,6 +29,8 @@ pub mod exit;
 pub mod figures;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod headless;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod headless_ui;
 pub mod lesson;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod native;

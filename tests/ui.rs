@@ -359,6 +359,15 @@ fn the_safety_panel_shows_the_learned_omega_cancelling_the_nominal_feedback() {
         );
         let (mut h, _rs) = harness(app);
         h.run();
+        // Fold the panels above it so its contents fit in the 720-point-high side panel.
+        for open in ["Lesson", "Run", "Readouts"] {
+            // The first node of that name is the panel's header (a combo box may share it).
+            h.get_all_by_label(open)
+                .next()
+                .expect("panel header")
+                .click();
+            h.run();
+        }
         h.get_by_label("Safe under learning").click();
         h.run();
         let barrier = if cancels {

@@ -17,6 +17,7 @@ pub mod anchors;
 pub mod arrows;
 pub mod fonts;
 pub mod ghost;
+pub mod hud;
 pub mod learning;
 pub mod lessons;
 pub mod panels;
@@ -111,6 +112,10 @@ pub struct ViewState {
     pub picker: picker::PickerState,
     /// The plot panel's last layout: each plot cell's width and its title's width (points).
     pub plot_layout: Vec<(f32, f32)>,
+    /// How much of the overlay the scene view shows (`render`'s `--hud`).
+    pub hud: crate::render::overlay::HudLevel,
+    /// Where the parts of the scene the view last drew are (the overlay's labels read it).
+    pub scene_geometry: Option<crate::render::overlay::FrameGeometry>,
     /// The static part of the scene for a view aspect and a run generation.
     run_scene: Option<(f32, u64, RunScene)>,
 }
@@ -155,6 +160,8 @@ impl App {
                 push: push::PushState::default(),
                 picker: picker::PickerState::default(),
                 plot_layout: Vec::new(),
+                hud: crate::render::overlay::HudLevel::Full,
+                scene_geometry: None,
                 run_scene: None,
             },
         }

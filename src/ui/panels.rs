@@ -352,6 +352,7 @@ fn camera_controls(app: &mut App, ui: &mut egui::Ui) {
                 "Draw the ghost's own constraint disk as an outline in the ghost's colour",
             );
     });
+    super::hud::controls(app, ui);
 }
 
 fn readouts(app: &mut App, ui: &mut egui::Ui) {
@@ -644,4 +645,7 @@ fn plots_panel(app: &mut App, ui: &mut egui::Ui) {
 
 fn scene_panel(app: &mut App, ui: &mut egui::Ui) {
     super::scene_view::show(app, ui);
+    if let Some(rect) = app.view.scene_rect {
+        super::hud::paint(app, ui, rect);
+    }
 }

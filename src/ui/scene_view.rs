@@ -157,6 +157,9 @@ impl SceneView {
             (size[0], size[1]),
             &scene,
         );
+        app.view.scene_geometry = Some(crate::render::overlay::FrameGeometry::of(
+            &scene, size[0], size[1],
+        ));
         app.view.scene_texture = Some((target.id, size));
     }
 
