@@ -84,7 +84,7 @@ struct GuiArgs {
     /// Controller (default: the scenario's).
     #[arg(long)]
     controller: Option<ControllerArg>,
-    /// Run a second controller beside it as a grey ghost robot on the same reference.
+    /// Run a second controller beside it as a ghost robot (an outline in its controller's colour) on the same reference.
     #[arg(long)]
     ghost: Option<ControllerArg>,
     /// Start playing at once.
@@ -93,7 +93,8 @@ struct GuiArgs {
     /// Simulated seconds per wall second (0.1 to 100), or `max`.
     #[arg(long, default_value = "1", value_parser = parse_speed)]
     speed: Speed,
-    /// Simulate up to this time (s) before the window opens (runs on past the duration).
+    /// Simulate up to this time (s, a whole number of steps) before the window opens (runs on
+    /// past the duration).
     #[arg(long, value_parser = parse_start_at)]
     start_at: Option<f64>,
     /// Close after this many seconds and print a frame-time report (for benchmarks; the run

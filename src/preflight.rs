@@ -139,8 +139,16 @@ pub fn render(
     Ok(())
 }
 
-/// `gui --start-at T`: at most [`MAX_STEPS`] steps simulated before the window opens.
+/// `gui --start-at T`: a whole number of steps (like `duration`), at most [`MAX_STEPS`] of
+/// them simulated before the window opens.
 pub fn start_at(scenario: &Scenario, t: f64) -> Result<(), Failure> {
+    if let Err(n) = crate::sim::config::whole_steps(t, scenario.dt) {
+        return Err(Failure::BadInput(format!(
+            "--start-at `{t}`: must be a whole number of steps of dt = {} (it is {} steps)",
+            scenario.dt,
+            num(n)
+        )));
+    }
     let steps = t / scenario.dt;
     if steps > MAX_STEPS as f64 {
         return Err(Failure::BadInput(format!(

@@ -149,6 +149,12 @@ fn each_example_class_is_refused_at_once_in_one_line() {
             &["--out", "cannot create"],
         ),
         (vec!["sweep", "--out", file], 2, &["--out", "not a folder"]),
+        // A start time between two steps is refused, not rounded.
+        (
+            vec!["gui", "--start-at", "0.0005"],
+            2,
+            &["--start-at", "whole number of steps"],
+        ),
         // No display: said before anything is simulated.
         (
             vec!["gui", "--start-at", "1e6"],

@@ -10,7 +10,7 @@ mod validate;
 
 pub use bounds::{
     MAX_GENERAL_SVD_NEURONS, MAX_NET_PARAMS, MAX_RBF, MAX_STEPS, MAX_TRACE_ROWS,
-    MAX_TRAINING_STEPS, MAX_WINDOW_STEPS, Needs,
+    MAX_TRAINING_STEPS, MAX_WINDOW_STEPS, Needs, whole_steps,
 };
 pub use live::{LIVE_TUNABLES, Tunable};
 pub use method::*;
