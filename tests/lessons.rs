@@ -4,11 +4,13 @@
 //! a drag on the robot pushes it and the exported scenario replays the push bit for bit, the
 //! value panel's heat map is the core's V̂, and at 800 px wide no plot title wraps.
 
-use egui::mutex::RwLock;
+#[path = "common/kittest.rs"]
+mod kittest;
+
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
+use kittest::{draw_scene, harness, harness_sized, paper};
 use safe_lirl::lesson;
-use safe_lirl::render::GpuContext;
 use safe_lirl::scenario::{ControllerKind, EditAction, Scenario};
 use safe_lirl::sim::value::{self, ValueContext, ValueStep};
 use safe_lirl::ui::App;
@@ -16,65 +18,6 @@ use safe_lirl::ui::scene_view::SceneView;
 use safe_lirl::ui::value_view::GRID_N;
 use std::path::Path;
 use std::process::Command;
-use std::sync::{Arc, LazyLock};
-
-static GPU: LazyLock<Result<GpuContext, String>> =
-    LazyLock::new(|| GpuContext::new_headless().map_err(|e| e.to_string()));
-
-fn render_state() -> egui_wgpu::RenderState {
-    let g = match &*GPU {
-        Ok(g) => g,
-        Err(e) => panic!("no wgpu adapter for the UI tests: {e}"),
-    };
-    let format = wgpu::TextureFormat::Rgba8Unorm;
-    let renderer =
-        egui_wgpu::Renderer::new(&g.device, format, egui_wgpu::RendererOptions::PREDICTABLE);
-    egui_wgpu::RenderState {
-        adapter: g.adapter.clone(),
-        available_adapters: vec![g.adapter.clone()],
-        instance: g.instance.clone(),
-        device: g.device.clone(),
-        queue: g.queue.clone(),
-        target_format: format,
-        renderer: Arc::new(RwLock::new(renderer)),
-    }
-}
-
-fn harness_sized(app: App, size: egui::Vec2) -> (Harness<'static, App>, egui_wgpu::RenderState) {
-    let rs = render_state();
-    let h = Harness::builder()
-        .with_size(size)
-        .with_pixels_per_point(1.0)
-        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(
-            rs.clone(),
-        ))
-        .build_ui_state(|ui, app: &mut App| app.ui(ui), app);
-    (h, rs)
-}
-
-fn harness(app: App) -> (Harness<'static, App>, egui_wgpu::RenderState) {
-    harness_sized(app, egui::vec2(1280.0, 720.0))
-}
-
-fn draw_scene(h: &mut Harness<'static, App>, rs: &egui_wgpu::RenderState, view: &mut SceneView) {
-    let mut encoder = rs
-        .device
-        .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
-    view.update(
-        &rs.device,
-        &rs.queue,
-        &mut encoder,
-        &mut rs.renderer.write(),
-        h.state_mut(),
-        1.0,
-    );
-    rs.queue.submit([encoder.finish()]);
-}
-
-fn paper(sets: &[&str]) -> Scenario {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    Scenario::from_toml_str(safe_lirl::scenario::PAPER_TOML, &sets).expect("valid scenario")
-}
 
 fn lesson_app(n: usize) -> App {
     let mut app = App::new(Scenario::paper(), ControllerKind::Proposed);
