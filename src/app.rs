@@ -297,7 +297,7 @@ impl<H: Host> Runner<H> {
             queue,
             &mut encoder,
             &view,
-            wgpu::Color::BLACK,
+            wgpu::LoadOp::Clear(wgpu::Color::BLACK),
             &prims,
             &screen,
         );

@@ -2,7 +2,6 @@
 //! egui code the window runs (panels, plots, the scene view with its overlay), drawn by
 //! egui-wgpu into a texture on a shared device and read back (`render --ui`).
 
-use crate::render::gpu::{encode_egui, upload_egui_textures};
 use crate::render::{GpuContext, Offscreen, RenderError};
 use crate::ui::App;
 use crate::ui::scene_view::SceneView;
@@ -80,42 +79,19 @@ impl UiCapture {
         let Some(output) = last else {
             return Err(RenderError::Readback("egui produced no output".into()));
         };
-        for d in &deltas {
-            upload_egui_textures(&mut self.renderer, &gpu.device, &gpu.queue, d);
-        }
-        let ppp = output.pixels_per_point;
-        let prims = self.ctx.tessellate(output.shapes, ppp);
-        let screen = egui_wgpu::ScreenDescriptor {
-            size_in_pixels: [w, h],
-            pixels_per_point: ppp,
-        };
-        let mut encoder = gpu
+        let encoder = gpu
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("ui capture"),
             });
-        let user = encode_egui(
+        self.target.draw_egui_and_read(
+            gpu,
             &mut self.renderer,
-            &gpu.device,
-            &gpu.queue,
-            &mut encoder,
-            self.target.view(),
-            wgpu::Color::BLACK,
-            &prims,
-            &screen,
-        );
-        let rgba = self
-            .target
-            .submit_and_read(&gpu.device, &gpu.queue, encoder, user)?;
-        for d in &deltas {
-            #[expect(
-                clippy::iter_over_hash_type,
-                reason = "freeing textures does not depend on their order"
-            )]
-            for id in &d.free {
-                self.renderer.free_texture(id);
-            }
-        }
-        Ok(rgba)
+            &self.ctx,
+            encoder,
+            wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+            &deltas,
+            output,
+        )
     }
 }

@@ -9,7 +9,6 @@
 
 use egui::Color32;
 
-use crate::render::gpu::{encode_egui, upload_egui_textures};
 use crate::render::{GpuContext, Offscreen, RenderError, encode_png};
 use crate::sim::trace::Trace;
 
@@ -322,41 +321,20 @@ impl FigureRenderer {
         let max_side = gpu.device.limits().max_texture_dimension_2d as usize;
         let (ctx, deltas, output) = run_passes((w, h), ppp, max_side, draw);
 
-        for d in &deltas {
-            upload_egui_textures(&mut self.renderer, &gpu.device, &gpu.queue, d);
-        }
-        let ppp = output.pixels_per_point;
-        let prims = ctx.tessellate(output.shapes, ppp);
-        let screen_desc = egui_wgpu::ScreenDescriptor {
-            size_in_pixels: [w, h],
-            pixels_per_point: ppp,
-        };
-        let mut encoder = gpu
+        let encoder = gpu
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("figure"),
             });
-        let user = encode_egui(
+        target.draw_egui_and_read(
+            gpu,
             &mut self.renderer,
-            &gpu.device,
-            &gpu.queue,
-            &mut encoder,
-            target.view(),
-            wgpu::Color::WHITE,
-            &prims,
-            &screen_desc,
-        );
-        let rgba = target.submit_and_read(&gpu.device, &gpu.queue, encoder, user)?;
-        for d in &deltas {
-            #[expect(
-                clippy::iter_over_hash_type,
-                reason = "freeing textures does not depend on their order"
-            )]
-            for id in &d.free {
-                self.renderer.free_texture(id);
-            }
-        }
-        Ok(rgba)
+            &ctx,
+            encoder,
+            wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+            &deltas,
+            output,
+        )
     }
 
     /// Render `fig` for `traces` at `w`×`h` pixels into PNG bytes.

@@ -65,7 +65,8 @@ pub fn upload_egui_textures(
     }
 }
 
-/// Record egui's tessellated `prims` into `encoder`, drawn onto `view` cleared to `clear`.
+/// Record egui's tessellated `prims` into `encoder`, drawn onto `view` after `load` (a clear
+/// colour, or `Load` to draw over what is there).
 /// Returns the renderer's own command buffers, to submit before `encoder`.
 #[expect(
     clippy::too_many_arguments,
@@ -77,7 +78,7 @@ pub fn encode_egui(
     queue: &wgpu::Queue,
     encoder: &mut wgpu::CommandEncoder,
     view: &wgpu::TextureView,
-    clear: wgpu::Color,
+    load: wgpu::LoadOp<wgpu::Color>,
     prims: &[egui::ClippedPrimitive],
     screen: &egui_wgpu::ScreenDescriptor,
 ) -> Vec<wgpu::CommandBuffer> {
@@ -90,7 +91,7 @@ pub fn encode_egui(
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(clear),
+                    load,
                     store: wgpu::StoreOp::Store,
                 },
             })],

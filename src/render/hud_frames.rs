@@ -4,7 +4,7 @@
 //! egui's gamma-space blending as in the window; the scene underneath is byte for byte what
 //! [`FrameRenderer`](super::FrameRenderer) gives.
 
-use super::gpu::{GpuContext, RenderError, SCENE_FORMAT, SceneRenderer, upload_egui_textures};
+use super::gpu::{GpuContext, RenderError, SCENE_FORMAT, SceneRenderer};
 use super::offscreen::Offscreen;
 use super::overlay::{self, Hud, HudLevel};
 use super::scene::Scene;
@@ -95,7 +95,7 @@ impl HudFrameRenderer {
         if let Some(vp) = input.viewports.get_mut(&egui::ViewportId::ROOT) {
             vp.native_pixels_per_point = Some(ppp);
         }
-        let output = self.ctx.run_ui(input, |ui| {
+        let mut output = self.ctx.run_ui(input, |ui| {
             let painter = egui::Painter::new(
                 ui.ctx().clone(),
                 egui::LayerId::new(egui::Order::Foreground, egui::Id::unique("hud")),
@@ -103,49 +103,15 @@ impl HudFrameRenderer {
             );
             overlay::paint(&painter, rect, hud, level);
         });
-        upload_egui_textures(
+        let deltas = [std::mem::take(&mut output.textures_delta)];
+        self.target.draw_egui_and_read(
+            gpu,
             &mut self.egui,
-            &gpu.device,
-            &gpu.queue,
-            &output.textures_delta,
-        );
-        let ppp = output.pixels_per_point;
-        let prims = self.ctx.tessellate(output.shapes, ppp);
-        let screen = egui_wgpu::ScreenDescriptor {
-            size_in_pixels: [w, h],
-            pixels_per_point: ppp,
-        };
-        let user = self
-            .egui
-            .update_buffers(&gpu.device, &gpu.queue, &mut encoder, &prims, &screen);
-        {
-            let mut pass = encoder
-                .begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("hud overlay"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: self.target.view(),
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Load,
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    ..Default::default()
-                })
-                .forget_lifetime();
-            self.egui.render(&mut pass, &prims, &screen);
-        }
-        let rgba = self
-            .target
-            .submit_and_read(&gpu.device, &gpu.queue, encoder, user)?;
-        #[expect(
-            clippy::iter_over_hash_type,
-            reason = "freeing textures does not depend on their order"
-        )]
-        for id in &output.textures_delta.free {
-            self.egui.free_texture(id);
-        }
-        Ok(rgba)
+            &self.ctx,
+            encoder,
+            wgpu::LoadOp::Load,
+            &deltas,
+            output,
+        )
     }
 }

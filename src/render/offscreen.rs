@@ -3,7 +3,9 @@
 
 use std::sync::mpsc;
 
-use super::gpu::{GpuContext, RenderError, SCENE_FORMAT, SceneRenderer};
+use super::gpu::{
+    GpuContext, RenderError, SCENE_FORMAT, SceneRenderer, encode_egui, upload_egui_textures,
+};
 use super::scene::Scene;
 
 /// An off-screen colour target of W×H with a readback buffer; reused frame after frame.
@@ -118,6 +120,56 @@ impl Offscreen {
     /// The sRGB view of a [`Offscreen::new_with_srgb_view`] target (else the one view).
     pub fn srgb_view(&self) -> &wgpu::TextureView {
         self.srgb_view.as_ref().unwrap_or(&self.view)
+    }
+
+    /// Draw egui's `output` onto this target after `load` and read it back: upload every pass's
+    /// texture changes `deltas` first, record into `encoder` (which may already hold a scene
+    /// pass), submit, read, then free the textures the passes released. The headless figures,
+    /// overlay frames and window captures share it.
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the egui context, renderer and output, and the pass's encoder and load"
+    )]
+    pub fn draw_egui_and_read(
+        &self,
+        gpu: &GpuContext,
+        renderer: &mut egui_wgpu::Renderer,
+        ctx: &egui::Context,
+        mut encoder: wgpu::CommandEncoder,
+        load: wgpu::LoadOp<wgpu::Color>,
+        deltas: &[egui::TexturesDelta],
+        output: egui::FullOutput,
+    ) -> Result<Vec<u8>, RenderError> {
+        for d in deltas {
+            upload_egui_textures(renderer, &gpu.device, &gpu.queue, d);
+        }
+        let ppp = output.pixels_per_point;
+        let prims = ctx.tessellate(output.shapes, ppp);
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: [self.width, self.height],
+            pixels_per_point: ppp,
+        };
+        let user = encode_egui(
+            renderer,
+            &gpu.device,
+            &gpu.queue,
+            &mut encoder,
+            &self.view,
+            load,
+            &prims,
+            &screen,
+        );
+        let rgba = self.submit_and_read(&gpu.device, &gpu.queue, encoder, user)?;
+        for d in deltas {
+            #[expect(
+                clippy::iter_over_hash_type,
+                reason = "freeing textures does not depend on their order"
+            )]
+            for id in &d.free {
+                renderer.free_texture(id);
+            }
+        }
+        Ok(rgba)
     }
 
     /// Append the copy to the readback buffer to `encoder`, submit it (with `extra` command
