@@ -31,6 +31,18 @@ pub fn ratio_colour(r: f64) -> Color32 {
     Color32::from_rgb(c[0], c[1], c[2])
 }
 
+/// The violations readout of a run's whole-run metrics: "none", or the violating steps and the
+/// first violation's time in red (claim C1: ‖ζ1‖ < κ1 and ‖ζ2‖ < κ2).
+pub fn violations_label(ui: &mut egui::Ui, m: &crate::sim::metrics::SegmentMetrics) {
+    match m.first_violation_time_s {
+        Some(t) => ui.label(
+            RichText::new(format!("{} steps, first at t = {t:.3} s", m.violations))
+                .color(Color32::from_rgb(200, 30, 30)),
+        ),
+        None => ui.label("none"),
+    };
+}
+
 /// The ghost's readouts, if a ghost runs (nothing otherwise).
 pub fn readouts(app: &App, ui: &mut egui::Ui) {
     let (Some(g), Some(kind)) = (app.run.ghost(), app.run.ghost_kind()) else {
@@ -56,15 +68,8 @@ pub fn readouts(app: &App, ui: &mut egui::Ui) {
             ui.label("ghost ‖ζ2‖/κ2");
             ui.label(RichText::new(format!("{r2:.3}")).color(ratio_colour(r2)));
             ui.end_row();
-            let m = &g.metrics.whole;
             ui.label("ghost violations");
-            match m.first_violation_time_s {
-                Some(t) => ui.label(
-                    RichText::new(format!("{} steps, first at t = {t:.3} s", m.violations))
-                        .color(Color32::from_rgb(200, 30, 30)),
-                ),
-                None => ui.label("none"),
-            };
+            violations_label(ui, &g.metrics.whole);
             ui.end_row();
         });
 }

@@ -310,7 +310,7 @@ fn run_panel(app: &mut App, ui: &mut egui::Ui) {
     }
 }
 
-use super::ghost::ratio_colour;
+use super::ghost::{ratio_colour, violations_label};
 
 /// The camera: fit or follow with its span, zoom reset, the robot's drawn size, the magnifier
 /// and the ghost's disk.
@@ -380,13 +380,7 @@ fn readouts(app: &mut App, ui: &mut egui::Ui) {
         ui.end_row();
         let m = &sim.metrics.whole;
         ui.label("violations");
-        match m.first_violation_time_s {
-            Some(t) => ui.label(
-                RichText::new(format!("{} steps, first at t = {t:.3} s", m.violations))
-                    .color(Color32::from_rgb(200, 30, 30)),
-            ),
-            None => ui.label("none"),
-        };
+        violations_label(ui, m);
         ui.end_row();
         ui.label("IAE, cost");
         ui.label(format!(
