@@ -82,16 +82,7 @@ fn colours(style: &Style, rho: f32) -> ([f32; 4], [f32; 4], [f32; 4]) {
 /// A circle of `r` about `c` as a closed polyline fine enough at `mpp` metres per pixel.
 fn circle(c: Vec2, r: f32, mpp: f32) -> Vec<Vec2> {
     let n = ((r / mpp.max(1e-9)) * 1.2).ceil().clamp(16.0, 256.0) as usize;
-    (0..=n)
-        .map(|i| {
-            let a = if i == n {
-                0.0
-            } else {
-                i as f32 / n as f32 * std::f32::consts::TAU
-            };
-            c + Vec2::new(a.cos(), a.sin()) * r
-        })
-        .collect()
+    super::scene::circle_polyline(c, r, n)
 }
 
 /// The allowed region: the disk (or a cross when no position is allowed) and the heading

@@ -556,7 +556,7 @@ impl Scene {
 }
 
 /// Sample a circle of `radius` about `centre` as a closed polyline of `n` segments (last point
-/// equals the first). Handy for tests and demos.
+/// equals the first).
 pub fn circle_polyline(centre: Vec2, radius: f32, n: usize) -> Vec<Vec2> {
     let n = n.max(3);
     (0..=n)
