@@ -281,3 +281,59 @@ fn figures_render_headless() {
         std::fs::read(again.join("figures/box-iae.png")).unwrap()
     );
 }
+
+/// The portable build of the vector loops and the AVX2 build (where this CPU has AVX2 and FMA)
+/// give the same rows bit for bit: every controller, the paper scenario and the paper-literal
+/// one (other input sizes), two seeds, two random starts. On a CPU without AVX2 both sweeps run
+/// the portable build and the test says so.
+#[test]
+fn portable_and_avx2_builds_give_the_same_rows() {
+    let sweep = |name: &str, scenario: &str, portable: bool| {
+        let dir = tmp(&format!("isa-{name}"));
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_safe-lirl"));
+        cmd.args(["sweep", "--quiet", "--threads", "1", "--set", "duration=2"])
+            .args([
+                "--scenario",
+                scenario,
+                "--seeds",
+                "2",
+                "--random-starts",
+                "2",
+            ])
+            .arg("--out")
+            .arg(&dir);
+        if portable {
+            cmd.env("SAFE_LIRL_ISA", "portable");
+        } else {
+            cmd.env_remove("SAFE_LIRL_ISA");
+        }
+        let out = cmd.output().unwrap();
+        // Exit 3 (a run diverged) still writes every row.
+        assert!(
+            matches!(out.status.code(), Some(0 | 3)),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let json = read(&dir, "sweep.json");
+        let isa = if json.contains("\"instruction_set\": \"avx2\"") {
+            "avx2"
+        } else {
+            "portable"
+        };
+        (runs_without_wall(&dir), isa)
+    };
+    for scenario in ["paper", "paper-literal"] {
+        let (portable, isa_p) = sweep(&format!("{scenario}-p"), scenario, true);
+        let (native, isa_n) = sweep(&format!("{scenario}-n"), scenario, false);
+        assert_eq!(isa_p, "portable");
+        if isa_n == "portable" {
+            eprintln!("this CPU has no AVX2 + FMA: both sweeps ran the portable build");
+        }
+        assert_eq!(
+            portable.lines().count(),
+            25,
+            "{scenario}: 6 controllers × 2 × 2 rows"
+        );
+        assert_eq!(portable, native, "{scenario}: portable vs {isa_n}");
+    }
+}

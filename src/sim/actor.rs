@@ -3,6 +3,7 @@
 //! (Lemma 1) on E_a = ½‖u_e‖².
 
 use crate::sim::config::NetSpec;
+use crate::sim::isa;
 use crate::sim::network::{Hidden, RankOrder, TwoLayerNet};
 use crate::sim::svd::SvdNoise;
 use rand::Rng;
@@ -50,6 +51,35 @@ impl Actor {
     /// Ŵa' = −β_w s/(1 + sᵀs) u_eᵀ − γ_w Ŵa,  V̂a' = −β_v k̄/(1 + ‖k̄‖²) − γ_v V̂a,
     /// k̄ = ∂E_a/∂V̂a = φ (Ā Ŵa u_e)ᵀ.
     pub fn learn(
+        &mut self,
+        phi: &[f64],
+        u_e: &[f64],
+        noise: &SvdNoise,
+        dt: f64,
+        rng: &mut impl Rng,
+    ) {
+        isa::dispatch!(
+            self.learn_avx2(phi, u_e, noise, dt, rng),
+            self.learn_body(phi, u_e, noise, dt, rng)
+        )
+    }
+
+    /// [`Actor::learn`] for AVX2 + FMA (`isa`).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn learn_avx2(
+        &mut self,
+        phi: &[f64],
+        u_e: &[f64],
+        noise: &SvdNoise,
+        dt: f64,
+        rng: &mut impl Rng,
+    ) {
+        self.learn_body(phi, u_e, noise, dt, rng)
+    }
+
+    #[inline(always)]
+    fn learn_body(
         &mut self,
         phi: &[f64],
         u_e: &[f64],

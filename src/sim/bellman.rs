@@ -47,6 +47,7 @@ impl IrlWindow {
     }
 
     /// Append the sample at t (dropping the one older than t − T).
+    #[inline(always)]
     pub fn push(&mut self, phi: &[f64], h: f64) {
         let slot = if self.len < self.capacity {
             self.len += 1;
@@ -77,6 +78,7 @@ impl IrlWindow {
     }
 
     /// p = ∫_{t−T}^{t} e^(−γ(τ − t + T)) h(τ) dτ.
+    #[inline(always)]
     pub fn integral_reward(&self) -> f64 {
         // Oldest first: h[head..len] then the wrapped part h[..head].
         let (newer, older) = self.h[..self.len].split_at(self.head);

@@ -4,6 +4,7 @@
 
 use crate::sim::bellman::IrlWindow;
 use crate::sim::config::{BellmanScaling, NetSpec};
+use crate::sim::isa;
 use crate::sim::lifelong::Memory;
 use crate::sim::network::{Features, Hidden, RankOrder, TwoLayerNet, dot};
 use crate::sim::svd::SvdNoise;
@@ -151,6 +152,21 @@ impl Critic {
     /// Push (φ(t), h(t)) into the window and, once it spans T, take one Euler step of the
     /// critic laws (Lemma 1 / Theorem 1). Needs `centred_gradient` called at the same φ first.
     pub fn learn(&mut self, phi: &[f64], h: f64, noise: &SvdNoise, dt: f64, rng: &mut impl Rng) {
+        isa::dispatch!(
+            self.learn_avx2(phi, h, noise, dt, rng),
+            self.learn_body(phi, h, noise, dt, rng)
+        )
+    }
+
+    /// [`Critic::learn`] for AVX2 + FMA (`isa`).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn learn_avx2(&mut self, phi: &[f64], h: f64, noise: &SvdNoise, dt: f64, rng: &mut impl Rng) {
+        self.learn_body(phi, h, noise, dt, rng)
+    }
+
+    #[inline(always)]
+    fn learn_body(&mut self, phi: &[f64], h: f64, noise: &SvdNoise, dt: f64, rng: &mut impl Rng) {
         self.window.push(phi, h);
         if !self.window.is_full() {
             self.bellman_error = 0.0;

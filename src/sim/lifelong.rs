@@ -79,6 +79,7 @@ impl Memory {
     }
 
     /// Accumulate one step's squared gradients ∂ε̂_B/∂θ.
+    #[inline(always)]
     pub fn accumulate(&mut self, grad_w: &[f64], grad_v: &[f64]) {
         for (s, g) in self.fisher.sum_w.iter_mut().zip(grad_w) {
             *s += g * g;

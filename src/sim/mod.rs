@@ -25,6 +25,7 @@ pub mod controller;
 pub mod critic;
 pub mod identifier;
 pub mod initial_state;
+pub mod isa;
 pub mod lifelong;
 pub mod lqr;
 pub mod metrics;

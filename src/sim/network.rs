@@ -4,6 +4,7 @@
 
 use crate::sim::activation;
 use crate::sim::config::InputMap;
+use crate::sim::isa;
 use nalgebra::DMatrix;
 use rand::{Rng, RngExt};
 
@@ -17,7 +18,7 @@ pub fn sigmoid(x: f64) -> f64 {
 /// Σ aᵢbᵢ in four interleaved partial sums: the additions pipeline instead of waiting on one
 /// another (a long dot product is otherwise one chain of dependent adds). Rounding is that of
 /// the four-way split, the same on every run.
-#[inline]
+#[inline(always)]
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
@@ -96,6 +97,18 @@ impl TwoLayerNet {
 
     /// s = σ(V̂ᵀφ), σ' = s(1 − s).
     pub fn hidden(&self, phi: &[f64], out: &mut Hidden) {
+        isa::dispatch!(self.hidden_avx2(phi, out), self.hidden_body(phi, out))
+    }
+
+    /// [`TwoLayerNet::hidden`] for AVX2 + FMA (`isa`).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn hidden_avx2(&self, phi: &[f64], out: &mut Hidden) {
+        self.hidden_body(phi, out)
+    }
+
+    #[inline(always)]
+    fn hidden_body(&self, phi: &[f64], out: &mut Hidden) {
         let v = self.v.as_slice();
         match self.n_in() {
             5 => hidden_pass(v, 5, phi, out),
@@ -128,6 +141,7 @@ impl TwoLayerNet {
 
     /// Frobenius norm of [V̂, Ŵ]: bit for bit nalgebra's `norm_squared` of each (see
     /// [`norm_squared`]), without its per-column overhead.
+    #[inline(always)]
     pub fn norm(&self) -> f64 {
         (norm_squared(&self.v) + norm_squared(&self.w)).sqrt()
     }
@@ -137,6 +151,7 @@ impl TwoLayerNet {
     /// sum's relative rounding error is below (count)·2⁻⁵³ ≈ 10⁻¹³ for these nets, so where this
     /// holds `norm()` ≤ radius too and a projection would do nothing; false says nothing (also
     /// for non-finite weights).
+    #[inline(always)]
     pub fn surely_within(&self, radius: f64) -> bool {
         let (v, w) = (self.v.as_slice(), self.w.as_slice());
         let count = (v.len() + w.len()) as f64;
@@ -163,6 +178,7 @@ impl TwoLayerNet {
 /// as (a0 + a4), (a1 + a5), (a2 + a6), (a3 + a7) into the column's sum, then the remaining rows
 /// one by one; the columns' sums added in order. Specialised for the row counts of the built-in
 /// nets (the inputs 5, 7, 8; one output column of N rows goes the general way).
+#[inline(always)]
 pub fn norm_squared(m: &DMatrix<f64>) -> f64 {
     let rows = m.nrows();
     if rows == 0 {
@@ -432,6 +448,7 @@ pub fn modified_jacobian_diagonal(
 /// `order` (the caller's ranking from its previous call: any permutation, or empty) re-sorted
 /// by |a| descending, ties keeping their previous order: rank r of Ā's δ goes to entry
 /// `order[r].1`.
+#[inline(always)]
 pub fn rank_by_magnitude(a: &[f64], order: &mut RankOrder) {
     if order.len() != a.len() {
         order.clear();

@@ -12,6 +12,7 @@
 use super::barrier::{self, BarrierEval};
 use super::config::{BarrierKind, LearningBounds, Step2Safety};
 use super::controller::Step1;
+use super::isa;
 use super::network::TwoLayerNet;
 use nalgebra::{Matrix2, Vector2};
 
@@ -66,6 +67,18 @@ pub fn step2_safety_term(
 
 /// Euclidean projection of all weights [V̂, Ŵ] onto the ball ‖·‖_F ≤ radius.
 pub fn project(net: &mut TwoLayerNet, radius: f64) {
+    isa::dispatch!(project_avx2(net, radius), project_body(net, radius))
+}
+
+/// [`project`] for AVX2 + FMA (`isa`).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn project_avx2(net: &mut TwoLayerNet, radius: f64) {
+    project_body(net, radius)
+}
+
+#[inline(always)]
+fn project_body(net: &mut TwoLayerNet, radius: f64) {
     if net.surely_within(radius) {
         return;
     }

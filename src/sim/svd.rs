@@ -25,6 +25,7 @@ impl SvdNoise {
 
     /// Ā of the diagonal Jacobian diag(a) into `out` (a copy of `a` when δ0 = 0). `order` is
     /// this Jacobian's own rank order, kept by the caller between steps.
+    #[inline(always)]
     pub fn apply(&self, a: &[f64], rng: &mut impl Rng, order: &mut RankOrder, out: &mut [f64]) {
         if self.delta0 == 0.0 {
             out.copy_from_slice(a);

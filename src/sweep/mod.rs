@@ -69,6 +69,9 @@ pub struct Build {
     pub profile: String,
     pub target: String,
     pub threads: usize,
+    /// The build of the vector loops the runs took (`sim::isa`: the same rows on each).
+    #[serde(default)]
+    pub instruction_set: String,
 }
 
 impl Build {
@@ -83,6 +86,7 @@ impl Build {
             .into(),
             target: format!("{}-{}", std::env::consts::ARCH, std::env::consts::OS),
             threads: rayon::current_num_threads(),
+            instruction_set: crate::sim::isa::current().name().into(),
         }
     }
 }
