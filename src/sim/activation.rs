@@ -47,6 +47,42 @@ pub fn exp(x: f64) -> f64 {
     e * scale
 }
 
+/// e^x − 1 for 0 ≤ x ≤ 708 (portable, accurate near 0): 2^k (e^r − 1) + (2^k − 1) with the
+/// reduction of [`exp`] and e^r − 1 from its Taylor series without the leading 1, so no
+/// cancellation for small x (for k ≥ 1 both parts have one sign or e^x − 1 > 0.4).
+#[inline(always)]
+fn expm1_nonnegative(x: f64) -> f64 {
+    let x = if x > LIMIT { LIMIT } else { x };
+    let t = x * std::f64::consts::LOG2_E + SHIFT;
+    let k = t - SHIFT;
+    let r = (x - k * LN2_HI) - k * LN2_LO;
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let r8 = r4 * r4;
+    let p2 = 1.0 / 2.0 + r * (1.0 / 6.0);
+    let p4 = 1.0 / 24.0 + r * (1.0 / 120.0);
+    let p6 = 1.0 / 720.0 + r * (1.0 / 5_040.0);
+    let p8 = 1.0 / 40_320.0 + r * (1.0 / 362_880.0);
+    let p10 = 1.0 / 3_628_800.0 + r * (1.0 / 39_916_800.0);
+    let p12 = 1.0 / 479_001_600.0 + r * (1.0 / 6_227_020_800.0);
+    let q4 = p4 + r2 * p6;
+    let q8 = p8 + r2 * p10;
+    let em1_r = ((r + r2 * p2) + r4 * q4) + r8 * (q8 + r4 * p12);
+    let scale = f64::from_bits(t.to_bits().wrapping_add(1023) << 52);
+    scale * em1_r + (scale - 1.0)
+}
+
+/// tanh(x) = (e^(2|x|) − 1)/(e^(2|x|) + 1) with the sign of x, on the portable exponential
+/// (the plant's Coulomb friction, eq. 32): the same bits on every CPU and on wasm, within a few
+/// ulp of libm; ±1 beyond |x| = 20 (where tanh rounds to ±1), NaN kept.
+#[inline(always)]
+pub fn tanh(x: f64) -> f64 {
+    let a = x.abs();
+    let a = if a > 20.0 { 20.0 } else { a };
+    let em1 = expm1_nonnegative(2.0 * a);
+    (em1 / (em1 + 2.0)).copysign(x)
+}
+
 /// σ(x) = 1/(1 + e^(−x)) with the portable exponential.
 #[inline(always)]
 pub fn sigmoid(x: f64) -> f64 {
@@ -107,5 +143,29 @@ mod tests {
             assert_eq!(s.to_bits(), want.to_bits());
             assert_eq!(ds.to_bits(), (want * (1.0 - want)).to_bits());
         }
+    }
+
+    /// tanh within 4 ulp of libm's over the range friction sees (dense near 0, where the
+    /// relative accuracy needs e^x − 1 without cancellation, and out to ±30), odd, exact at 0,
+    /// ±1 beyond 20, NaN kept.
+    #[test]
+    fn tanh_matches_libm() {
+        let mut worst = 0;
+        let n = 200_000;
+        for i in 0..=n {
+            let u = i as f64 / n as f64 * 2.0 - 1.0;
+            for x in [30.0 * u, 1e-3 * u, 1e-9 * u, 3.0 * u * u * u] {
+                let d = ulps(tanh(x), x.tanh());
+                worst = worst.max(d);
+                assert!(d <= 4, "tanh {x}: {} vs {} ({d} ulp)", tanh(x), x.tanh());
+                assert_eq!(tanh(-x).to_bits(), (-tanh(x)).to_bits());
+            }
+        }
+        assert!(worst <= 4, "worst {worst} ulp");
+        assert_eq!(tanh(0.0).to_bits(), 0.0_f64.to_bits());
+        assert_eq!(tanh(-0.0).to_bits(), (-0.0_f64).to_bits());
+        assert_eq!(tanh(25.0), 1.0);
+        assert_eq!(tanh(-1e300), -1.0);
+        assert!(tanh(f64::NAN).is_nan());
     }
 }

@@ -4,7 +4,7 @@
 
 use crate::sim::config::NetSpec;
 use crate::sim::isa;
-use crate::sim::network::{Hidden, RankOrder, TwoLayerNet};
+use crate::sim::network::{Hidden, TwoLayerNet};
 use crate::sim::svd::SvdNoise;
 use rand::Rng;
 
@@ -16,7 +16,6 @@ pub struct Actor {
     /// The learned command at the last φ.
     pub output: Vec<f64>,
     abar: Vec<f64>,
-    order: RankOrder,
     back: Vec<f64>,
 }
 
@@ -29,7 +28,6 @@ impl Actor {
             hidden: Hidden::new(n),
             output: vec![0.0; n_out],
             abar: vec![0.0; n],
-            order: Vec::new(),
             back: vec![0.0; n],
         }
     }
@@ -97,7 +95,7 @@ impl Actor {
                 *b = w[k..].iter().step_by(n).zip(u_e).map(|(w, u)| w * u).sum();
             }
         }
-        noise.apply(&self.hidden.ds, rng, &mut self.order, &mut self.abar);
+        noise.apply(&self.hidden.ds, rng, &mut self.abar);
         let s = &self.hidden.s;
         let ss: f64 = s.iter().map(|x| x * x).sum();
         let (bw, bv, gw, gv) = (

@@ -77,6 +77,20 @@ impl IrlWindow {
         &self.phi[self.head * self.n_in..(self.head + 1) * self.n_in]
     }
 
+    /// φ(ζ̄(t − T)) as it will be once the next sample is pushed, where the window spans T then
+    /// and that sample is one it holds now (None before, and for a window of one sample).
+    pub fn oldest_after_push(&self) -> Option<&[f64]> {
+        if self.capacity < 2 || self.len + 1 < self.capacity {
+            return None;
+        }
+        let slot = if self.len == self.capacity {
+            (self.head + 1) % self.capacity
+        } else {
+            self.head
+        };
+        Some(&self.phi[slot * self.n_in..(slot + 1) * self.n_in])
+    }
+
     /// p = ∫_{t−T}^{t} e^(−γ(τ − t + T)) h(τ) dτ.
     #[inline(always)]
     pub fn integral_reward(&self) -> f64 {

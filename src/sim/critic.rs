@@ -6,7 +6,7 @@ use crate::sim::bellman::IrlWindow;
 use crate::sim::config::{BellmanScaling, NetSpec};
 use crate::sim::isa;
 use crate::sim::lifelong::Memory;
-use crate::sim::network::{Features, Hidden, RankOrder, TwoLayerNet, dot};
+use crate::sim::network::{Features, Hidden, TwoLayerNet, dot};
 use crate::sim::svd::SvdNoise;
 use nalgebra::DMatrix;
 use rand::Rng;
@@ -25,12 +25,14 @@ pub struct Critic {
     hidden_now: Hidden,
     hidden_old: Hidden,
     hidden_zero: Hidden,
+    /// `hidden_old` holds this step's σ(V̂ᵀφ(t − T)) (`centred_gradient` computed it).
+    old_ready: bool,
+    /// The joint layer of the hidden passes run together (`TwoLayerNet::hidden_at`).
+    joint: Hidden,
     delta_sigma: Vec<f64>,
     kappa_bar: DMatrix<f64>,
     abar_now: Vec<f64>,
     abar_old: Vec<f64>,
-    order_now: RankOrder,
-    order_old: RankOrder,
     grad_phi: Vec<f64>,
     grad_phi_zero: Vec<f64>,
 }
@@ -67,12 +69,12 @@ impl Critic {
             hidden_now: Hidden::new(n),
             hidden_old: Hidden::new(n),
             hidden_zero: Hidden::new(n),
+            old_ready: false,
+            joint: Hidden::new(3 * n),
             delta_sigma: vec![0.0; n],
             kappa_bar: DMatrix::zeros(n_in, n),
             abar_now: vec![0.0; n],
             abar_old: vec![0.0; n],
-            order_now: Vec::new(),
-            order_old: Vec::new(),
             grad_phi: vec![0.0; n_in],
             grad_phi_zero: vec![0.0; n_in],
             net,
@@ -112,7 +114,9 @@ impl Critic {
     }
 
     /// The centred gradient ∇_ζ V̂(ζ̄) − ∇_ζ V̂(ζ̄ with ζ = 0) (METHOD.md 1.4), so the learned
-    /// correction vanishes at zero error. Also caches σ(V̂ᵀφ) for `learn`.
+    /// correction vanishes at zero error. Also caches σ(V̂ᵀφ) for `learn` and, where `learning`
+    /// and the window will span T once φ is pushed, σ(V̂ᵀφ(t − T)) too: the three hidden
+    /// passes at today's weights run as one.
     #[expect(
         clippy::too_many_arguments,
         reason = "the critic's inputs are the paper's named quantities; a struct would only rename them"
@@ -126,13 +130,28 @@ impl Critic {
         jac_lin_zero: &[f64],
         jac_quad_zero: &[f64],
         out: &mut [f64],
+        learning: bool,
     ) {
         // Only the error part of ∇_φ V̂ reaches ζ (∂φ/∂ζ is zero on the context and κ).
         let n_err = self.features.n_err();
-        self.net.hidden(phi, &mut self.hidden_now);
+        let (now, zero, old) = (
+            &mut self.hidden_now,
+            &mut self.hidden_zero,
+            &mut self.hidden_old,
+        );
+        self.old_ready = false;
+        match self.window.oldest_after_push() {
+            Some(oldest) if learning => {
+                self.net
+                    .hidden_at([phi, phi_zero, oldest], [now, zero, old], &mut self.joint);
+                self.old_ready = true;
+            }
+            _ => self
+                .net
+                .hidden_at([phi, phi_zero], [now, zero], &mut self.joint),
+        }
         self.net
             .input_gradient(&self.hidden_now, 0, &mut self.grad_phi[..n_err]);
-        self.net.hidden(phi_zero, &mut self.hidden_zero);
         self.net
             .input_gradient(&self.hidden_zero, 0, &mut self.grad_phi_zero[..n_err]);
         let nz = self.features.n_z;
@@ -175,8 +194,10 @@ impl Critic {
         let n_in = self.net.n_in();
         let disc = self.window.discount;
         let s = self.scale;
-        self.net
-            .hidden(self.window.oldest_phi(), &mut self.hidden_old);
+        if !std::mem::take(&mut self.old_ready) {
+            self.net
+                .hidden(self.window.oldest_phi(), &mut self.hidden_old);
+        }
         // Δσ̂ = e^(−γT) σ(V̂ᵀσ(ζ̄(t))) − σ(V̂ᵀσ(ζ̄(t − T))), and ε̂_B = p + Ŵᵀ Δσ̂.
         let w = self.net.w.as_slice();
         let mut eps = self.window.integral_reward();
@@ -196,18 +217,8 @@ impl Critic {
         let eps = eps * s;
         self.bellman_error = eps;
         // κ̄ = ∂(Ŵᵀ Δσ̂)/∂V̂ with the modified Jacobians Ā in place of diag(σ').
-        noise.apply(
-            &self.hidden_now.ds,
-            rng,
-            &mut self.order_now,
-            &mut self.abar_now,
-        );
-        noise.apply(
-            &self.hidden_old.ds,
-            rng,
-            &mut self.order_old,
-            &mut self.abar_old,
-        );
+        noise.apply(&self.hidden_now.ds, rng, &mut self.abar_now);
+        noise.apply(&self.hidden_old.ds, rng, &mut self.abar_old);
         let old = &self.window.oldest_phi()[..n_in];
         let phi = &phi[..n_in];
         for (((col, a_now), a_old), wk) in self
@@ -361,7 +372,7 @@ mod tests {
         let net0 = c.net.clone();
         let mut g = [0.0; 2];
         let z = [0.0; 3];
-        c.centred_gradient(&phis[steps], &z, &z, &phis[steps], &z, &z, &mut g);
+        c.centred_gradient(&phis[steps], &z, &z, &phis[steps], &z, &z, &mut g, true);
         c.learn(&phis[steps], hs[steps], &noise, dt, &mut rng);
         let disc = c.window.discount;
         let eps0 = bellman_error(&net0, &phis[steps], &phis[0], p_before, disc);
@@ -418,7 +429,7 @@ mod tests {
             let zeta = [0.3 * (0.5 * t).sin(), 0.2 * (0.3 * t).cos()];
             let phi = vec![zeta[0], zeta[1], 0.4, -0.1, 0.5];
             let h = 5.0 * (zeta[0] * zeta[0] + zeta[1] * zeta[1]);
-            c.centred_gradient(&phi, &z, &z, &phi, &z, &z, &mut g);
+            c.centred_gradient(&phi, &z, &z, &phi, &z, &z, &mut g, true);
             c.learn(&phi, h, &noise, dt, &mut rng);
             if (5..105).contains(&k) {
                 early += c.bellman_error.abs();

@@ -3,7 +3,8 @@
 //! own rates Γ_f, Γ_g (the input part normalized by 1 + ‖σ‖²‖τ‖²) and a rough prior ĝ(0). The controller reads f̂ and ĝ, never f and g.
 
 use crate::sim::config::Identifier as IdentifierSpec;
-use crate::sim::network::sigmoid;
+use crate::sim::activation;
+use crate::sim::isa;
 use nalgebra::{DMatrix, Matrix2, Vector2};
 use rand::{Rng, RngExt};
 
@@ -63,21 +64,25 @@ impl Identifier {
 
     /// σ(ν), reusing the last evaluation at the same ν (`update` follows `estimate` at the
     /// measured ν of the same step).
+    #[inline(always)]
     fn features(&mut self, nu: &Vector2<f64>) {
         if *nu != self.sigma_nu {
             self.evaluate_features(nu);
         }
     }
 
+    /// σ_k(ν) on the networks' portable σ, the layer at once (it vectorises).
+    #[inline(always)]
     fn evaluate_features(&mut self, nu: &Vector2<f64>) {
         self.sigma_nu = *nu;
         let s = self.spec.velocity_scale;
-        for k in 0..self.spec.neurons {
-            self.sigma[k] =
-                sigmoid(self.a[(k, 0)] * nu.x / s + self.a[(k, 1)] * nu.y / s + self.b[k]);
+        let (a0, a1) = self.a.as_slice().split_at(self.spec.neurons);
+        for (((sk, a0), a1), b) in self.sigma.iter_mut().zip(a0).zip(a1).zip(&self.b) {
+            *sk = activation::sigmoid(a0 * nu.x / s + a1 * nu.y / s + b);
         }
     }
 
+    #[inline(always)]
     fn project(&self, z: &DMatrix<f64>) -> Vector2<f64> {
         let mut out = Vector2::zeros();
         for k in 0..self.spec.neurons {
@@ -88,6 +93,7 @@ impl Identifier {
     }
 
     /// ĝ at the features last computed.
+    #[inline(always)]
     fn g_hat(&self) -> Matrix2<f64> {
         let p = &self.spec.g_prior;
         let c0 = self.project(&self.z_g[0]);
@@ -101,6 +107,7 @@ impl Identifier {
     }
 
     /// f̂(ν), ĝ(ν) and the observer correction at the measured ν.
+    #[inline(always)]
     pub fn estimate(&mut self, nu: &Vector2<f64>) -> Estimate {
         self.features(nu);
         Estimate {
@@ -112,6 +119,18 @@ impl Identifier {
 
     /// One explicit-Euler step of eq. 27-28 with the applied torque τ.
     pub fn update(&mut self, nu: &Vector2<f64>, tau: &Vector2<f64>, dt: f64) {
+        isa::dispatch!(self.update_avx2(nu, tau, dt), self.update_body(nu, tau, dt))
+    }
+
+    /// [`Identifier::update`] for AVX2 + FMA (`isa`).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn update_avx2(&mut self, nu: &Vector2<f64>, tau: &Vector2<f64>, dt: f64) {
+        self.update_body(nu, tau, dt)
+    }
+
+    #[inline(always)]
+    fn update_body(&mut self, nu: &Vector2<f64>, tau: &Vector2<f64>, dt: f64) {
         let est = self.estimate(nu);
         let e = nu - self.nu_hat;
         self.nu_hat += est.nu_rate(tau) * dt;

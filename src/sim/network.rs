@@ -8,13 +8,6 @@ use crate::sim::isa;
 use nalgebra::DMatrix;
 use rand::{Rng, RngExt};
 
-/// The logistic sigmoid σ(x) = 1/(1 + e^(−x)) on libm's exponential (the identifier's features,
-/// eq. 26; the networks use [`activation::sigmoid`]).
-#[inline]
-pub fn sigmoid(x: f64) -> f64 {
-    1.0 / (1.0 + (-x).exp())
-}
-
 /// Σ aᵢbᵢ in four interleaved partial sums: the additions pipeline instead of waiting on one
 /// another (a long dot product is otherwise one chain of dependent adds). Rounding is that of
 /// the four-way split, the same on every run.
@@ -107,6 +100,48 @@ impl TwoLayerNet {
         self.hidden_body(phi, out)
     }
 
+    /// [`TwoLayerNet::hidden`] at K inputs (the same weights) in one joint layer pass; `joint`
+    /// is the caller's scratch, resized to K·N.
+    pub fn hidden_at<const K: usize>(
+        &self,
+        phis: [&[f64]; K],
+        outs: [&mut Hidden; K],
+        joint: &mut Hidden,
+    ) {
+        isa::dispatch!(
+            self.hidden_at_avx2(phis, outs, joint),
+            self.hidden_at_body(phis, outs, joint)
+        )
+    }
+
+    /// [`TwoLayerNet::hidden_at`] for AVX2 + FMA (`isa`).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn hidden_at_avx2<const K: usize>(
+        &self,
+        phis: [&[f64]; K],
+        outs: [&mut Hidden; K],
+        joint: &mut Hidden,
+    ) {
+        self.hidden_at_body(phis, outs, joint)
+    }
+
+    #[inline(always)]
+    fn hidden_at_body<const K: usize>(
+        &self,
+        phis: [&[f64]; K],
+        outs: [&mut Hidden; K],
+        joint: &mut Hidden,
+    ) {
+        let v = self.v.as_slice();
+        match self.n_in() {
+            5 => hidden_passes(v, 5, phis, outs, joint),
+            7 => hidden_passes(v, 7, phis, outs, joint),
+            8 => hidden_passes(v, 8, phis, outs, joint),
+            n_in => hidden_passes(v, n_in, phis, outs, joint),
+        }
+    }
+
     #[inline(always)]
     fn hidden_body(&self, phi: &[f64], out: &mut Hidden) {
         let v = self.v.as_slice();
@@ -147,7 +182,8 @@ impl TwoLayerNet {
     }
 
     /// ‖[V̂, Ŵ]‖_F ≤ radius by a margin that no rounding can close: a pipelined sum of squares
-    /// (`dot`, a different order from [`TwoLayerNet::norm`]'s) at most radius²(1 − 10⁻⁹). Each
+    /// ([`sum_of_squares`], a different order from [`TwoLayerNet::norm`]'s) at most
+    /// radius²(1 − 10⁻⁹). Each
     /// sum's relative rounding error is below (count)·2⁻⁵³ ≈ 10⁻¹³ for these nets, so where this
     /// holds `norm()` ≤ radius too and a projection would do nothing; false says nothing (also
     /// for non-finite weights).
@@ -157,7 +193,7 @@ impl TwoLayerNet {
         let count = (v.len() + w.len()) as f64;
         // The margin grows with the count so that the claim holds for any net size.
         let margin = 1e-9_f64.max(count * 1e-15);
-        dot(v, v) + dot(w, w) <= radius * radius * (1.0 - margin)
+        sum_of_squares(v) + sum_of_squares(w) <= radius * radius * (1.0 - margin)
     }
 
     /// Distance ‖θ − θ*‖ between the weights of two nets of the same shape.
@@ -171,6 +207,36 @@ impl TwoLayerNet {
         let finite = |m: &DMatrix<f64>| m.as_slice().iter().fold(true, |ok, x| ok & x.is_finite());
         finite(&self.v) & finite(&self.w)
     }
+}
+
+/// Σxᵢ² in sixteen interleaved partial sums (lane i mod 16), folded pairwise, the tail in
+/// order: four independent vector chains of additions, so a layer's weights are summed in a
+/// quarter of the time one chain would wait (for the ball test, where any order will do).
+#[inline(always)]
+pub fn sum_of_squares(x: &[f64]) -> f64 {
+    let mut lanes = [0.0; 16];
+    let blocks = x.chunks_exact(16);
+    let tail = blocks.remainder();
+    for b in blocks {
+        for l in 0..16 {
+            lanes[l] += b[l] * b[l];
+        }
+    }
+    let mut half = [0.0; 8];
+    for l in 0..8 {
+        half[l] = lanes[l] + lanes[l + 8];
+    }
+    let quarter = [
+        half[0] + half[4],
+        half[1] + half[5],
+        half[2] + half[6],
+        half[3] + half[7],
+    ];
+    let mut sum = (quarter[0] + quarter[2]) + (quarter[1] + quarter[3]);
+    for v in tail {
+        sum += v * v;
+    }
+    sum
 }
 
 /// ‖M‖²_F summed exactly as nalgebra's `Matrix::norm_squared` sums it (so every rounding is the
@@ -227,19 +293,48 @@ fn columns_norm_squared(x: &[f64], rows: usize) -> f64 {
 /// portable exponential vectorises across neurons).
 #[inline(always)]
 fn hidden_pass(v: &[f64], n_in: usize, phi: &[f64], out: &mut Hidden) {
+    layer_pre_activations(v, n_in, phi, &mut out.s);
+    activation::sigmoid_layer(&mut out.s, &mut out.ds);
+}
+
+/// V̂ᵀφ into `out` (one entry per neuron): four neurons at a time (then the rest one by one),
+/// each summed over its inputs in order.
+#[inline(always)]
+fn layer_pre_activations(v: &[f64], n_in: usize, phi: &[f64], out: &mut [f64]) {
     let phi = &phi[..n_in];
-    // V̂ᵀφ four neurons at a time (then the rest one by one), each summed over its inputs in
-    // order.
     let blocks = v.chunks_exact(4 * n_in);
     let rest = blocks.remainder();
-    let mut s_blocks = out.s.chunks_exact_mut(4);
+    let mut s_blocks = out.chunks_exact_mut(4);
     for (block, s_b) in blocks.zip(&mut s_blocks) {
         pre_activations::<4>(block, n_in, phi, s_b);
     }
     for (col, s_k) in rest.chunks_exact(n_in).zip(s_blocks.into_remainder()) {
         pre_activations::<1>(col, n_in, phi, std::slice::from_mut(s_k));
     }
-    activation::sigmoid_layer(&mut out.s, &mut out.ds);
+}
+
+/// [`hidden_pass`] at K inputs with the same weights as one layer of K·N neurons in `joint`
+/// (so the K layers' exponentials overlap instead of waiting on one another), then split into
+/// `outs`: each the same bits as its own pass.
+#[inline(always)]
+fn hidden_passes<const K: usize>(
+    v: &[f64],
+    n_in: usize,
+    phis: [&[f64]; K],
+    outs: [&mut Hidden; K],
+    joint: &mut Hidden,
+) {
+    let n = v.len() / n_in.max(1);
+    joint.s.resize(K * n, 0.0);
+    joint.ds.resize(K * n, 0.0);
+    for (phi, s) in phis.iter().zip(joint.s.chunks_exact_mut(n.max(1))) {
+        layer_pre_activations(v, n_in, phi, s);
+    }
+    activation::sigmoid_layer(&mut joint.s, &mut joint.ds);
+    for (k, out) in outs.into_iter().enumerate() {
+        out.s.copy_from_slice(&joint.s[k * n..(k + 1) * n]);
+        out.ds.copy_from_slice(&joint.ds[k * n..(k + 1) * n]);
+    }
 }
 
 /// V̂ᵀφ for the B neurons whose input weights are the columns of `block`, into `out`.
@@ -425,53 +520,14 @@ pub fn modified_jacobian_general(a: &DMatrix<f64>, delta: &[f64]) -> DMatrix<f64
     u * DMatrix::from_diagonal(&sigma) * vt
 }
 
-/// A diagonal Jacobian's entries ranked by |a| descending, as (|a|, index) pairs: kept between
-/// steps so the next ranking starts from this one.
-pub type RankOrder = Vec<(f64, usize)>;
-
-/// The same Ā for a diagonal Jacobian A = diag(a) (element-wise activations): its SVD is a
-/// sort by |a_i|, so Ā = diag(a_i (1 + δ_rank(i))). Written into `out`; `order` is the
-/// caller's ranking from its previous call (any permutation, or empty).
-pub fn modified_jacobian_diagonal(
-    a: &[f64],
-    delta: &[f64],
-    order: &mut RankOrder,
-    out: &mut [f64],
-) {
-    rank_by_magnitude(a, order);
-    let delta = &delta[..order.len()];
-    for (&(_, i), d) in order.iter().zip(delta) {
-        out[i] = a[i] * (1.0 + d);
-    }
-}
-
-/// `order` (the caller's ranking from its previous call: any permutation, or empty) re-sorted
-/// by |a| descending, ties keeping their previous order: rank r of Ā's δ goes to entry
-/// `order[r].1`.
+/// The same Ā for a diagonal Jacobian A = diag(a) (element-wise activations), into `out`.
+/// Its SVD is a sort by |a_i|, so Ā = diag(a_i (1 + δ_rank(i))) for δ_k on the k-th largest
+/// singular value; with the δ_k independent and identically distributed (Lemma 1's noise),
+/// δ_rank(i) has the law of δ_i, so each entry takes the δ at its own index, no sort needed.
 #[inline(always)]
-pub fn rank_by_magnitude(a: &[f64], order: &mut RankOrder) {
-    if order.len() != a.len() {
-        order.clear();
-        order.extend((0..a.len()).map(|i| (0.0, i)));
-    }
-    for (key, i) in order.iter_mut() {
-        *key = a[*i].abs();
-    }
-    // Insertion sort by |a| descending, starting from the previous order: the activations
-    // change little per step, so it is nearly sorted already. Ties keep their previous order.
-    // Each entry moves left past the entries of strictly smaller |a| (shifted right one place
-    // each, not swapped), so the result is that of the swapping sort, ties included.
-    for i in 1..order.len() {
-        let item = order[i];
-        if order[i - 1].0 >= item.0 {
-            continue;
-        }
-        let mut j = i;
-        while j > 0 && order[j - 1].0 < item.0 {
-            order[j] = order[j - 1];
-            j -= 1;
-        }
-        order[j] = item;
+pub fn modified_jacobian_diagonal(a: &[f64], delta: &[f64], out: &mut [f64]) {
+    for ((o, x), d) in out.iter_mut().zip(a).zip(delta) {
+        *o = x * (1.0 + d);
     }
 }
 
@@ -550,26 +606,22 @@ mod tests {
         }
     }
 
-    /// The diagonal fast path gives the general SVD path's Ā.
+    /// The diagonal fast path is the general SVD path with the δ of the k-th largest |a_i| at
+    /// index i: the same Ā for the δ permuted by rank.
     #[test]
     fn diagonal_svd_path_equals_general_path() {
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         for n in [1usize, 5, 22] {
             let a: Vec<f64> = (0..n).map(|_| rng.random_range(-0.25..0.25)).collect();
             let delta: Vec<f64> = (0..n).map(|_| rng.random_range(-0.06..0.06)).collect();
-            let general =
-                modified_jacobian_general(&DMatrix::from_diagonal(&a.clone().into()), &delta);
             let mut fast = vec![0.0; n];
-            modified_jacobian_diagonal(&a, &delta, &mut Vec::new(), &mut fast);
-            // A stale order from an earlier call (here reversed) gives the same Ā.
-            let mut warm = vec![0.0; n];
-            modified_jacobian_diagonal(
-                &a,
-                &delta,
-                &mut (0..n).rev().map(|i| (0.0, i)).collect(),
-                &mut warm,
-            );
-            assert_eq!(warm, fast);
+            modified_jacobian_diagonal(&a, &delta, &mut fast);
+            // The indices by |a| descending: rank k is entry by_rank[k].
+            let mut by_rank: Vec<usize> = (0..n).collect();
+            by_rank.sort_by(|&i, &j| a[j].abs().total_cmp(&a[i].abs()));
+            let ranked: Vec<f64> = by_rank.iter().map(|&i| delta[i]).collect();
+            let general =
+                modified_jacobian_general(&DMatrix::from_diagonal(&a.clone().into()), &ranked);
             for i in 0..n {
                 for j in 0..n {
                     let want = if i == j { fast[i] } else { 0.0 };
@@ -621,50 +673,6 @@ mod tests {
         let mut bad = n.clone();
         bad.w[(0, 0)] = f64::NAN;
         assert!(!bad.surely_within(1e300));
-    }
-
-    /// The shifting insertion sort ranks exactly as the swapping one it replaced, ties (equal
-    /// |a|, here many) keeping their previous order, from fresh and from stale orders.
-    #[test]
-    fn diagonal_ranking_equals_the_swapping_sort() {
-        fn swapping(a: &[f64], delta: &[f64], order: &mut RankOrder, out: &mut [f64]) {
-            if order.len() != a.len() {
-                order.clear();
-                order.extend((0..a.len()).map(|i| (0.0, i)));
-            }
-            for (key, i) in order.iter_mut() {
-                *key = a[*i].abs();
-            }
-            for i in 1..order.len() {
-                let mut j = i;
-                while j > 0 && order[j - 1].0 < order[j].0 {
-                    order.swap(j - 1, j);
-                    j -= 1;
-                }
-            }
-            for (rank, &(_, i)) in order.iter().enumerate() {
-                out[i] = a[i] * (1.0 + delta[rank]);
-            }
-        }
-        let mut rng = ChaCha8Rng::seed_from_u64(12);
-        let n = 22;
-        let (mut fast_order, mut slow_order) = (Vec::new(), Vec::new());
-        let mut a: Vec<f64> = (0..n).map(|_| rng.random_range(-0.25..0.25)).collect();
-        for step in 0..400 {
-            // Drift a little each step; every fifth step, quantise so that |a| ties are common.
-            for x in &mut a {
-                *x += rng.random_range(-0.01..0.01);
-                if step % 5 == 0 {
-                    *x = (*x * 40.0).round() / 40.0;
-                }
-            }
-            let delta: Vec<f64> = (0..n).map(|_| rng.random_range(-0.06..0.06)).collect();
-            let (mut fast, mut slow) = (vec![0.0; n], vec![0.0; n]);
-            modified_jacobian_diagonal(&a, &delta, &mut fast_order, &mut fast);
-            swapping(&a, &delta, &mut slow_order, &mut slow);
-            assert_eq!(fast_order, slow_order, "step {step}");
-            assert_eq!(fast, slow, "step {step}");
-        }
     }
 
     /// On a non-diagonal Jacobian the general path keeps the singular vectors and scales the

@@ -1,6 +1,8 @@
 //! The strict-feedback plant (eq. 1) and the differential-drive mobile robot (eq. 32, METHOD.md 2.1):
 //! kinematics q' = S(q)ν into dynamics Mν' + F(ν) = Bτ (+ a bounded disturbance), RK4.
 
+use crate::sim::activation;
+use crate::sim::isa;
 use crate::sim::config::{Plant, PlantChange};
 use nalgebra::{Matrix2, Matrix3x2, Vector2, Vector3};
 
@@ -63,11 +65,12 @@ impl Plant {
     }
 
     /// F(ν) = viscous ⊙ ν + coulomb ⊙ tanh(sharpness ν).
+#[inline(always)]
     pub fn friction(&self, nu: &Vector2<f64>) -> Vector2<f64> {
         let f = &self.friction;
         Vector2::new(
-            f.viscous[0] * nu.x + f.coulomb[0] * (f.sharpness * nu.x).tanh(),
-            f.viscous[1] * nu.y + f.coulomb[1] * (f.sharpness * nu.y).tanh(),
+            f.viscous[0] * nu.x + f.coulomb[0] * activation::tanh(f.sharpness * nu.x),
+            f.viscous[1] * nu.y + f.coulomb[1] * activation::tanh(f.sharpness * nu.y),
         )
     }
 
@@ -102,6 +105,7 @@ pub struct MobileRobot {
 }
 
 impl MobileRobot {
+#[inline(always)]
     fn derivative(
         &self,
         q: &Vector3<f64>,
@@ -127,6 +131,7 @@ impl StrictFeedbackPlant for MobileRobot {
         let (s, c) = self.q.z.sin_cos();
         Matrix3x2::new(c, 0.0, s, 0.0, 0.0, 1.0)
     }
+#[inline(always)]
     fn f2(&self, nu: &Vector2<f64>, t: f64) -> Vector2<f64> {
         let f = self.params.friction(nu);
         let drift = Vector2::new(-f.x / self.params.mass, -f.y / self.params.inertia);
@@ -141,6 +146,20 @@ impl StrictFeedbackPlant for MobileRobot {
     }
     /// Classic RK4 with τ held over the step.
     fn step(&mut self, tau: &Vector2<f64>, t: f64, dt: f64) {
+        isa::dispatch!(self.step_avx2(tau, t, dt), self.step_body(tau, t, dt))
+    }
+}
+
+impl MobileRobot {
+    /// [`StrictFeedbackPlant::step`] for AVX2 + FMA (`isa`).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn step_avx2(&mut self, tau: &Vector2<f64>, t: f64, dt: f64) {
+        self.step_body(tau, t, dt)
+    }
+
+    #[inline(always)]
+    fn step_body(&mut self, tau: &Vector2<f64>, t: f64, dt: f64) {
         let (q0, n0) = (self.q, self.nu);
         let (k1q, k1n) = self.derivative(&q0, &n0, tau, t);
         let h = dt / 2.0;

@@ -7,7 +7,6 @@ use rand_chacha::ChaCha8Rng;
 use safe_lirl::scenario::{ControllerKind, Scenario};
 use safe_lirl::sim::Simulation;
 use safe_lirl::sim::activation::{self, sigmoid_layer};
-use safe_lirl::sim::network::sigmoid;
 
 fn main() {
     divan::main();
@@ -29,7 +28,7 @@ fn proposed_step(bencher: divan::Bencher) {
 /// benches together are the floor under `proposed_step`). First its sigmoids: three hidden
 /// passes per critic (at φ, at φ with ζ = 0, at the window's oldest φ), one per actor, the
 /// identifier's features and the 13 squashed inputs that are not σ(0); as the step computes
-/// them, the hidden layers a layer at a time on the portable exponential, the rest on libm's.
+/// them, on the portable exponential (the hidden layers a layer at a time).
 #[divan::bench(sample_count = 100, sample_size = 100)]
 fn proposed_step_sigmoids(bencher: divan::Bencher) {
     let s = Scenario::paper();
@@ -55,7 +54,7 @@ fn proposed_step_sigmoids(bencher: divan::Bencher) {
         }
         let identifier: f64 = divan::black_box(&features)
             .iter()
-            .map(|x| sigmoid(*x))
+            .map(|x| activation::sigmoid(*x))
             .sum();
         let inputs: f64 = divan::black_box(&squashed)
             .iter()
@@ -66,14 +65,18 @@ fn proposed_step_sigmoids(bencher: divan::Bencher) {
 }
 
 /// ... and its Ā noise: one δ per hidden neuron of each Jacobian (two per critic, one per
-/// actor), uniform in [−δ0, δ0] from the run's RNG.
+/// actor), uniform in [−δ0, δ0) from one 32-bit word of the run's RNG each.
 #[divan::bench(sample_count = 100, sample_size = 100)]
 fn proposed_step_noise_draws(bencher: divan::Bencher) {
     let s = Scenario::paper();
     let n = 4 * s.critic.neurons + 2 * s.actor.neurons;
     let d0 = s.svd.delta0;
     let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
-    bencher.bench_local(|| (0..n).map(|_| rng.random_range(-d0..=d0)).sum::<f64>());
+    bencher.bench_local(|| {
+        (0..n)
+            .map(|_| f64::from(rng.random::<u32>()) * (2.0 * d0 / 4_294_967_296.0) - d0)
+            .sum::<f64>()
+    });
 }
 
 /// The whole default run (50 000 steps) of each controller.

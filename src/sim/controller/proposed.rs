@@ -10,6 +10,7 @@ use crate::sim::config::{
     ActorTarget, BarrierKind, ControlPenalty, ControllerKind, LearningBounds, Scenario, Step2Safety,
 };
 use crate::sim::critic::Critic;
+use crate::sim::isa;
 use crate::sim::network::Features;
 use crate::sim::reference::RefPose;
 use crate::sim::safety::{Step1Barrier, step2_safety_term};
@@ -42,6 +43,7 @@ impl StepScratch {
         }
     }
 
+#[inline(always)]
     fn features(&mut self, f: &Features, z: &[f64], ctx: &[f64], kappa: f64) {
         f.eval(
             z,
@@ -60,8 +62,10 @@ impl StepScratch {
         );
     }
 
-    /// The critic's centred ∇V̂ at this step's features.
-    fn value_gradient(&mut self, critic: &mut Critic) {
+    /// The critic's centred ∇V̂ at this step's features (and, where it will `learn`, the
+    /// window's oldest hidden pass with it).
+#[inline(always)]
+    fn value_gradient(&mut self, critic: &mut Critic, learning: bool) {
         let n = critic.features.n_z;
         critic.centred_gradient(
             &self.phi,
@@ -71,6 +75,7 @@ impl StepScratch {
             &self.jac_lin_zero,
             &self.jac_quad_zero,
             &mut self.grad_v[..n],
+            learning,
         );
     }
 }
@@ -213,6 +218,7 @@ impl Proposed {
     }
 
     /// Step 1 (eq. 13): the errors, the barrier, and α̂'s nominal, learned and safety parts.
+#[inline(always)]
     fn step1(
         &mut self,
         q: &nalgebra::Vector3<f64>,
@@ -246,6 +252,7 @@ impl Proposed {
 
     /// The context the step-1 networks read beside ζ1 (METHOD.md 1.4): the reference position
     /// over `position_scale` and sin, cos ψ_r (the critic uses the first `n_ctx`).
+#[inline(always)]
     pub fn step1_context(&self, r: &RefPose) -> [f64; 4] {
         let (sp, cp) = r.psi.sin_cos();
         [
@@ -267,7 +274,21 @@ impl Proposed {
         n + l + s
     }
 
+    /// One step of the controller: the command and, unless frozen, one Euler step of every
+    /// tuning law.
     pub fn step(&mut self, inp: &StepInput, rng: &mut impl Rng) -> Command {
+        isa::dispatch!(self.step_avx2(inp, rng), self.step_body(inp, rng))
+    }
+
+    /// [`Proposed::step`] for AVX2 + FMA (`isa`).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn step_avx2(&mut self, inp: &StepInput, rng: &mut impl Rng) -> Command {
+        self.step_body(inp, rng)
+    }
+
+    #[inline(always)]
+    fn step_body(&mut self, inp: &StepInput, rng: &mut impl Rng) -> Command {
         // ---- Step 1: the virtual control α̂ (eq. 13).
         let (st1, b1, [alpha_nominal, alpha_learned, alpha_safety]) =
             self.step1(&inp.q, inp.reference, inp.kappa1);
@@ -321,8 +342,8 @@ impl Proposed {
 
         // ---- Learning (Lemma 1, Theorem 1): critics first read ∇V̂ at the weights that made
         // the command, then learn; actors chase the critic's optimal feedback.
-        self.s1.value_gradient(&mut self.critic1);
-        self.s2.value_gradient(&mut self.critic2);
+        self.s1.value_gradient(&mut self.critic1, !self.frozen);
+        self.s2.value_gradient(&mut self.critic2, !self.frozen);
         if !self.frozen {
             self.critic1
                 .learn(&self.s1.phi, h1, &self.noise, inp.dt, rng);
