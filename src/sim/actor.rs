@@ -119,12 +119,35 @@ impl Actor {
             .map(|(a, b)| (a * b).powi(2))
             .sum();
         let norm = 1.0 + phi2 * c2;
-        let cols = self.net.v.as_mut_slice().chunks_exact_mut(n_in);
-        for ((col, a), b) in cols.zip(&self.abar).zip(&self.back) {
-            let c = bv * a * b / norm;
-            for (x, p) in col.iter_mut().zip(phi) {
-                *x += dt * (-c * p - gv * *x);
-            }
+        let (v, ab) = (self.net.v.as_mut_slice(), [&self.abar[..], &self.back[..]]);
+        // At the built-in input counts the inner loop has a constant length (it unrolls).
+        match n_in {
+            5 => hidden_weights_step(v, 5, phi, ab, [bv, norm], gv, dt),
+            7 => hidden_weights_step(v, 7, phi, ab, [bv, norm], gv, dt),
+            8 => hidden_weights_step(v, 8, phi, ab, [bv, norm], gv, dt),
+            n => hidden_weights_step(v, n, phi, ab, [bv, norm], gv, dt),
+        }
+    }
+}
+
+/// V̂a += dt (−c_k φ − γ_v V̂a) column by column, c_k = β_v Ā_k (Ŵa u_e)_k/(1 + ‖k̄‖²), with
+/// `ab` = [Ā, Ŵa u_e] and `rate` = [β_v, 1 + ‖k̄‖²].
+#[inline(always)]
+fn hidden_weights_step(
+    v: &mut [f64],
+    n_in: usize,
+    phi: &[f64],
+    ab: [&[f64]; 2],
+    rate: [f64; 2],
+    gv: f64,
+    dt: f64,
+) {
+    let phi = &phi[..n_in];
+    let [bv, norm] = rate;
+    for ((col, a), b) in v.chunks_exact_mut(n_in).zip(ab[0]).zip(ab[1]) {
+        let c = bv * a * b / norm;
+        for (x, p) in col.iter_mut().zip(phi) {
+            *x += dt * (-c * p - gv * *x);
         }
     }
 }

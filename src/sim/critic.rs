@@ -219,21 +219,14 @@ impl Critic {
         // κ̄ = ∂(Ŵᵀ Δσ̂)/∂V̂ with the modified Jacobians Ā in place of diag(σ').
         noise.apply(&self.hidden_now.ds, rng, &mut self.abar_now);
         noise.apply(&self.hidden_old.ds, rng, &mut self.abar_old);
-        let old = &self.window.oldest_phi()[..n_in];
-        let phi = &phi[..n_in];
-        for (((col, a_now), a_old), wk) in self
-            .kappa_bar
-            .as_mut_slice()
-            .chunks_exact_mut(n_in)
-            .zip(&self.abar_now)
-            .zip(&self.abar_old)
-            .zip(w)
-        {
-            let c_now = s * disc * a_now * wk;
-            let c_old = s * a_old * wk;
-            for ((x, p), o) in col.iter_mut().zip(phi).zip(old) {
-                *x = p * c_now - o * c_old;
-            }
+        let old = self.window.oldest_phi();
+        let (kb, ab) = (self.kappa_bar.as_mut_slice(), [&self.abar_now[..], &self.abar_old[..]]);
+        // At the built-in input counts the inner loop has a constant length (it unrolls).
+        match n_in {
+            5 => kappa_bar_columns(kb, 5, phi, old, ab, w, s, disc),
+            7 => kappa_bar_columns(kb, 7, phi, old, ab, w, s, disc),
+            8 => kappa_bar_columns(kb, 8, phi, old, ab, w, s, disc),
+            n => kappa_bar_columns(kb, n, phi, old, ab, w, s, disc),
         }
         let kb = self.kappa_bar.as_slice();
         let kb2 = dot(kb, kb);
@@ -290,6 +283,38 @@ impl Critic {
         self.memory.anchor(task).map(|a| {
             (squared(self.net.w.as_slice(), &a.w) + squared(self.net.v.as_slice(), &a.v)).sqrt()
         })
+    }
+}
+
+/// κ̄ = ∂(Ŵᵀ Δσ̂)/∂V̂ into `kb` (column k: s·Ŵ_k (e^(−γT) Ā_now,k φ − Ā_old,k φ_old)), with
+/// `abar` = [Ā now, Ā at t − T].
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the gradient's named quantities; a struct would only rename them"
+)]
+#[inline(always)]
+fn kappa_bar_columns(
+    kb: &mut [f64],
+    n_in: usize,
+    phi: &[f64],
+    old: &[f64],
+    abar: [&[f64]; 2],
+    w: &[f64],
+    s: f64,
+    disc: f64,
+) {
+    let (phi, old) = (&phi[..n_in], &old[..n_in]);
+    for (((col, a_now), a_old), wk) in kb
+        .chunks_exact_mut(n_in)
+        .zip(abar[0])
+        .zip(abar[1])
+        .zip(w)
+    {
+        let c_now = s * disc * a_now * wk;
+        let c_old = s * a_old * wk;
+        for ((x, p), o) in col.iter_mut().zip(phi).zip(old) {
+            *x = p * c_now - o * c_old;
+        }
     }
 }
 

@@ -394,6 +394,18 @@ impl Simulation {
 
     /// Advance one step; false once the run is over.
     pub fn step(&mut self) -> bool {
+        isa::dispatch!(self.step_avx2(), self.step_body())
+    }
+
+    /// [`Simulation::step`] for AVX2 + FMA (`isa`).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn step_avx2(&mut self) -> bool {
+        self.step_body()
+    }
+
+    #[inline(always)]
+    fn step_body(&mut self) -> bool {
         if self.status != Status::Running {
             return false;
         }

@@ -1,6 +1,6 @@
 //! Two-layer networks y = Ŵᵀσ(V̂ᵀφ(ζ̄)) (eq. 12-13, 23-24) with exact backward passes, the
 //! input maps φ of METHOD.md 1.4, and the SVD-modified activation Jacobian Ā = U(I + δ)ΣWᵀ of
-//! Lemma 1 (general nalgebra path and the diagonal fast path).
+//! Lemma 1 on the general nalgebra path (the diagonal one is `svd`).
 
 use crate::sim::activation;
 use crate::sim::config::InputMap;
@@ -520,17 +520,6 @@ pub fn modified_jacobian_general(a: &DMatrix<f64>, delta: &[f64]) -> DMatrix<f64
     u * DMatrix::from_diagonal(&sigma) * vt
 }
 
-/// The same Ā for a diagonal Jacobian A = diag(a) (element-wise activations), into `out`.
-/// Its SVD is a sort by |a_i|, so Ā = diag(a_i (1 + δ_rank(i))) for δ_k on the k-th largest
-/// singular value; with the δ_k independent and identically distributed (Lemma 1's noise),
-/// δ_rank(i) has the law of δ_i, so each entry takes the δ at its own index, no sort needed.
-#[inline(always)]
-pub fn modified_jacobian_diagonal(a: &[f64], delta: &[f64], out: &mut [f64]) {
-    for ((o, x), d) in out.iter_mut().zip(a).zip(delta) {
-        *o = x * (1.0 + d);
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -602,31 +591,6 @@ mod tests {
                 };
                 let fd = (probe(1e-6) - probe(-1e-6)) / 2e-6;
                 assert!((fd - g[i]).abs() < 1e-7, "{map:?} ζ{i}");
-            }
-        }
-    }
-
-    /// The diagonal fast path is the general SVD path with the δ of the k-th largest |a_i| at
-    /// index i: the same Ā for the δ permuted by rank.
-    #[test]
-    fn diagonal_svd_path_equals_general_path() {
-        let mut rng = ChaCha8Rng::seed_from_u64(11);
-        for n in [1usize, 5, 22] {
-            let a: Vec<f64> = (0..n).map(|_| rng.random_range(-0.25..0.25)).collect();
-            let delta: Vec<f64> = (0..n).map(|_| rng.random_range(-0.06..0.06)).collect();
-            let mut fast = vec![0.0; n];
-            modified_jacobian_diagonal(&a, &delta, &mut fast);
-            // The indices by |a| descending: rank k is entry by_rank[k].
-            let mut by_rank: Vec<usize> = (0..n).collect();
-            by_rank.sort_by(|&i, &j| a[j].abs().total_cmp(&a[i].abs()));
-            let ranked: Vec<f64> = by_rank.iter().map(|&i| delta[i]).collect();
-            let general =
-                modified_jacobian_general(&DMatrix::from_diagonal(&a.clone().into()), &ranked);
-            for i in 0..n {
-                for j in 0..n {
-                    let want = if i == j { fast[i] } else { 0.0 };
-                    assert!((general[(i, j)] - want).abs() < 1e-12, "n={n} ({i},{j})");
-                }
             }
         }
     }

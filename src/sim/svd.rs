@@ -2,19 +2,19 @@
 //! Ā = U(I + δ)ΣWᵀ with δ uniform in [−δ0, δ0], drawn from the run's RNG.
 
 use crate::sim::config::SvdPath;
-use crate::sim::network::{modified_jacobian_diagonal, modified_jacobian_general};
+use crate::sim::network::modified_jacobian_general;
 use nalgebra::DMatrix;
 use rand::{Rng, RngExt};
 
-/// 2⁻³²: a 32-bit word times this is in [0, 1), exactly.
-const TWO_POW_MINUS_32: f64 = 1.0 / 4_294_967_296.0;
+/// 2⁻³¹: a signed 32-bit word times this is in [−1, 1), exactly.
+const TWO_POW_MINUS_31: f64 = 1.0 / 2_147_483_648.0;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct SvdNoise {
     pub delta0: f64,
     pub path: SvdPath,
     /// The random words of one Jacobian's δ, and δ itself.
-    scratch: std::cell::RefCell<(Vec<u32>, Vec<f64>)>,
+    scratch: std::cell::RefCell<(Vec<i32>, Vec<f64>)>,
 }
 
 impl SvdNoise {
@@ -35,12 +35,21 @@ impl SvdNoise {
         }
         let mut scratch = self.scratch.borrow_mut();
         let (words, delta) = &mut *scratch;
-        uniform_block(rng, self.delta0, a.len(), words, delta);
         match self.path {
-            // δ_i on entry i (the law of δ_rank(i), `modified_jacobian_diagonal`).
-            SvdPath::Diagonal => modified_jacobian_diagonal(a, delta, out),
+            // For A = diag(a) the SVD is a sort by |a_i|, so Ā = diag(a_i (1 + δ_rank(i))) with
+            // δ_k on the k-th largest singular value; the δ_k being independent and identically
+            // distributed, δ_rank(i) has the law of δ_i, so entry i takes the i-th δ drawn (no
+            // sort), formed from its word as it is applied (the values `uniform_block` gives).
+            SvdPath::Diagonal => {
+                words.resize(a.len(), 0);
+                rng.fill(&mut words[..]);
+                for ((o, x), w) in out.iter_mut().zip(a).zip(words.iter()) {
+                    *o = x * (1.0 + delta_of(*w, self.delta0));
+                }
+            }
             // δ_k on the k-th largest singular value.
             SvdPath::General => {
+                uniform_block(rng, self.delta0, a.len(), words, delta);
                 let abar =
                     modified_jacobian_general(&DMatrix::from_diagonal(&a.to_vec().into()), delta);
                 for (i, o) in out.iter_mut().enumerate() {
@@ -53,24 +62,26 @@ impl SvdNoise {
 
 /// `n` values uniform in [−δ0, δ0) into `out`, each from one 32-bit word of the run's RNG
 /// (drawn as one block: two values per 64-bit word of the stream), on the grid of 2³² points
-/// w·2⁻³²·2δ0 − δ0.
+/// w·2⁻³¹·δ0 for the word w read as a signed integer.
 #[inline(always)]
 fn uniform_block(
     rng: &mut impl Rng,
     delta0: f64,
     n: usize,
-    words: &mut Vec<u32>,
+    words: &mut Vec<i32>,
     out: &mut Vec<f64>,
 ) {
     words.resize(n, 0);
     rng.fill(&mut words[..]);
-    let width = 2.0 * delta0;
     out.clear();
-    out.extend(
-        words
-            .iter()
-            .map(|&w| f64::from(w) * TWO_POW_MINUS_32 * width - delta0),
-    );
+    out.extend(words.iter().map(|&w| delta_of(w, delta0)));
+}
+
+/// The δ of one signed 32-bit word: w·2⁻³¹·δ0, in [−δ0, δ0) (one exact conversion and one
+/// rounding, and the conversion is a single vector instruction).
+#[inline(always)]
+fn delta_of(w: i32, delta0: f64) -> f64 {
+    f64::from(w) * (TWO_POW_MINUS_31 * delta0)
 }
 
 #[cfg(test)]
@@ -112,7 +123,7 @@ mod tests {
         }
     }
 
-    /// The block draw is the run's RNG stream word for word, as `random::<u32>` draws it one
+    /// The block draw is the run's RNG stream word for word, as `random::<i32>` draws it one
     /// by one, including across block refills; the grid's ends map to −δ0 and just below δ0.
     #[test]
     fn block_draws_are_the_streams_words() {
@@ -122,11 +133,12 @@ mod tests {
             let _: u32 = a.random();
             let _: u32 = b.random();
             uniform_block(&mut a, 0.06, n, &mut words, &mut block);
-            let single: Vec<u32> = (0..n).map(|_| b.random()).collect();
+            let single: Vec<i32> = (0..n).map(|_| b.random()).collect();
             assert_eq!(words, single, "n = {n}");
         }
-        let map = |w: u32| f64::from(w) * TWO_POW_MINUS_32 * 0.12 - 0.06;
-        assert_eq!(map(0), -0.06);
-        assert!(map(u32::MAX) < 0.06 && map(u32::MAX) > 0.06 - 1e-10);
+        assert_eq!(delta_of(i32::MIN, 0.06), -0.06);
+        assert_eq!(delta_of(0, 0.06), 0.0);
+        let top = delta_of(i32::MAX, 0.06);
+        assert!(top < 0.06 && top > 0.06 - 1e-10);
     }
 }

@@ -74,7 +74,7 @@ fn proposed_step_noise_draws(bencher: divan::Bencher) {
     let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
     bencher.bench_local(|| {
         (0..n)
-            .map(|_| f64::from(rng.random::<u32>()) * (2.0 * d0 / 4_294_967_296.0) - d0)
+            .map(|_| f64::from(rng.random::<i32>()) * (d0 / 2_147_483_648.0))
             .sum::<f64>()
     });
 }
