@@ -83,6 +83,51 @@ pub fn tanh(x: f64) -> f64 {
     (em1 / (em1 + 2.0)).copysign(x)
 }
 
+/// π/2 in three parts of 33 bits each (fdlibm's pio2_1, pio2_2, pio2_3): k times either of the
+/// first two is exact for |k| < 2²⁰, so x − k·π/2 loses nothing to cancellation.
+const PIO2_1: f64 = 1.570_796_326_734_125_6;
+const PIO2_2: f64 = 6.077_100_506_303_966e-11;
+const PIO2_3: f64 = 2.022_266_248_711_166_5e-21;
+/// Beyond this |x| the three-part reduction is not exact; libm takes over.
+const SIN_COS_LIMIT: f64 = 1.0e6;
+
+/// (sin x, cos x), portable: x = k·π/2 + r with the three-part reduction, |r| ≤ π/4, then
+/// fdlibm's kernel polynomials for sin r and cos r and the quadrant k mod 4. The same bits on
+/// every CPU and on wasm, within 2 ulp of libm (tested); |x| ≥ 10⁶ (never a heading or a path
+/// parameter here) and non-finite x go to libm.
+#[inline(always)]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    if !(x.abs() < SIN_COS_LIMIT) {
+        return x.sin_cos();
+    }
+    let t = x * std::f64::consts::FRAC_2_PI + SHIFT;
+    let k = t - SHIFT;
+    let r = ((x - k * PIO2_1) - k * PIO2_2) - k * PIO2_3;
+    let z = r * r;
+    // fdlibm __kernel_sin and __kernel_cos (the tail of r taken as 0).
+    let sr = 8.333_333_333_322_49e-3
+        + z * (-1.984_126_982_985_795e-4
+            + z * (2.755_731_370_707_006_8e-6
+                + z * (-2.505_076_025_340_686_3e-8 + z * 1.589_690_995_211_55e-10)));
+    let s = r + (z * r) * (-1.666_666_666_666_663_2e-1 + z * sr);
+    let cr = z
+        * (4.166_666_666_666_660_2e-2
+            + z * (-1.388_888_888_887_411e-3
+                + z * (2.480_158_728_947_673e-5
+                    + z * (-2.755_731_435_139_066_3e-7
+                        + z * (2.087_572_321_298_175e-9 + z * -1.135_964_755_778_819_5e-11)))));
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    let c = w + (((1.0 - w) - hz) + z * cr);
+    // The low two bits of k (held in t's low mantissa bits) pick the quadrant.
+    match t.to_bits() & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
 /// σ(x) = 1/(1 + e^(−x)) with the portable exponential.
 #[inline(always)]
 pub fn sigmoid(x: f64) -> f64 {
@@ -167,5 +212,30 @@ mod tests {
         assert_eq!(tanh(25.0), 1.0);
         assert_eq!(tanh(-1e300), -1.0);
         assert!(tanh(f64::NAN).is_nan());
+    }
+
+    /// sin and cos within 2 ulp of libm's (dense over ±40 rad, where headings and path
+    /// parameters live, sparse out to ±10⁵, and near multiples of π/2), exact at 0, libm's
+    /// beyond 10⁶ and for non-finite x.
+    #[test]
+    fn sin_cos_matches_libm() {
+        // ulps, but an absolute 2⁻⁵³ counts as close where the value is near 0 (the reduction
+        // leaves an absolute error of about 10⁻¹⁷ there, below one ulp of the argument).
+        let close = |a: f64, b: f64| ulps(a, b) <= 2 || (a - b).abs() < 2.0 * f64::EPSILON * 1e-1;
+        let n = 200_000;
+        for i in 0..=n {
+            let u = i as f64 / n as f64 * 2.0 - 1.0;
+            let k = (i % 2000) as f64 - 1000.0;
+            for x in [40.0 * u, 1e5 * u * u * u, 1e-3 * u, k * std::f64::consts::FRAC_PI_2 + 1e-9 * u] {
+                let (s, c) = sin_cos(x);
+                let (ws, wc) = x.sin_cos();
+                assert!(close(s, ws), "sin {x}: {s} vs {ws} ({} ulp)", ulps(s, ws));
+                assert!(close(c, wc), "cos {x}: {c} vs {wc} ({} ulp)", ulps(c, wc));
+            }
+        }
+        assert_eq!(sin_cos(0.0), (0.0, 1.0));
+        assert_eq!(sin_cos(3e6), 3e6_f64.sin_cos());
+        let (s, c) = sin_cos(f64::NAN);
+        assert!(s.is_nan() && c.is_nan());
     }
 }

@@ -79,8 +79,8 @@ impl Plant {
         let d = &self.disturbance;
         let tau = 2.0 * std::f64::consts::PI;
         Vector2::new(
-            d.amplitude[0] * (tau * d.frequency[0] * t + d.phase[0]).sin(),
-            d.amplitude[1] * (tau * d.frequency[1] * t + d.phase[1]).sin(),
+            d.amplitude[0] * activation::sin_cos(tau * d.frequency[0] * t + d.phase[0]).0,
+            d.amplitude[1] * activation::sin_cos(tau * d.frequency[1] * t + d.phase[1]).0,
         )
     }
 
@@ -113,7 +113,7 @@ impl MobileRobot {
         tau: &Vector2<f64>,
         t: f64,
     ) -> (Vector3<f64>, Vector2<f64>) {
-        let (sin, cos) = q.z.sin_cos();
+        let (sin, cos) = activation::sin_cos(q.z);
         let dq = Vector3::new(nu.x * cos, nu.x * sin, nu.y);
         let dnu = self.f2(nu, t) + self.params.g2() * tau;
         (dq, dnu)
@@ -128,7 +128,7 @@ impl StrictFeedbackPlant for MobileRobot {
         self.nu
     }
     fn g1(&self) -> Matrix3x2<f64> {
-        let (s, c) = self.q.z.sin_cos();
+        let (s, c) = activation::sin_cos(self.q.z);
         Matrix3x2::new(c, 0.0, s, 0.0, 0.0, 1.0)
     }
 #[inline(always)]

@@ -2,6 +2,7 @@
 //! derivatives, the flat-output pose (ψ_r, v_r, ω_r and their rates), and the task schedule
 //! with C² blends at every switch, scheduled or live (METHOD.md 1.2).
 
+use crate::sim::activation;
 use crate::sim::config::{ReferenceSpec, Schedule};
 use nalgebra::Vector2;
 
@@ -102,7 +103,7 @@ pub fn eval(spec: &ReferenceSpec, t: f64) -> Jet {
                 let u = (t - wv.start) / wv.period;
                 if (0.0..=1.0).contains(&u) {
                     let k = 2.0 * std::f64::consts::PI / wv.period;
-                    let (s, c) = (k * (t - wv.start)).sin_cos();
+                    let (s, c) = activation::sin_cos(k * (t - wv.start));
                     r0 += wv.amplitude * s * s * s;
                     r1 = wv.amplitude * 3.0 * s * s * c * k;
                     r2 = wv.amplitude * (6.0 * s * c * c - 3.0 * s * s * s) * k * k;
@@ -110,7 +111,7 @@ pub fn eval(spec: &ReferenceSpec, t: f64) -> Jet {
                 }
             }
             // p = c + ρ e(θ), e = [cos θ, sin θ], e' = w n, n = [−sin θ, cos θ], n' = −w e.
-            let (s, c) = th.sin_cos();
+            let (s, c) = activation::sin_cos(th);
             let e = Vector2::new(c, s);
             let n = Vector2::new(-s, c);
             let p = Vector2::new(center[0], center[1]) + e * r0;
@@ -127,8 +128,8 @@ pub fn eval(spec: &ReferenceSpec, t: f64) -> Jet {
         } => {
             let (a, w) = (*amplitude, *angular_rate);
             let th = w * t + phase;
-            let (s1, c1) = th.sin_cos();
-            let (s2, c2) = (2.0 * th).sin_cos();
+            let (s1, c1) = activation::sin_cos(th);
+            let (s2, c2) = activation::sin_cos(2.0 * th);
             let h = a / 2.0;
             Jet {
                 p: Vector2::new(center[0] + a * s1, center[1] + h * s2),
@@ -146,10 +147,10 @@ pub fn eval(spec: &ReferenceSpec, t: f64) -> Jet {
         } => {
             let k = 2.0 * std::f64::consts::PI / wavelength;
             let along = speed * t;
-            let (s, c) = (k * along).sin_cos();
+            let (s, c) = activation::sin_cos(k * along);
             let kv = k * speed;
             // Local frame: along-track u = [cos h, sin h], lateral l = [−sin h, cos h].
-            let (sh, ch) = heading.sin_cos();
+            let (sh, ch) = activation::sin_cos(*heading);
             let u = Vector2::new(ch, sh);
             let l = Vector2::new(-sh, ch);
             Jet {
@@ -164,7 +165,7 @@ pub fn eval(spec: &ReferenceSpec, t: f64) -> Jet {
             heading,
             speed,
         } => {
-            let (sh, ch) = heading.sin_cos();
+            let (sh, ch) = activation::sin_cos(*heading);
             let u = Vector2::new(ch, sh);
             Jet {
                 p: Vector2::new(start[0], start[1]) + u * (speed * t),

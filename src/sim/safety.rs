@@ -9,6 +9,7 @@
 //! actor that learns to cancel the nominal's lateral feedback k2·v_r·e2 parks the robot at a
 //! sideways offset that the barrier cannot push back, until the shrinking tube reaches it.
 
+use super::activation;
 use super::barrier::{self, BarrierEval};
 use super::config::{BarrierKind, LearningBounds, Step2Safety};
 use super::controller::Step1;
@@ -116,7 +117,7 @@ impl Step1Barrier {
         let (n, mut xi, mut g, mut drift) = (st1.n, st1.z, st1.g, st1.drift);
         if kind == BarrierKind::HeadingFolded && n == 3 {
             // ξ2 = ζ2 + c sin ζ3: ∂ξ2/∂ζ = [0, 1, c cos ζ3].
-            let (s3, c3) = st1.z[2].sin_cos();
+            let (s3, c3) = activation::sin_cos(st1.z[2]);
             let j = fold * c3;
             xi[1] += fold * s3;
             g[1] = [g[1][0] + j * g[2][0], g[1][1] + j * g[2][1]];

@@ -1,6 +1,7 @@
 //! Step-1 error models (eq. 33 and the look-ahead point) and the admissible nominal laws of
 //! both backstepping steps (METHOD.md 1.9, 2.1).
 
+use crate::sim::activation;
 use crate::sim::config::{ErrorModel, Nominal};
 use crate::sim::identifier::Estimate;
 use crate::sim::reference::RefPose;
@@ -70,7 +71,7 @@ pub struct NominalLaw {
 impl NominalLaw {
     /// Step-1 errors and the kinematic tracking law.
     pub fn step1(&self, q: &Vector3<f64>, r: &RefPose) -> Step1 {
-        let (s, c) = q.z.sin_cos();
+        let (s, c) = activation::sin_cos(q.z);
         let (dx, dy) = (r.jet.p.x - q.x, r.jet.p.y - q.y);
         let e = Vector3::new(c * dx + s * dy, -s * dx + c * dy, wrap_angle(r.psi - q.z));
         let k = &self.gains;
@@ -78,13 +79,14 @@ impl NominalLaw {
             ErrorModel::RobotFrame => {
                 // ζ1 = −e; ζ1' = [v + ζ₂ω − v_r cos e3, −ζ₁ω − v_r sin e3, ω − ω_r].
                 let z = [-e.x, -e.y, -e.z];
-                let alpha_ff = Vector2::new(r.v * e.z.cos(), r.omega);
-                let alpha_fb = Vector2::new(k.k1 * e.x, k.k2 * r.v * e.y + k.k3 * r.v * e.z.sin());
+                let (sin_e3, cos_e3) = activation::sin_cos(e.z);
+                let alpha_ff = Vector2::new(r.v * cos_e3, r.omega);
+                let alpha_fb = Vector2::new(k.k1 * e.x, k.k2 * r.v * e.y + k.k3 * r.v * sin_e3);
                 Step1 {
                     n: 3,
                     z,
                     g: [[1.0, z[1]], [0.0, -z[0]], [0.0, 1.0]],
-                    drift: [-r.v * e.z.cos(), -r.v * e.z.sin(), -r.omega],
+                    drift: [-r.v * cos_e3, -r.v * sin_e3, -r.omega],
                     e,
                     alpha_ff,
                     alpha_fb,

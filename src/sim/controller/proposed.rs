@@ -3,6 +3,7 @@
 //! integral Bellman error (eq. 14/25) with the LL pull; actors follow the critic's optimal
 //! feedback −½R⁻¹ĝᵀ∇V̂ (Lemma 1). Ablations are settings of this one controller.
 
+use crate::sim::activation;
 use super::{AlphaRate, Command, NominalLaw, Step1, StepInput};
 use crate::sim::actor::Actor;
 use crate::sim::barrier;
@@ -254,7 +255,7 @@ impl Proposed {
     /// over `position_scale` and sin, cos ψ_r (the critic uses the first `n_ctx`).
 #[inline(always)]
     pub fn step1_context(&self, r: &RefPose) -> [f64; 4] {
-        let (sp, cp) = r.psi.sin_cos();
+        let (sp, cp) = activation::sin_cos(r.psi);
         [
             r.jet.p.x / self.position_scale,
             r.jet.p.y / self.position_scale,
