@@ -97,7 +97,7 @@ const SIN_COS_LIMIT: f64 = 1.0e6;
 /// parameter here) and non-finite x go to libm.
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    if !(x.abs() < SIN_COS_LIMIT) {
+    if x.is_nan() || x.abs() >= SIN_COS_LIMIT {
         return x.sin_cos();
     }
     let t = x * std::f64::consts::FRAC_2_PI + SHIFT;
@@ -111,7 +111,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
                 + z * (-2.505_076_025_340_686_3e-8 + z * 1.589_690_995_211_55e-10)));
     let s = r + (z * r) * (-1.666_666_666_666_663_2e-1 + z * sr);
     let cr = z
-        * (4.166_666_666_666_660_2e-2
+        * (4.166_666_666_666_66e-2
             + z * (-1.388_888_888_887_411e-3
                 + z * (2.480_158_728_947_673e-5
                     + z * (-2.755_731_435_139_066_3e-7
@@ -226,7 +226,12 @@ mod tests {
         for i in 0..=n {
             let u = i as f64 / n as f64 * 2.0 - 1.0;
             let k = (i % 2000) as f64 - 1000.0;
-            for x in [40.0 * u, 1e5 * u * u * u, 1e-3 * u, k * std::f64::consts::FRAC_PI_2 + 1e-9 * u] {
+            for x in [
+                40.0 * u,
+                1e5 * u * u * u,
+                1e-3 * u,
+                k * std::f64::consts::FRAC_PI_2 + 1e-9 * u,
+            ] {
                 let (s, c) = sin_cos(x);
                 let (ws, wc) = x.sin_cos();
                 assert!(close(s, ws), "sin {x}: {s} vs {ws} ({} ulp)", ulps(s, ws));

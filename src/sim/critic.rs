@@ -220,7 +220,10 @@ impl Critic {
         noise.apply(&self.hidden_now.ds, rng, &mut self.abar_now);
         noise.apply(&self.hidden_old.ds, rng, &mut self.abar_old);
         let old = self.window.oldest_phi();
-        let (kb, ab) = (self.kappa_bar.as_mut_slice(), [&self.abar_now[..], &self.abar_old[..]]);
+        let (kb, ab) = (
+            self.kappa_bar.as_mut_slice(),
+            [&self.abar_now[..], &self.abar_old[..]],
+        );
         // At the built-in input counts the inner loop has a constant length (it unrolls).
         match n_in {
             5 => kappa_bar_columns(kb, 5, phi, old, ab, w, s, disc),
@@ -304,12 +307,7 @@ fn kappa_bar_columns(
     disc: f64,
 ) {
     let (phi, old) = (&phi[..n_in], &old[..n_in]);
-    for (((col, a_now), a_old), wk) in kb
-        .chunks_exact_mut(n_in)
-        .zip(abar[0])
-        .zip(abar[1])
-        .zip(w)
-    {
+    for (((col, a_now), a_old), wk) in kb.chunks_exact_mut(n_in).zip(abar[0]).zip(abar[1]).zip(w) {
         let c_now = s * disc * a_now * wk;
         let c_old = s * a_old * wk;
         for ((x, p), o) in col.iter_mut().zip(phi).zip(old) {

@@ -2,8 +2,8 @@
 //! x̂' = Ẑᵀσ(ξ)ᾱ + K(x − x̂), Ẑ' = Γ σ(ξ)ᾱ eᵀ − α_v Ẑ, with fixed random hidden features, its
 //! own rates Γ_f, Γ_g (the input part normalized by 1 + ‖σ‖²‖τ‖²) and a rough prior ĝ(0). The controller reads f̂ and ĝ, never f and g.
 
-use crate::sim::config::Identifier as IdentifierSpec;
 use crate::sim::activation;
+use crate::sim::config::Identifier as IdentifierSpec;
 use crate::sim::isa;
 use nalgebra::{DMatrix, Matrix2, Vector2};
 use rand::{Rng, RngExt};

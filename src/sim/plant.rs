@@ -2,8 +2,8 @@
 //! kinematics q' = S(q)ν into dynamics Mν' + F(ν) = Bτ (+ a bounded disturbance), RK4.
 
 use crate::sim::activation;
-use crate::sim::isa;
 use crate::sim::config::{Plant, PlantChange};
+use crate::sim::isa;
 use nalgebra::{Matrix2, Matrix3x2, Vector2, Vector3};
 
 /// ẋ1 = f1(x1) + g1(x1) x2, ẋ2 = f2(x̄2) + g2(x̄2) u (eq. 1). Only the simulator knows f and g.
@@ -65,7 +65,7 @@ impl Plant {
     }
 
     /// F(ν) = viscous ⊙ ν + coulomb ⊙ tanh(sharpness ν).
-#[inline(always)]
+    #[inline(always)]
     pub fn friction(&self, nu: &Vector2<f64>) -> Vector2<f64> {
         let f = &self.friction;
         Vector2::new(
@@ -105,7 +105,7 @@ pub struct MobileRobot {
 }
 
 impl MobileRobot {
-#[inline(always)]
+    #[inline(always)]
     fn derivative(
         &self,
         q: &Vector3<f64>,
@@ -131,7 +131,7 @@ impl StrictFeedbackPlant for MobileRobot {
         let (s, c) = activation::sin_cos(self.q.z);
         Matrix3x2::new(c, 0.0, s, 0.0, 0.0, 1.0)
     }
-#[inline(always)]
+    #[inline(always)]
     fn f2(&self, nu: &Vector2<f64>, t: f64) -> Vector2<f64> {
         let f = self.params.friction(nu);
         let drift = Vector2::new(-f.x / self.params.mass, -f.y / self.params.inertia);

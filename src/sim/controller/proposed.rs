@@ -3,8 +3,8 @@
 //! integral Bellman error (eq. 14/25) with the LL pull; actors follow the critic's optimal
 //! feedback −½R⁻¹ĝᵀ∇V̂ (Lemma 1). Ablations are settings of this one controller.
 
-use crate::sim::activation;
 use super::{AlphaRate, Command, NominalLaw, Step1, StepInput};
+use crate::sim::activation;
 use crate::sim::actor::Actor;
 use crate::sim::barrier;
 use crate::sim::config::{
@@ -44,7 +44,7 @@ impl StepScratch {
         }
     }
 
-#[inline(always)]
+    #[inline(always)]
     fn features(&mut self, f: &Features, z: &[f64], ctx: &[f64], kappa: f64) {
         f.eval(
             z,
@@ -65,7 +65,7 @@ impl StepScratch {
 
     /// The critic's centred ∇V̂ at this step's features (and, where it will `learn`, the
     /// window's oldest hidden pass with it).
-#[inline(always)]
+    #[inline(always)]
     fn value_gradient(&mut self, critic: &mut Critic, learning: bool) {
         let n = critic.features.n_z;
         critic.centred_gradient(
@@ -219,7 +219,7 @@ impl Proposed {
     }
 
     /// Step 1 (eq. 13): the errors, the barrier, and α̂'s nominal, learned and safety parts.
-#[inline(always)]
+    #[inline(always)]
     fn step1(
         &mut self,
         q: &nalgebra::Vector3<f64>,
@@ -253,7 +253,7 @@ impl Proposed {
 
     /// The context the step-1 networks read beside ζ1 (METHOD.md 1.4): the reference position
     /// over `position_scale` and sin, cos ψ_r (the critic uses the first `n_ctx`).
-#[inline(always)]
+    #[inline(always)]
     pub fn step1_context(&self, r: &RefPose) -> [f64; 4] {
         let (sp, cp) = activation::sin_cos(r.psi);
         [
