@@ -243,7 +243,7 @@ fn a_network_size_change_applies_at_reset_with_a_notice() {
     let app = h.state();
     assert_eq!(app.run.sim().step_index, 0, "restarted at t = 0");
     match &app.run.sim().controller {
-        Controller::Proposed(p) => assert_eq!(p.critic1.net.n_hidden(), 10),
+        Controller::Proposed(p) => assert_eq!(p.critic1.net().n_hidden(), 10),
         Controller::Lit(_) | Controller::IrlPi(_) => panic!("proposed expected"),
     }
     let notice = app.view.notice.clone().unwrap_or_default();

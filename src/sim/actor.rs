@@ -5,12 +5,16 @@
 use crate::sim::config::NetSpec;
 use crate::sim::isa;
 use crate::sim::network::{Hidden, TwoLayerNet};
+use crate::sim::safety::{self, BALL_MARGIN};
 use crate::sim::svd::SvdNoise;
 use rand::Rng;
 
 #[derive(Clone, Debug)]
 pub struct Actor {
-    pub net: TwoLayerNet,
+    net: TwoLayerNet,
+    /// An upper bound on ‖[V̂a, Ŵa]‖_F, kept by every change of the weights (∞: not known
+    /// yet): the ball projection needs the norm only where this reaches the radius.
+    ball: f64,
     spec: NetSpec,
     hidden: Hidden,
     /// The learned command at the last φ.
@@ -24,12 +28,27 @@ impl Actor {
         let n = spec.neurons;
         Actor {
             net: TwoLayerNet::random(n_in, n, n_out, spec.init_range, 0.0, rng),
+            ball: f64::INFINITY,
             spec: spec.clone(),
             hidden: Hidden::new(n),
             output: vec![0.0; n_out],
             abar: vec![0.0; n],
             back: vec![0.0; n],
         }
+    }
+
+    /// The network Ŵaᵀσ(V̂aᵀφ).
+    pub fn net(&self) -> &TwoLayerNet {
+        &self.net
+    }
+
+    /// Project [V̂a, Ŵa] onto the ball ‖·‖_F ≤ radius (`safety::project`); nothing to
+    /// compute where the running bound on the norm is inside it.
+    pub fn project(&mut self, radius: f64) {
+        if self.ball <= radius * (1.0 - BALL_MARGIN) {
+            return;
+        }
+        self.ball = safety::project(&mut self.net, radius);
     }
 
     /// Live retune: new rates and leaks, the weights kept.
@@ -119,6 +138,15 @@ impl Actor {
             .map(|(a, b)| (a * b).powi(2))
             .sum();
         let norm = 1.0 + phi2 * c2;
+        // The running norm bound: ‖θ + Δθ‖ ≤ ‖θ‖ + ‖ΔŴa‖ + ‖ΔV̂a‖, ‖ΔŴa‖ ≤ dt(β_w Σ|u_e|‖s‖/(1 + sᵀs)
+        // + γ_w‖Ŵa‖), ‖ΔV̂a‖ ≤ dt(β_v ‖ĀŴa u_e‖ ‖φ‖/(1 + ‖k̄‖²) + γ_v‖V̂a‖), times (1 + 10⁻¹²) for
+        // the rounding of the update and of this bound itself.
+        let u_sum: f64 = u_e.iter().map(|u| u.abs()).sum();
+        let change = dt
+            * (bw.abs() * u_sum * ss.sqrt() / (1.0 + ss)
+                + bv.abs() * c2.sqrt() * phi2.sqrt() / norm
+                + 2.0 * gw.abs().max(gv.abs()) * self.ball);
+        self.ball = (self.ball + change) * (1.0 + 1e-12);
         let (v, ab) = (self.net.v.as_mut_slice(), [&self.abar[..], &self.back[..]]);
         // At the built-in input counts the inner loop has a constant length (it unrolls).
         match n_in {
@@ -149,5 +177,59 @@ fn hidden_weights_step(
         for (x, p) in col.iter_mut().zip(phi) {
             *x += dt * (-c * p - gv * *x);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::config::SvdPath;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    /// The running norm bound skips the ball projection's norm only where that changes
+    /// nothing: an actor projected through its bound and one projected exactly every step keep
+    /// the same weights bit for bit (a radius the learning reaches), and the bound always
+    /// covers the norm.
+    #[test]
+    fn running_norm_bound_projects_as_the_exact_check() {
+        let spec = NetSpec {
+            neurons: 9,
+            beta_w: 2.0,
+            beta_v: 2.0,
+            leak_w: 0.001,
+            leak_v: 0.001,
+            init_range: 1.0,
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(6);
+        let mut a = Actor::new(5, 2, &spec, &mut rng);
+        let mut b = a.clone();
+        let (mut rng_a, mut rng_b) = (rng.clone(), rng);
+        let noise = SvdNoise::new(0.06, SvdPath::Diagonal);
+        let radius = 3.0;
+        let mut projected = 0;
+        for k in 0..6000 {
+            let t = k as f64 * 0.01;
+            let phi = [0.5 * t.sin(), 0.4 * (0.7 * t).cos(), 0.3, -0.2, 0.6];
+            let target = [3.0 * (0.2 * t).sin(), -2.0];
+            for (c, r) in [(&mut a, &mut rng_a), (&mut b, &mut rng_b)] {
+                let out = c.command(&phi).to_vec();
+                let u_e = [out[0] - target[0], out[1] - target[1]];
+                c.learn(&phi, &u_e, &noise, 0.01, r);
+            }
+            a.project(radius);
+            if b.net.norm() > radius {
+                projected += 1;
+            }
+            safety::project(&mut b.net, radius);
+            assert_eq!(a.net, b.net, "step {k}");
+            assert!(
+                a.ball >= a.net.norm(),
+                "step {k}: bound {} < {}",
+                a.ball,
+                a.net.norm()
+            );
+        }
+        assert!(projected > 10, "the radius was reached {projected} times");
     }
 }

@@ -7,13 +7,17 @@ use crate::sim::config::{BellmanScaling, NetSpec};
 use crate::sim::isa;
 use crate::sim::lifelong::Memory;
 use crate::sim::network::{Features, Hidden, TwoLayerNet, dot};
+use crate::sim::safety::{self, BALL_MARGIN};
 use crate::sim::svd::SvdNoise;
 use nalgebra::DMatrix;
 use rand::Rng;
 
 #[derive(Clone, Debug)]
 pub struct Critic {
-    pub net: TwoLayerNet,
+    net: TwoLayerNet,
+    /// An upper bound on ‖[V̂, Ŵ]‖_F, kept by every change of the weights (∞: not known yet):
+    /// the ball projection needs the norm only where this reaches the radius.
+    ball: f64,
     pub window: IrlWindow,
     pub memory: Memory,
     pub features: Features,
@@ -78,6 +82,7 @@ impl Critic {
             grad_phi: vec![0.0; n_in],
             grad_phi_zero: vec![0.0; n_in],
             net,
+            ball: f64::INFINITY,
         }
     }
 
@@ -102,6 +107,20 @@ impl Critic {
         };
         self.memory
             .set_strength(memory_strength.0, memory_strength.1);
+    }
+
+    /// The network V̂ = Ŵᵀσ(V̂ᵀφ).
+    pub fn net(&self) -> &TwoLayerNet {
+        &self.net
+    }
+
+    /// Project [V̂, Ŵ] onto the ball ‖·‖_F ≤ radius (`safety::project`); nothing to compute
+    /// where the running bound on the norm is inside it.
+    pub fn project(&mut self, radius: f64) {
+        if self.ball <= radius * (1.0 - BALL_MARGIN) {
+            return;
+        }
+        self.ball = safety::project(&mut self.net, radius);
     }
 
     /// V̂(ζ̄).
@@ -250,6 +269,19 @@ impl Critic {
             .as_mut_slice()
             .iter_mut()
             .zip(self.kappa_bar.as_slice());
+        // The running norm bound: ‖θ + Δθ‖ ≤ ‖θ‖ + ‖Δθ‖ with ‖Δθ‖ bounded term by term, times
+        // (1 + 10⁻¹²) for the rounding of the update and of this bound itself.
+        let (o_max, b_norm) = self
+            .memory
+            .pull
+            .as_ref()
+            .map_or((0.0, 0.0), |p| (p.o_max, p.b_norm));
+        let change = dt
+            * (gw.abs() * ds2.sqrt()
+                + gv.abs() * kb2.sqrt()
+                + 2.0 * (cw.abs().max(cv.abs()) + o_max) * self.ball
+                + 2.0 * b_norm);
+        self.ball = (self.ball + change) * (1.0 + 1e-12);
         match self.memory.pull.as_ref() {
             None => {
                 for (w, ds) in w {
@@ -463,5 +495,65 @@ mod tests {
         }
         let (first, last) = (early / 100.0, late / 2100.0);
         assert!(last < 0.5 * first, "mean |ε̂_B| {first} → {last}");
+    }
+
+    /// The running norm bound skips the ball projection's norm only where that changes
+    /// nothing: a critic projected through its bound and one projected exactly every step keep
+    /// the same weights bit for bit (with the lifelong pull on, and a radius the learning
+    /// reaches), and the bound always covers the norm.
+    #[test]
+    fn running_norm_bound_projects_as_the_exact_check() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let f = Features {
+            map: InputMap::Scaled,
+            n_z: 2,
+            n_ctx: 2,
+        };
+        let (steps, dt) = (5, 0.01);
+        let mut a = Critic::new(
+            f,
+            &spec(),
+            steps,
+            dt,
+            0.95,
+            BellmanScaling::PerUnitTime,
+            (1.0, 1.0),
+            &mut rng,
+        );
+        let mut b = a.clone();
+        let (mut rng_a, mut rng_b) = (rng.clone(), rng);
+        let noise = SvdNoise::new(0.06, SvdPath::Diagonal);
+        let z = [0.0; 3];
+        let mut g = [0.0; 2];
+        let radius = a.net.norm() * 1.02;
+        let mut projected = 0;
+        for k in 0..6000 {
+            let t = k as f64 * dt;
+            let zeta = [0.9 * (0.5 * t).sin(), 0.7 * (0.3 * t).cos()];
+            let phi = vec![zeta[0], zeta[1], 0.4, -0.1, 0.5];
+            let h = 50.0 * (zeta[0] * zeta[0] + zeta[1] * zeta[1]);
+            if k == 3000 {
+                a.end_segment(0);
+                b.end_segment(0);
+            }
+            for (c, r) in [(&mut a, &mut rng_a), (&mut b, &mut rng_b)] {
+                c.centred_gradient(&phi, &z, &z, &phi, &z, &z, &mut g, true);
+                c.learn(&phi, h, &noise, dt, r);
+            }
+            a.project(radius);
+            if b.net.norm() > radius {
+                projected += 1;
+            }
+            safety::project(&mut b.net, radius);
+            assert_eq!(a.net, b.net, "step {k}");
+            assert!(
+                a.ball >= a.net.norm(),
+                "step {k}: bound {} < {}",
+                a.ball,
+                a.net.norm()
+            );
+        }
+        assert!(a.memory.pull.is_some());
+        assert!(projected > 10, "the radius was reached {projected} times");
     }
 }

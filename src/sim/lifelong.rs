@@ -45,6 +45,9 @@ pub struct Pull {
     pub b_w: Vec<f64>,
     pub o_v: Vec<f64>,
     pub b_v: Vec<f64>,
+    /// max |o| over both layers and ‖[b_w, b_v]‖ (the critic's bound on a step's change).
+    pub o_max: f64,
+    pub b_norm: f64,
 }
 
 /// A critic's lifelong memory.
@@ -148,6 +151,8 @@ impl Memory {
             b_w: vec![0.0; n_w],
             o_v: vec![0.0; n_v],
             b_v: vec![0.0; n_v],
+            o_max: 0.0,
+            b_norm: 0.0,
         };
         for a in &self.anchors {
             for (i, o) in normalized(&a.omega_w).iter().enumerate() {
@@ -161,6 +166,14 @@ impl Memory {
                 p.b_v[i] += o * a.v[i];
             }
         }
+        p.o_max = p.o_w.iter().chain(&p.o_v).fold(0.0, |m, o| m.max(o.abs()));
+        p.b_norm = p
+            .b_w
+            .iter()
+            .chain(&p.b_v)
+            .map(|b| b * b)
+            .sum::<f64>()
+            .sqrt();
         self.pull = Some(p);
     }
 }

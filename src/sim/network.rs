@@ -181,19 +181,16 @@ impl TwoLayerNet {
         (norm_squared(&self.v) + norm_squared(&self.w)).sqrt()
     }
 
-    /// ‖[V̂, Ŵ]‖_F ≤ radius by a margin that no rounding can close: a pipelined sum of squares
-    /// ([`sum_of_squares`], a different order from [`TwoLayerNet::norm`]'s) at most
-    /// radius²(1 − 10⁻⁹). Each
-    /// sum's relative rounding error is below (count)·2⁻⁵³ ≈ 10⁻¹³ for these nets, so where this
-    /// holds `norm()` ≤ radius too and a projection would do nothing; false says nothing (also
-    /// for non-finite weights).
+    /// An upper bound on ‖[V̂, Ŵ]‖_F that no rounding can undercut: a pipelined sum of squares
+    /// ([`sum_of_squares`], a different order from [`TwoLayerNet::norm`]'s) raised by its worst
+    /// relative rounding error (below (count)·2⁻⁵³ ≈ 10⁻¹³ for these nets; the margin grows with
+    /// the count so it holds for any size). NaN or ∞ for non-finite weights.
     #[inline(always)]
-    pub fn surely_within(&self, radius: f64) -> bool {
+    pub fn norm_bound(&self) -> f64 {
         let (v, w) = (self.v.as_slice(), self.w.as_slice());
         let count = (v.len() + w.len()) as f64;
-        // The margin grows with the count so that the claim holds for any net size.
         let margin = 1e-9_f64.max(count * 1e-15);
-        sum_of_squares(v) + sum_of_squares(w) <= radius * radius * (1.0 - margin)
+        ((sum_of_squares(v) + sum_of_squares(w)) * (1.0 + margin)).sqrt() * (1.0 + 1e-12)
     }
 
     /// Distance ‖θ − θ*‖ between the weights of two nets of the same shape.
@@ -623,24 +620,21 @@ mod tests {
         assert_eq!(n.norm().to_bits(), reference.to_bits());
     }
 
-    /// The fast ball test never says "within" where the exact norm is beyond the radius, and
-    /// says it well inside.
+    /// The bound is never below the exact norm, and close above it; NaN weights give no bound.
     #[test]
-    fn surely_within_agrees_with_the_norm() {
+    fn norm_bound_covers_the_norm() {
         let mut rng = ChaCha8Rng::seed_from_u64(8);
         let n = net(&mut rng);
-        let exact = n.norm();
-        assert!(n.surely_within(exact * 1.001));
-        assert!(!n.surely_within(exact));
-        assert!(!n.surely_within(exact * (1.0 - 1e-12)));
-        assert!(!n.surely_within(0.5 * exact));
+        let (exact, bound) = (n.norm(), n.norm_bound());
+        assert!(
+            bound >= exact && bound < exact * (1.0 + 1e-8),
+            "{bound} vs {exact}"
+        );
         let mut bad = n.clone();
         bad.w[(0, 0)] = f64::NAN;
-        assert!(!bad.surely_within(1e300));
+        assert!(!(bad.norm_bound() <= 1e300));
     }
 
-    /// On a non-diagonal Jacobian the general path keeps the singular vectors and scales the
-    /// singular values by (1 + δ).
     #[test]
     fn general_svd_path_scales_singular_values() {
         let a = DMatrix::from_row_slice(3, 3, &[0.2, 0.05, 0.0, -0.03, 0.1, 0.02, 0.01, 0.0, 0.07]);

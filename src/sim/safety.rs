@@ -32,18 +32,14 @@ impl LearningBounds {
         }
     }
 
-    /// Project an actor's weights onto its ball (nothing when off).
-    pub fn project_actor(&self, net: &mut TwoLayerNet) {
-        if self.enabled {
-            project(net, self.actor_radius);
-        }
+    /// The radius of the actors' weight ball (None when off).
+    pub fn actor_ball(&self) -> Option<f64> {
+        self.enabled.then_some(self.actor_radius)
     }
 
-    /// Project a critic's weights onto its ball (nothing when off).
-    pub fn project_critic(&self, net: &mut TwoLayerNet) {
-        if self.enabled {
-            project(net, self.critic_radius);
-        }
+    /// The radius of the critics' weight ball (None when off).
+    pub fn critic_ball(&self) -> Option<f64> {
+        self.enabled.then_some(self.critic_radius)
     }
 }
 
@@ -66,29 +62,39 @@ pub fn step2_safety_term(
     }
 }
 
-/// Euclidean projection of all weights [V̂, Ŵ] onto the ball ‖·‖_F ≤ radius.
-pub fn project(net: &mut TwoLayerNet, radius: f64) {
+/// A norm this far inside the radius is inside it however it is rounded: the exact norm of
+/// [`project`] could not exceed the radius there, so nothing would be scaled.
+pub const BALL_MARGIN: f64 = 1e-9;
+
+/// Euclidean projection of all weights [V̂, Ŵ] onto the ball ‖·‖_F ≤ radius: scaled by
+/// radius/‖θ‖ where the norm (nalgebra's, exactly) exceeds it. Returns an upper bound on the
+/// norm after, for the caller's running bound (`Critic::project`, `Actor::project`); NaN for
+/// non-finite weights.
+pub fn project(net: &mut TwoLayerNet, radius: f64) -> f64 {
     isa::dispatch!(project_avx2(net, radius), project_body(net, radius))
 }
 
 /// [`project`] for AVX2 + FMA (`isa`).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn project_avx2(net: &mut TwoLayerNet, radius: f64) {
+fn project_avx2(net: &mut TwoLayerNet, radius: f64) -> f64 {
     project_body(net, radius)
 }
 
 #[inline(always)]
-fn project_body(net: &mut TwoLayerNet, radius: f64) {
-    if net.surely_within(radius) {
-        return;
+fn project_body(net: &mut TwoLayerNet, radius: f64) -> f64 {
+    let bound = net.norm_bound();
+    if bound <= radius * (1.0 - BALL_MARGIN) {
+        return bound;
     }
     let n = net.norm();
     if n > radius {
         let s = radius / n;
         net.v.scale_mut(s);
         net.w.scale_mut(s);
+        return radius * (1.0 + BALL_MARGIN);
     }
+    n * (1.0 + BALL_MARGIN)
 }
 
 /// The step-1 barrier of the selected kind at one instant: the error ξ it is taken of, ξ's
@@ -260,7 +266,15 @@ mod tests {
             v: nalgebra::DMatrix::from_element(3, 4, 1.0),
             w: nalgebra::DMatrix::from_element(4, 2, 1.0),
         };
-        on.project_actor(&mut net);
+        assert_eq!(on.actor_ball(), Some(2.0));
+        assert_eq!(off.actor_ball(), None);
+        let bound = project(&mut net, 2.0);
         assert!((net.norm() - 2.0).abs() < 1e-12);
+        assert!(bound >= net.norm() && bound < 2.0 + 1e-8);
+        // Inside: untouched, and the bound covers the norm.
+        let before = net.clone();
+        let bound = project(&mut net, 5.0);
+        assert_eq!(net, before);
+        assert!(bound >= net.norm() && bound < net.norm() * (1.0 + 1e-8));
     }
 }

@@ -366,12 +366,16 @@ impl Proposed {
                     .learn(&self.s1.phi, ue1.as_slice(), &self.noise, inp.dt, rng);
                 self.actor2
                     .learn(&self.s2.phi, ue2.as_slice(), &self.noise, inp.dt, rng);
-                self.bounds.project_actor(&mut self.actor1.net);
-                self.bounds.project_actor(&mut self.actor2.net);
+                if let Some(radius) = self.bounds.actor_ball() {
+                    self.actor1.project(radius);
+                    self.actor2.project(radius);
+                }
             }
         }
-        self.bounds.project_critic(&mut self.critic1.net);
-        self.bounds.project_critic(&mut self.critic2.net);
+        if let Some(radius) = self.bounds.critic_ball() {
+            self.critic1.project(radius);
+            self.critic2.project(radius);
+        }
 
         Command {
             step1: st1,
@@ -390,17 +394,17 @@ impl Proposed {
 
     pub fn weight_norms(&self) -> [f64; 4] {
         [
-            self.critic1.net.norm(),
-            self.actor1.net.norm(),
-            self.critic2.net.norm(),
-            self.actor2.net.norm(),
+            self.critic1.net().norm(),
+            self.actor1.net().norm(),
+            self.critic2.net().norm(),
+            self.actor2.net().norm(),
         ]
     }
 
     pub fn is_finite(&self) -> bool {
-        self.critic1.net.is_finite()
-            && self.actor1.net.is_finite()
-            && self.critic2.net.is_finite()
-            && self.actor2.net.is_finite()
+        self.critic1.net().is_finite()
+            && self.actor1.net().is_finite()
+            && self.critic2.net().is_finite()
+            && self.actor2.net().is_finite()
     }
 }
