@@ -20,10 +20,23 @@ const LN2_HI: f64 = 6.931_471_803_691_238e-1;
 const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
 const LIMIT: f64 = 708.0;
 
-/// e^x (portable; see the module note), for |x| ≤ 708; clamped beyond, NaN for NaN.
+/// x = k ln 2 + r, |r| ≤ ½ ln 2 (Cody-Waite), and the terms of e^r's Taylor series to r¹³ that
+/// [`exp`] and [`expm1_nonnegative`] share, for x already in [−708, 708]: e^r = ((1 + r) +
+/// `r2_p2`) + `r4_q4` + `r8_q8`.
+struct Reduced {
+    /// x/ln 2 + 1.5·2⁵²: k in its low mantissa bits.
+    t: f64,
+    r: f64,
+    /// r² (1/2! + r/3!).
+    r2_p2: f64,
+    /// r⁴ (1/4! + … + r³/7!).
+    r4_q4: f64,
+    /// r⁸ (1/8! + … + r⁵/13!).
+    r8_q8: f64,
+}
+
 #[inline(always)]
-pub fn exp(x: f64) -> f64 {
-    let x = x.clamp(-LIMIT, LIMIT);
+fn reduce(x: f64) -> Reduced {
     let t = x * std::f64::consts::LOG2_E + SHIFT;
     let k = t - SHIFT;
     let r = (x - k * LN2_HI) - k * LN2_LO;
@@ -31,20 +44,36 @@ pub fn exp(x: f64) -> f64 {
     let r4 = r2 * r2;
     let r8 = r4 * r4;
     // Taylor coefficients 1/n!, paired (c_n + c_{n+1} r).
-    let p0 = 1.0 + r;
     let p2 = 1.0 / 2.0 + r * (1.0 / 6.0);
     let p4 = 1.0 / 24.0 + r * (1.0 / 120.0);
     let p6 = 1.0 / 720.0 + r * (1.0 / 5_040.0);
     let p8 = 1.0 / 40_320.0 + r * (1.0 / 362_880.0);
     let p10 = 1.0 / 3_628_800.0 + r * (1.0 / 39_916_800.0);
     let p12 = 1.0 / 479_001_600.0 + r * (1.0 / 6_227_020_800.0);
-    let q0 = p0 + r2 * p2;
     let q4 = p4 + r2 * p6;
     let q8 = p8 + r2 * p10;
-    let e = (q0 + r4 * q4) + r8 * (q8 + r4 * p12);
-    // The low 12 bits of t's representation hold k (mod 2¹²): k + 1023 in the exponent field.
-    let scale = f64::from_bits(t.to_bits().wrapping_add(1023) << 52);
-    e * scale
+    Reduced {
+        t,
+        r,
+        r2_p2: r2 * p2,
+        r4_q4: r4 * q4,
+        r8_q8: r8 * (q8 + r4 * p12),
+    }
+}
+
+/// 2^k from the low 12 bits of t's representation (k mod 2¹²): k + 1023 in the exponent field.
+#[inline(always)]
+fn two_to_k(t: f64) -> f64 {
+    f64::from_bits(t.to_bits().wrapping_add(1023) << 52)
+}
+
+/// e^x (portable; see the module note), for |x| ≤ 708; clamped beyond, NaN for NaN.
+#[inline(always)]
+pub fn exp(x: f64) -> f64 {
+    let x = x.clamp(-LIMIT, LIMIT);
+    let e = reduce(x);
+    let q0 = (1.0 + e.r) + e.r2_p2;
+    ((q0 + e.r4_q4) + e.r8_q8) * two_to_k(e.t)
 }
 
 /// e^x − 1 for 0 ≤ x ≤ 708 (portable, accurate near 0): 2^k (e^r − 1) + (2^k − 1) with the
@@ -53,22 +82,9 @@ pub fn exp(x: f64) -> f64 {
 #[inline(always)]
 fn expm1_nonnegative(x: f64) -> f64 {
     let x = if x > LIMIT { LIMIT } else { x };
-    let t = x * std::f64::consts::LOG2_E + SHIFT;
-    let k = t - SHIFT;
-    let r = (x - k * LN2_HI) - k * LN2_LO;
-    let r2 = r * r;
-    let r4 = r2 * r2;
-    let r8 = r4 * r4;
-    let p2 = 1.0 / 2.0 + r * (1.0 / 6.0);
-    let p4 = 1.0 / 24.0 + r * (1.0 / 120.0);
-    let p6 = 1.0 / 720.0 + r * (1.0 / 5_040.0);
-    let p8 = 1.0 / 40_320.0 + r * (1.0 / 362_880.0);
-    let p10 = 1.0 / 3_628_800.0 + r * (1.0 / 39_916_800.0);
-    let p12 = 1.0 / 479_001_600.0 + r * (1.0 / 6_227_020_800.0);
-    let q4 = p4 + r2 * p6;
-    let q8 = p8 + r2 * p10;
-    let em1_r = ((r + r2 * p2) + r4 * q4) + r8 * (q8 + r4 * p12);
-    let scale = f64::from_bits(t.to_bits().wrapping_add(1023) << 52);
+    let e = reduce(x);
+    let em1_r = ((e.r + e.r2_p2) + e.r4_q4) + e.r8_q8;
+    let scale = two_to_k(e.t);
     scale * em1_r + (scale - 1.0)
 }
 

@@ -632,7 +632,7 @@ mod tests {
         );
         let mut bad = n.clone();
         bad.w[(0, 0)] = f64::NAN;
-        assert!(!(bad.norm_bound() <= 1e300));
+        assert!(bad.norm_bound().is_nan());
     }
 
     #[test]
