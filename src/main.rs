@@ -517,6 +517,9 @@ fn main() -> ExitCode {
         },
     };
     quiet_graphics_drivers(&cli);
+    if let Err(e) = safe_lirl::sim::isa::requested() {
+        return fail(&Failure::BadInput(e));
+    }
     let result = match cli.command {
         Some(Command::Lessons) => {
             print!("{}", safe_lirl::lesson::listing());

@@ -214,6 +214,21 @@ fn bad_input_is_refused_with_field_and_value() {
     refused(&["run", "--controller", "magic"], &["magic", "proposed"]);
     let f = scenario_file(&d, |t| t.replace("[plant]", "[plant]\ncolour = \"red\""));
     refused(&["run", "--scenario", &f], &["colour"]);
+    // An instruction set the environment names but cannot have: refused before any run.
+    let out = bin()
+        .env("SAFE_LIRL_ISA", "sse9")
+        .args(["run", "--quiet", "--out"])
+        .arg(d.join("isa"))
+        .output()
+        .expect("run the binary");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("SAFE_LIRL_ISA") && err.contains("sse9"),
+        "{err}"
+    );
+    assert!(!d.join("isa").exists(), "nothing written");
 }
 
 /// `render` writes the frames and the seven figures (lavapipe, no display).

@@ -3,8 +3,9 @@
 //! loops compiled for them, chosen once per process. Both builds do the same IEEE operations in
 //! the same order (Rust never fuses a multiply and an add by itself and reorders no sum), so a
 //! run's trace and digest are the same bit for bit on either; only the register width differs.
-//! `SAFE_LIRL_ISA=portable` in the environment keeps the portable build (tests/isa.rs compares
-//! the two). Other targets (wasm, aarch64) run the portable build.
+//! `SAFE_LIRL_ISA=portable` in the environment keeps the portable build (`avx2` asks for the
+//! wide one, `auto` or unset takes the widest; `tests/sweep.rs` compares the two). Other
+//! targets (wasm, aarch64) run the portable build.
 
 use std::sync::OnceLock;
 
@@ -18,17 +19,10 @@ pub enum InstructionSet {
 }
 
 impl InstructionSet {
-    /// The widest build this CPU runs, unless `SAFE_LIRL_ISA=portable`.
+    /// The build `SAFE_LIRL_ISA` asks for, else the widest this CPU runs (an unusable request
+    /// falls back to the widest; [`requested`] is the check that refuses it).
     pub fn detect() -> InstructionSet {
-        if std::env::var_os("SAFE_LIRL_ISA").is_some_and(|v| v == "portable") {
-            return InstructionSet::Portable;
-        }
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-        {
-            return InstructionSet::Avx2;
-        }
-        InstructionSet::Portable
+        requested().ok().flatten().unwrap_or_else(widest)
     }
 
     /// Its name in reports.
@@ -37,6 +31,35 @@ impl InstructionSet {
             InstructionSet::Portable => "portable",
             InstructionSet::Avx2 => "avx2",
         }
+    }
+}
+
+/// The widest build this CPU runs.
+fn widest() -> InstructionSet {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        return InstructionSet::Avx2;
+    }
+    InstructionSet::Portable
+}
+
+/// The build `SAFE_LIRL_ISA` asks for: None for unset, empty or `auto`; an error line naming
+/// the variable and its value where it is another word or `avx2` on a CPU without it.
+pub fn requested() -> Result<Option<InstructionSet>, String> {
+    let Some(value) = std::env::var_os("SAFE_LIRL_ISA") else {
+        return Ok(None);
+    };
+    match value.to_str() {
+        Some("" | "auto") => Ok(None),
+        Some("portable") => Ok(Some(InstructionSet::Portable)),
+        Some("avx2") if widest() == InstructionSet::Avx2 => Ok(Some(InstructionSet::Avx2)),
+        Some("avx2") => Err(
+            "SAFE_LIRL_ISA `avx2`: this CPU has no AVX2 and FMA (use `portable` or `auto`)".into(),
+        ),
+        _ => Err(format!(
+            "SAFE_LIRL_ISA `{}`: one of portable, avx2, auto",
+            value.to_string_lossy()
+        )),
     }
 }
 
