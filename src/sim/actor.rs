@@ -5,7 +5,7 @@
 use crate::sim::config::NetSpec;
 use crate::sim::isa;
 use crate::sim::network::{Hidden, TwoLayerNet};
-use crate::sim::safety::{self, BALL_MARGIN};
+use crate::sim::safety;
 use crate::sim::svd::SvdNoise;
 use rand::Rng;
 
@@ -42,13 +42,10 @@ impl Actor {
         &self.net
     }
 
-    /// Project [V̂a, Ŵa] onto the ball ‖·‖_F ≤ radius (`safety::project`); nothing to
-    /// compute where the running bound on the norm is inside it.
+    /// Project [V̂a, Ŵa] onto the ball ‖·‖_F ≤ radius, through the running bound on the norm
+    /// (`safety::project_bounded`).
     pub fn project(&mut self, radius: f64) {
-        if self.ball <= radius * (1.0 - BALL_MARGIN) {
-            return;
-        }
-        self.ball = safety::project(&mut self.net, radius);
+        safety::project_bounded(&mut self.net, &mut self.ball, radius);
     }
 
     /// Live retune: new rates and leaks, the weights kept.

@@ -7,7 +7,7 @@ use crate::sim::config::{BellmanScaling, NetSpec};
 use crate::sim::isa;
 use crate::sim::lifelong::Memory;
 use crate::sim::network::{Features, Hidden, TwoLayerNet, dot};
-use crate::sim::safety::{self, BALL_MARGIN};
+use crate::sim::safety;
 use crate::sim::svd::SvdNoise;
 use nalgebra::DMatrix;
 use rand::Rng;
@@ -114,13 +114,10 @@ impl Critic {
         &self.net
     }
 
-    /// Project [V̂, Ŵ] onto the ball ‖·‖_F ≤ radius (`safety::project`); nothing to compute
-    /// where the running bound on the norm is inside it.
+    /// Project [V̂, Ŵ] onto the ball ‖·‖_F ≤ radius, through the running bound on the norm
+    /// (`safety::project_bounded`).
     pub fn project(&mut self, radius: f64) {
-        if self.ball <= radius * (1.0 - BALL_MARGIN) {
-            return;
-        }
-        self.ball = safety::project(&mut self.net, radius);
+        safety::project_bounded(&mut self.net, &mut self.ball, radius);
     }
 
     /// V̂(ζ̄).

@@ -64,7 +64,7 @@ pub fn step2_safety_term(
 
 /// A norm this far inside the radius is inside it however it is rounded: the exact norm of
 /// [`project`] could not exceed the radius there, so nothing would be scaled.
-pub const BALL_MARGIN: f64 = 1e-9;
+const BALL_MARGIN: f64 = 1e-9;
 
 /// Euclidean projection of all weights [V̂, Ŵ] onto the ball ‖·‖_F ≤ radius: scaled by
 /// radius/‖θ‖ where the norm (nalgebra's, exactly) exceeds it. Returns an upper bound on the
@@ -72,6 +72,16 @@ pub const BALL_MARGIN: f64 = 1e-9;
 /// non-finite weights.
 pub fn project(net: &mut TwoLayerNet, radius: f64) -> f64 {
     isa::dispatch!(project_avx2(net, radius), project_body(net, radius))
+}
+
+/// [`project`] for a net that keeps a running upper bound `ball` on its norm (`Critic`,
+/// `Actor`): nothing to compute where the bound is inside the radius; else the projection, and
+/// `ball` becomes the bound it returns.
+pub fn project_bounded(net: &mut TwoLayerNet, ball: &mut f64, radius: f64) {
+    if *ball <= radius * (1.0 - BALL_MARGIN) {
+        return;
+    }
+    *ball = project(net, radius);
 }
 
 /// [`project`] for AVX2 + FMA (`isa`).
