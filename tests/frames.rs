@@ -7,29 +7,17 @@
 //! frames`.
 
 mod common;
+#[path = "common/gpu.rs"]
+mod gpu;
+use gpu::gpu;
 
 use glam::Vec2;
 use safe_lirl::headless::FrameSource;
 use safe_lirl::render::overlay::{self, FrameGeometry, GhostHud, Hud, HudLevel};
-use safe_lirl::render::{
-    Camera, FrameRenderer, GpuContext, MARGIN_SAFE, Scene, Style, TaskMark, decode_png,
-};
+use safe_lirl::render::{Camera, FrameRenderer, MARGIN_SAFE, Scene, Style, TaskMark, decode_png};
 use safe_lirl::scenario::{ControllerKind, Scenario};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::{LazyLock, Mutex, MutexGuard};
-
-static GPU: LazyLock<Result<GpuContext, String>> =
-    LazyLock::new(|| GpuContext::new_headless().map_err(|e| e.to_string()));
-static LOCK: Mutex<()> = Mutex::new(());
-
-fn gpu() -> (MutexGuard<'static, ()>, &'static GpuContext) {
-    let guard = LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    match &*GPU {
-        Ok(g) => (guard, g),
-        Err(e) => panic!("{e}"),
-    }
-}
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_safe-lirl"))

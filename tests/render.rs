@@ -23,9 +23,11 @@
 //! `time safe-lirl render --out DIR --size 1280x720 --fps 30 --quiet` (1500 frames).
 
 mod common;
+#[path = "common/gpu.rs"]
+mod gpu;
+use gpu::gpu;
 
 use std::path::{Path, PathBuf};
-use std::sync::{LazyLock, Mutex, MutexGuard};
 use std::time::Instant;
 
 use glam::Vec2;
@@ -36,20 +38,6 @@ use safe_lirl::render::{
     tessellate,
 };
 use safe_lirl::sim::trace::{Sample, Trace};
-
-/// One GPU context for the whole test process.
-static GPU: LazyLock<Result<GpuContext, String>> =
-    LazyLock::new(|| GpuContext::new_headless().map_err(|e| e.to_string()));
-/// Tests share the device; serialise them so timings and readbacks do not interleave.
-static LOCK: Mutex<()> = Mutex::new(());
-
-fn gpu() -> (MutexGuard<'static, ()>, &'static GpuContext) {
-    let guard = LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    match &*GPU {
-        Ok(g) => (guard, g),
-        Err(e) => panic!("{e}"),
-    }
-}
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
