@@ -100,17 +100,6 @@ fn grid_scene(camera: Camera) -> Scene {
     scene
 }
 
-fn check_golden(name: &str, w: u32, h: u32, rgba: &[u8]) {
-    let Some(image) = image::RgbaImage::from_raw(w, h, rgba.to_vec()) else {
-        panic!("{name}: {} bytes are not a {w}x{h} RGBA image", rgba.len());
-    };
-    if let Err(e) =
-        egui_kittest::try_image_snapshot_options(&image, name, &common::snapshot_options(name))
-    {
-        panic!("{name}: {e}");
-    }
-}
-
 fn px(rgba: &[u8], w: u32, x: u32, y: u32) -> [u8; 4] {
     let i = ((y * w + x) * 4) as usize;
     [rgba[i], rgba[i + 1], rgba[i + 2], rgba[i + 3]]
@@ -132,7 +121,7 @@ fn full_hud_golden_and_its_geometry_in_pixels() {
     let rgba = fr
         .render(gpu, &scene, Some(&hud), HudLevel::Full)
         .expect("render");
-    check_golden("hud-full", W, H, &rgba);
+    common::check_golden("hud-full", W, H, &rgba);
     let none = fr
         .render(gpu, &scene, Some(&hud), HudLevel::None)
         .expect("render");

@@ -266,18 +266,6 @@ fn write(path: &Path, bytes: &[u8]) {
     std::fs::write(path, bytes).unwrap_or_else(|e| panic!("write {}: {e}", path.display()));
 }
 
-/// Compare `rgba` (w×h) with `tests/golden/<name>.png` at its thresholds.
-fn check_golden(name: &str, w: u32, h: u32, rgba: &[u8]) {
-    let Some(image) = image::RgbaImage::from_raw(w, h, rgba.to_vec()) else {
-        panic!("{name}: {} bytes are not a {w}x{h} RGBA image", rgba.len());
-    };
-    if let Err(e) =
-        egui_kittest::try_image_snapshot_options(&image, name, &common::snapshot_options(name))
-    {
-        panic!("{name}: {e}");
-    }
-}
-
 // ---------------------------------------------------------------------------------------------
 // Tests.
 
@@ -295,8 +283,39 @@ fn golden_frames() {
         ("frame-violation-follow", scene_violation(aspect)),
     ] {
         let rgba = fr.render(gpu, &scene).expect("render");
-        check_golden(name, FW, FH, &rgba);
+        common::check_golden(name, FW, FH, &rgba);
     }
+}
+
+/// The tolerance that lets lavapipe's CPU code paths through still sees a change a person would:
+/// the frame moved by one pixel, and one 6×6 patch of it three levels brighter.
+#[test]
+fn the_image_tolerance_still_sees_a_one_pixel_shift_and_a_faint_patch() {
+    let (_g, gpu) = gpu();
+    let mut fr = FrameRenderer::new(gpu, FW, FH).expect("frame renderer");
+    let rgba = fr
+        .render(gpu, &scene_safe(FW as f32 / FH as f32))
+        .expect("render");
+    let image = image::RgbaImage::from_raw(FW, FH, rgba).expect("an RGBA frame");
+    let within = |img: &image::RgbaImage| {
+        let (failing, allowed) =
+            common::failing_and_allowed("frame-safe", img).expect("the reference");
+        usize::try_from(failing).is_ok_and(|f| f <= allowed)
+    };
+    assert!(within(&image), "the frame as rendered is within tolerance");
+    let shifted =
+        image::RgbaImage::from_fn(FW, FH, |x, y| *image.get_pixel(x.saturating_sub(1), y));
+    assert!(!within(&shifted), "a one-pixel shift passed");
+    let mut patch = image.clone();
+    for y in 100..106 {
+        for x in 150..156 {
+            let p = patch.get_pixel_mut(x, y);
+            for c in 0..3 {
+                p.0[c] = p.0[c].saturating_add(3);
+            }
+        }
+    }
+    assert!(!within(&patch), "a patch three levels brighter passed");
 }
 
 #[test]
@@ -309,7 +328,7 @@ fn golden_figures() {
         let rgba = fr
             .render_rgba(gpu, fig, &[&a, &b], 480, 320)
             .expect("figure");
-        check_golden(fig.stem(), 480, 320, &rgba);
+        common::check_golden(fig.stem(), 480, 320, &rgba);
     }
 }
 
@@ -711,7 +730,7 @@ fn constraint_frames_no_barrier_lagging_and_proposed_inside() {
         apart > r_px + 5.0,
         "no-barrier: the robot {apart:.1} px from the reference point, outside the {r_px:.1} px disk"
     );
-    check_golden("frame-no-barrier-lag-t5", w, h, &rgba);
+    common::check_golden("frame-no-barrier-lag-t5", w, h, &rgba);
     let sim = scenario_run("paper-literal", ControllerKind::Proposed);
     let (rgba, layout, s) = run_frame(&mut fr, gpu, &sim, 5.0, 3.0);
     let rho = s.z1_norm / s.kappa1;
@@ -722,7 +741,7 @@ fn constraint_frames_no_barrier_lagging_and_proposed_inside() {
         apart < r_px,
         "proposed: the robot {apart:.1} px from the reference point, inside the {r_px:.1} px disk"
     );
-    check_golden("frame-proposed-inside-t5", w, h, &rgba);
+    common::check_golden("frame-proposed-inside-t5", w, h, &rgba);
     let sim = paper_run(ControllerKind::Proposed);
     let (rgba, layout, s) = run_frame(&mut fr, gpu, &sim, 16.0, 6.0);
     assert!(
@@ -731,7 +750,7 @@ fn constraint_frames_no_barrier_lagging_and_proposed_inside() {
     );
     assert!(layout.magnifier.is_some(), "the magnifier is shown");
     check_constraint_geometry("proposed t=16 (magnifier)", &rgba, &layout, &s);
-    check_golden("frame-proposed-magnifier-t16", w, h, &rgba);
+    common::check_golden("frame-proposed-magnifier-t16", w, h, &rgba);
 }
 
 #[test]

@@ -220,10 +220,9 @@ fn whole_ui_snapshot_at_t12_seed1() {
     h.run();
     draw_scene(&mut h, &rs, &mut view);
     h.run();
-    h.snapshot_options(
-        "ui-paper-t12-seed1",
-        &common::snapshot_options("ui-paper-t12-seed1"),
-    );
+    let image = h.render().expect("the UI renders on the software adapter");
+    let (w, ht) = image.dimensions();
+    common::check_golden("ui-paper-t12-seed1", w, ht, image.as_raw());
 }
 
 #[test]
