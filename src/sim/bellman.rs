@@ -1,6 +1,7 @@
 //! The IRL window (eq. 10-11): a ring buffer of the last T/dt + 1 samples of φ(ζ̄) and the
 //! instantaneous cost h, the discounted integral reward p (eq. 14, 25) by the trapezoid rule.
 
+use crate::sim::activation;
 use crate::sim::network::dot;
 
 /// Ring buffer over [t − T, t].
@@ -26,7 +27,7 @@ impl IrlWindow {
         let weights = (0..capacity)
             .map(|i| {
                 let end = i == 0 || i == steps;
-                (-gamma * i as f64 * dt).exp() * dt * if end { 0.5 } else { 1.0 }
+                activation::exp(-gamma * i as f64 * dt) * dt * if end { 0.5 } else { 1.0 }
             })
             .collect();
         IrlWindow {
@@ -37,13 +38,13 @@ impl IrlWindow {
             head: 0,
             len: 0,
             weights,
-            discount: (-gamma * steps as f64 * dt).exp(),
+            discount: activation::exp(-gamma * steps as f64 * dt),
         }
     }
 
     /// The window has `steps` = T/dt steps and discount e^(−γT) (a retune keeps its samples).
     pub fn has_shape(&self, steps: usize, dt: f64, gamma: f64) -> bool {
-        self.capacity == steps + 1 && self.discount == (-gamma * steps as f64 * dt).exp()
+        self.capacity == steps + 1 && self.discount == activation::exp(-gamma * steps as f64 * dt)
     }
 
     /// Append the sample at t (dropping the one older than t − T).

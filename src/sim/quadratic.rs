@@ -6,6 +6,7 @@
 //! and lifelong learning as the regularised solve (N_B + λN_A) w = Φ_Bᵀy_B + λN_A w_A, where the
 //! normal matrix N = ΦᵀΦ of a task is its Fisher information (EWC for least squares).
 
+use crate::sim::activation;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
@@ -163,7 +164,7 @@ impl NormalEquations {
 
 /// Trapezoid of e^(−γ(τ−t+T)) h(τ) over equally spaced samples h[0..=W] (step dt), h[0] at t−T.
 pub fn discounted_trapezoid(h: impl Iterator<Item = f64>, dt: f64, gamma: f64) -> f64 {
-    let decay = (-gamma * dt).exp();
+    let decay = activation::exp(-gamma * dt);
     let mut weight = 1.0;
     let mut prev: Option<f64> = None;
     let mut sum = 0.0;

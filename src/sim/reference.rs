@@ -64,7 +64,7 @@ impl RefPose {
             // At rest the heading is that of the acceleration; no turning rate.
             return RefPose {
                 jet,
-                psi: ddy.atan2(ddx),
+                psi: libm::atan2(ddy, ddx),
                 v,
                 omega: 0.0,
                 dv: (ddx * ddx + ddy * ddy).sqrt(),
@@ -76,7 +76,7 @@ impl RefPose {
         let domega = (dx * dddy - dy * dddx) / v2 - 2.0 * omega * dv / v;
         RefPose {
             jet,
-            psi: dy.atan2(dx),
+            psi: libm::atan2(dy, dx),
             v,
             omega,
             dv,

@@ -3,6 +3,7 @@
 //! reference pose at t = 0, heading error included. A safety claim is only as good as the
 //! set of starts it holds from.
 
+use crate::sim::activation;
 use crate::sim::barrier::TubeGenerator;
 use crate::sim::config::Scenario;
 use crate::sim::reference::TaskSchedule;
@@ -25,7 +26,7 @@ pub fn random_admissible_pose(scenario: &Scenario, fraction: f64, rng: &mut impl
     };
     // ψ = ψ_r − e3; [x, y] = p_r − Rot(ψ) [e1, e2].
     let psi = r.psi - e[2];
-    let (s, c) = psi.sin_cos();
+    let (s, c) = activation::sin_cos(psi);
     [
         r.jet.p.x - (c * e[0] - s * e[1]),
         r.jet.p.y - (s * e[0] + c * e[1]),

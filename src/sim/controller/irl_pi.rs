@@ -8,6 +8,7 @@
 //! τ_fb = −R2⁻¹ĝᵀ(P2ζ̄)_ζ2.
 
 use super::{AlphaRate, Command, NominalLaw, StepInput};
+use crate::sim::activation;
 use crate::sim::barrier;
 use crate::sim::config::{BarrierKind, ErrorModel, Scenario, Step2Safety};
 use crate::sim::lqr;
@@ -324,7 +325,7 @@ impl IrlPi {
             );
             let (start, end) = (&self.buf1[0].0, &self.buf1[w].0);
             self.data1
-                .add_window(start, end, (-self.gamma[0] * t).exp(), y1);
+                .add_window(start, end, activation::exp(-self.gamma[0] * t), y1);
             if self.learn_step2 {
                 let y2 = crate::sim::quadratic::discounted_trapezoid(
                     self.buf2.iter().map(|s| s.1),
@@ -333,7 +334,7 @@ impl IrlPi {
                 );
                 let (start, end) = (&self.buf2[0].0, &self.buf2[w].0);
                 self.data2
-                    .add_window(start, end, (-self.gamma[1] * t).exp(), y2);
+                    .add_window(start, end, activation::exp(-self.gamma[1] * t), y2);
             }
         }
     }

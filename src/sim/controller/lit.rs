@@ -4,6 +4,7 @@
 //! no lifelong learning.
 
 use super::{AlphaRate, Command, NominalLaw, StepInput};
+use crate::sim::activation;
 use crate::sim::config::{ErrorModel, RbfGrid, Scenario};
 use nalgebra::{DMatrix, Vector2};
 use rand::{Rng, RngExt};
@@ -44,7 +45,7 @@ impl Rbf {
                 .enumerate()
                 .map(|(d, x)| (x - self.centres[(k, d)]).powi(2))
                 .sum();
-            self.s[k] = (-d2 / w2).exp();
+            self.s[k] = activation::exp(-d2 / w2);
         }
     }
 }

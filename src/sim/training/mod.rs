@@ -11,6 +11,7 @@ pub use config::Training;
 pub use evaluation::*;
 
 use crate::sim::Simulation;
+use crate::sim::activation;
 use crate::sim::config::{ControllerKind, Scenario, ScenarioError};
 use crate::sim::controller::Controller;
 use crate::sim::controller::irl_pi::{self, IrlPi, Policy};
@@ -211,7 +212,10 @@ pub fn train(
                 let es = episode_scenario(
                     s,
                     task,
-                    [rho * theta.cos(), rho * theta.sin(), dpsi],
+                    {
+                        let (s, c) = activation::sin_cos(theta);
+                        [rho * c, rho * s, dpsi]
+                    },
                     t.episode_length,
                     seed,
                 );
