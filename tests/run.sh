@@ -1,10 +1,16 @@
 #!/usr/bin/env bash
 # Every test of safe-lirl. Installs what the tests need when it is missing (Mesa's software
 # Vulkan driver for the headless renderer and the UI tests, Chromium and the npm packages of the
-# browser test, the wasm target and wasm-bindgen-cli), then runs formatting, lints (native and
-# wasm), the test suite in release mode (the claims tests simulate whole 50 s runs), builds the
-# browser version into dist/ and tests it in headless Chromium.
-set -euo pipefail
+# browser test, the wasm target and wasm-bindgen-cli), then runs the module-boundary checks,
+# formatting, lints (native and wasm), the test suite in release mode (the claims tests simulate
+# whole 50 s runs), builds the browser version into dist/ and tests it in headless Chromium.
+#
+# Every stage runs whatever failed before it (cargo's --no-fail-fast too), so one failing suite
+# hides nothing. The closing line counts every check: each Rust test, each browser check, and
+# each stage that is one check (boundaries, fmt, the two clippy runs, the browser build), or a
+# test binary that died without its summary. A failing image test leaves its actual image
+# (`.new.png`) and a diff (`.diff.png`) beside the reference; their paths are listed at the end.
+set -uo pipefail
 cd "$(dirname "$0")/.."
 
 need_apt=()
@@ -14,44 +20,94 @@ command -v chromium >/dev/null || need_apt+=(chromium)
 if [ ${#need_apt[@]} -gt 0 ]; then
   echo "installing: ${need_apt[*]}"
   SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need_apt[@]}"
+  $SUDO apt-get update -qq || exit 1
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need_apt[@]}" || exit 1
 fi
-
 if ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
-  rustup target add wasm32-unknown-unknown
+  rustup target add wasm32-unknown-unknown || exit 1
 fi
+export WGPU_BACKEND="${WGPU_BACKEND:-vulkan}"
+
+passed=0
+failed=0
+failures=()
+# One stage that is one check: its name, then the command.
+stage() {
+  local name="$1"; shift
+  if "$@"; then
+    passed=$((passed + 1))
+  else
+    failed=$((failed + 1)); failures+=("$name")
+  fi
+}
+
+# Leftovers of an earlier failing run would be reported as this run's.
+rm -f tests/golden/*.new.png tests/golden/*.diff.png tests/snapshots/*.new.png \
+  tests/snapshots/*.diff.png tests/golden/digests.new.tsv
 
 # One-way modules (assets/docs/ARCHITECTURE.md): the simulation core names no other module of
 # the crate and no GPU/UI crate; the window runner does not call into the browser entry point.
-if grep -rnoE 'crate::[A-Za-z_]+' src/sim | grep -vE ':crate::sim$' \
-  || grep -rnE 'crate::\{|safe_lirl::' src/sim \
-  || grep -rnwE 'wgpu|egui|egui_plot|egui_wgpu|winit|glam' src/sim; then
-  echo "src/sim must import nothing outside sim (see assets/docs/ARCHITECTURE.md)"; exit 1
-fi
-# The runner (src/app.rs) is written against the `Host` trait; the hosts are src/native.rs and
-# src/web.rs, and the runner names neither.
-if grep -n web src/app.rs; then
-  echo "src/app.rs must not name web (the browser host is src/web.rs)"; exit 1
-fi
-export WGPU_BACKEND="${WGPU_BACKEND:-vulkan}"
-cargo fmt --check
-cargo clippy --release --all-targets --locked -- -D warnings
-cargo clippy --release --lib --locked --target wasm32-unknown-unknown -- -D warnings
+boundaries() {
+  if grep -rnoE 'crate::[A-Za-z_]+' src/sim | grep -vE ':crate::sim$' \
+    || grep -rnE 'crate::\{|safe_lirl::' src/sim \
+    || grep -rnwE 'wgpu|egui|egui_plot|egui_wgpu|winit|glam' src/sim; then
+    echo "src/sim must import nothing outside sim (see assets/docs/ARCHITECTURE.md)"; return 1
+  fi
+  # The runner (src/app.rs) is written against the `Host` trait; the hosts are src/native.rs
+  # and src/web.rs, and the runner names neither.
+  if grep -n web src/app.rs; then
+    echo "src/app.rs must not name web (the browser host is src/web.rs)"; return 1
+  fi
+}
+stage "module boundaries" boundaries
+stage "cargo fmt --check" cargo fmt --check
+stage "clippy (native)" cargo clippy --release --all-targets --locked -- -D warnings
+stage "clippy (wasm)" cargo clippy --release --lib --locked --target wasm32-unknown-unknown -- -D warnings
+
 # Library, binary and integration tests (doc-tests: none; benches: `cargo bench`).
 log=$(mktemp)
-cargo test --release --locked --lib --bins --tests 2>&1 | tee "$log"
-passed=$(grep -Eo '[0-9]+ passed' "$log" | awk '{s += $1} END {print s + 0}')
-failed=$(grep -Eo '[0-9]+ failed' "$log" | awk '{s += $1} END {print s + 0}')
+cargo test --release --locked --no-fail-fast --lib --bins --tests 2>&1 | tee "$log"
+test_status=${PIPESTATUS[0]}
+p=$(grep -E '^test result:' "$log" | grep -Eo '[0-9]+ passed' | awk '{s += $1} END {print s + 0}')
+f=$(grep -E '^test result:' "$log" | grep -Eo '[0-9]+ failed' | awk '{s += $1} END {print s + 0}')
+passed=$((passed + p)); failed=$((failed + f))
+[ "$f" -eq 0 ] || failures+=("cargo test: $f failed")
+# A test binary that crashed, or a build that failed, prints no summary of its own.
+crashed=$(grep -cE '^error: test failed, to rerun pass|process didn.t exit successfully' "$log" || true)
+if [ "$test_status" -ne 0 ] && [ "$f" -eq 0 ]; then
+  failed=$((failed + 1)); failures+=("cargo test exited $test_status without a failing test ($crashed binaries)")
+fi
 
 # The browser build and its headless-Chromium test.
-./tests/web/build.sh
-[ -d tests/web/node_modules/playwright-core ] || npm ci --prefix tests/web --no-audit --no-fund
-mkdir -p tests/output
-browser_status=0
-node tests/web/browser.mjs dist tests/output/browser.png 2>&1 | tee "$log" || browser_status=$?
-passed=$((passed + $(grep -c '^ok ' "$log" || true)))
-failed=$((failed + $(grep -c '^FAIL' "$log" || true)))
+browser_build() {
+  ./tests/web/build.sh || return 1
+  [ -d tests/web/node_modules/playwright-core ] || npm ci --prefix tests/web --no-audit --no-fund
+}
+stage "browser build" browser_build
+if [ -f dist/index.html ] && [ -d tests/web/node_modules/playwright-core ]; then
+  mkdir -p tests/output
+  node tests/web/browser.mjs dist tests/output/browser.png 2>&1 | tee "$log"
+  browser_status=${PIPESTATUS[0]}
+  bp=$(grep -c '^ok ' "$log" || true)
+  bf=$(grep -c '^FAIL' "$log" || true)
+  passed=$((passed + bp)); failed=$((failed + bf))
+  [ "$bf" -eq 0 ] || failures+=("browser: $bf failed")
+  if [ "$browser_status" -ne 0 ] && [ "$bf" -eq 0 ]; then
+    failed=$((failed + 1)); failures+=("browser test exited $browser_status")
+  fi
+fi
 rm -f "$log"
+
+if [ ${#failures[@]} -gt 0 ]; then
+  echo
+  echo "failed:"
+  printf '  %s\n' "${failures[@]}"
+  shopt -s nullglob
+  images=(tests/golden/*.new.png tests/golden/*.diff.png tests/snapshots/*.new.png tests/snapshots/*.diff.png tests/golden/digests.new.tsv)
+  if [ ${#images[@]} -gt 0 ]; then
+    echo "what the failing comparisons produced (actual and diff beside each reference):"
+    printf '  %s\n' "${images[@]}"
+  fi
+fi
 echo "tests: $passed passed, $failed failed"
-exit "$browser_status"
+[ "$failed" -eq 0 ]
