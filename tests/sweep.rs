@@ -337,3 +337,77 @@ fn portable_and_avx2_builds_give_the_same_rows() {
         assert_eq!(portable, native, "{scenario}: portable vs {isa_n}");
     }
 }
+
+/// A sweep process killed mid-run (SIGKILL, then SIGINT on the resumed one) and resumed gives
+/// the rows, the summaries and the traces of the sweep run in one piece (wall times aside).
+#[test]
+fn a_killed_sweep_resumes_to_the_uninterrupted_one() {
+    let args = |out: &Path| -> Vec<String> {
+        [
+            "sweep",
+            "--quiet",
+            "--threads",
+            "1",
+            "--set",
+            "duration=3",
+            "--controllers",
+            "proposed,lit,nominal",
+            "--seeds",
+            "1..4",
+            "--random-starts",
+            "2",
+            "--traces",
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([out.display().to_string()])
+        .collect()
+    };
+    let bin = env!("CARGO_BIN_EXE_safe-lirl");
+    let whole = tmp("kill-whole");
+    let st = Command::new(bin).args(args(&whole)).status().unwrap();
+    assert!(st.success());
+    let rows_of = |dir: &Path| {
+        std::fs::read_to_string(dir.join("runs.csv"))
+            .map(|t| t.lines().count().saturating_sub(1))
+            .unwrap_or(0)
+    };
+    assert_eq!(rows_of(&whole), 24);
+
+    let cut = tmp("kill-cut");
+    // Kill once with SIGKILL after a few rows, resume, and interrupt the resumed one with SIGINT.
+    for (signal, resume) in [("KILL", false), ("INT", true)] {
+        let before = rows_of(&cut);
+        let mut a = args(&cut);
+        if resume {
+            a.push("--resume".into());
+        }
+        let mut child = Command::new(bin).args(&a).spawn().unwrap();
+        let t0 = std::time::Instant::now();
+        while rows_of(&cut) < before + 4 && t0.elapsed().as_secs() < 60 {
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        let st = Command::new("kill")
+            .args([format!("-{signal}"), child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(st.success());
+        let st = child.wait().unwrap();
+        assert!(!st.success(), "{signal}: the sweep was interrupted");
+        let n = rows_of(&cut);
+        assert!(n > before && n < 24, "{signal}: {n} rows written");
+    }
+    let mut a = args(&cut);
+    a.push("--resume".into());
+    let st = Command::new(bin).args(&a).status().unwrap();
+    assert!(st.success());
+    assert_eq!(runs_without_wall(&whole), runs_without_wall(&cut));
+    for file in ["summary.md", "summary.csv"] {
+        assert_eq!(read(&whole, file), read(&cut, file), "{file}");
+    }
+    for row in 0..24 {
+        let f = format!("traces/row_{row:06}.csv");
+        assert_eq!(read(&whole, &f), read(&cut, &f), "{f}");
+    }
+}
