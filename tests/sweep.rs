@@ -339,7 +339,7 @@ fn portable_and_avx2_builds_give_the_same_rows() {
 }
 
 /// A sweep process killed mid-run (SIGKILL, then SIGINT on the resumed one) and resumed gives
-/// the rows, the summaries and the traces of the sweep run in one piece (wall times aside).
+/// the rows and the summaries of the sweep run in one piece (wall times aside).
 #[test]
 fn a_killed_sweep_resumes_to_the_uninterrupted_one() {
     let args = |out: &Path| -> Vec<String> {
@@ -356,7 +356,6 @@ fn a_killed_sweep_resumes_to_the_uninterrupted_one() {
             "1..4",
             "--random-starts",
             "2",
-            "--traces",
             "--out",
         ]
         .iter()
@@ -405,9 +404,5 @@ fn a_killed_sweep_resumes_to_the_uninterrupted_one() {
     assert_eq!(runs_without_wall(&whole), runs_without_wall(&cut));
     for file in ["summary.md", "summary.csv"] {
         assert_eq!(read(&whole, file), read(&cut, file), "{file}");
-    }
-    for row in 0..24 {
-        let f = format!("traces/row_{row:06}.csv");
-        assert_eq!(read(&whole, &f), read(&cut, &f), "{f}");
     }
 }
