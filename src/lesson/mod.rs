@@ -129,7 +129,7 @@ impl Lesson {
         let doc: toml::Table = text.parse::<toml::Table>().map_err(|e| {
             ScenarioError(format!(
                 "malformed lesson TOML: {}",
-                e.to_string().lines().next().unwrap_or("")
+                scenario::toml_reason(text, &e)
             ))
         })?;
         let mut lesson: Lesson = serde_path_to_error::deserialize(toml::Value::Table(doc))
@@ -155,10 +155,10 @@ impl Lesson {
         Ok(lesson)
     }
 
-    /// Read a lesson file.
+    /// Read a lesson file (at most 1 MiB, like a scenario file).
     pub fn from_file(path: &std::path::Path) -> Result<Lesson, ScenarioError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ScenarioError(format!("cannot read lesson `{}`: {e}", path.display())))?;
+        let text = scenario::read_bounded(path, "a lesson file")
+            .map_err(|e| ScenarioError(format!("lesson: {e}")))?;
         Lesson::parse(&text, path.parent())
     }
 

@@ -7,8 +7,28 @@ use std::io::Read;
 /// A scenario file is at most this many bytes (1 MiB; the built-ins are about 10 KB).
 pub const MAX_SCENARIO_BYTES: u64 = 1 << 20;
 
+/// Read a text file the user names (a scenario, lesson, policy or `sweep.json`; `what` says
+/// which in the message): at most [`MAX_SCENARIO_BYTES`], refused past that before it is read
+/// whole — at most that many bytes and one more are read, so a device such as `/dev/zero`,
+/// whose metadata has no length, is refused too. The error is one line naming the path.
+pub fn read_bounded(path: &std::path::Path, what: &str) -> Result<String, String> {
+    let cannot = |e: std::io::Error| format!("cannot read `{}`: {e}", path.display());
+    let file = std::fs::File::open(path).map_err(cannot)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_SCENARIO_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(cannot)?;
+    if bytes.len() as u64 > MAX_SCENARIO_BYTES {
+        return Err(format!(
+            "`{}`: more than {MAX_SCENARIO_BYTES} bytes; {what} is at most 1 MiB",
+            path.display()
+        ));
+    }
+    String::from_utf8(bytes).map_err(|e| format!("`{}`: not UTF-8 text ({e})", path.display()))
+}
+
 /// A TOML parse error in one line: where (line and column, 1-based) and why.
-fn toml_reason(text: &str, e: &toml::de::Error) -> String {
+pub fn toml_reason(text: &str, e: &toml::de::Error) -> String {
     let reason = e.message().trim().replace('\n', " ");
     match e.span() {
         Some(span) => {
@@ -53,21 +73,7 @@ impl Scenario {
     /// Read a scenario file: at most [`MAX_SCENARIO_BYTES`], refused past that before it is
     /// read whole (a device such as `/dev/zero` included).
     pub fn from_file(path: &std::path::Path, sets: &[String]) -> Result<Scenario, ScenarioError> {
-        let cannot =
-            |e: std::io::Error| ScenarioError(format!("cannot read `{}`: {e}", path.display()));
-        let file = std::fs::File::open(path).map_err(cannot)?;
-        let mut bytes = Vec::new();
-        file.take(MAX_SCENARIO_BYTES + 1)
-            .read_to_end(&mut bytes)
-            .map_err(cannot)?;
-        if bytes.len() as u64 > MAX_SCENARIO_BYTES {
-            return Err(ScenarioError(format!(
-                "`{}`: more than {MAX_SCENARIO_BYTES} bytes; a scenario file is at most 1 MiB",
-                path.display()
-            )));
-        }
-        let text = String::from_utf8(bytes)
-            .map_err(|e| ScenarioError(format!("`{}`: not UTF-8 text ({e})", path.display())))?;
+        let text = read_bounded(path, "a scenario file").map_err(ScenarioError)?;
         Scenario::from_toml_str(&text, sets)
     }
 

@@ -11,7 +11,7 @@ mod set;
 mod tests;
 
 pub use crate::sim::config::*;
-pub use load::MAX_SCENARIO_BYTES;
+pub use load::{MAX_SCENARIO_BYTES, read_bounded, toml_reason};
 pub use set::apply_set;
 
 /// The built-in default scenario (`assets/scenarios/paper.toml`).
