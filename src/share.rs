@@ -109,7 +109,7 @@ pub fn parse(fragment: &str) -> Result<Shared, ScenarioError> {
                 controller = Some(ControllerKind::parse(&v).ok_or_else(|| {
                     ScenarioError(format!(
                         "link: controller `{v}`: must be one of {}",
-                        ControllerKind::ALL.map(|k| k.name()).join(", ")
+                        ControllerKind::selectable_names()
                     ))
                 })?);
             }

@@ -45,17 +45,19 @@ struct SweepArgs {
     /// Controllers, comma-separated (default: all six).
     #[arg(long)]
     controllers: Option<String>,
-    /// Seeds: A..B (inclusive), N for 1..N, or a list 1,5,9 (default: the scenario's seed).
-    #[arg(long)]
+    /// Seeds: A..B (inclusive), N for 1..N, or a list 1,5,9, at most 1000000 of them
+    /// (default: the scenario's seed).
+    #[arg(long, allow_negative_numbers = true)]
     seeds: Option<String>,
     /// Random admissible starts per seed: initial poses with robot-frame errors uniform in
     /// the ball of radius --start-fraction·κ1(0) around the reference at t = 0, drawn from the
-    /// seed (default 0: the scenario's initial_pose).
-    #[arg(long)]
+    /// seed, at most 100000 (default 0: the scenario's initial_pose).
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_random_starts)]
     random_starts: Option<usize>,
-    /// Part of the initial tube κ1(0) the random starts are drawn inside, in (0, 1).
-    #[arg(long, default_value_t = 0.9)]
-    start_fraction: f64,
+    /// Part of the initial tube κ1(0) the random starts are drawn inside, in (0, 1) (default
+    /// 0.9; only with --random-starts).
+    #[arg(long, allow_negative_numbers = true)]
+    start_fraction: Option<f64>,
     /// A built-in sweep: `claims` (the README's claims table: proposed, no-barrier, no-ll, lit
     /// and nominal over seeds 1..30 × 20 random starts); explicit flags override its parts.
     #[arg(long)]
@@ -74,8 +76,9 @@ struct SweepArgs {
     /// leaving a tube against the first varied key, heat maps for two keys.
     #[arg(long)]
     figures: bool,
-    /// Worker threads (default: every core, or RAYON_NUM_THREADS).
-    #[arg(long)]
+    /// Worker threads, 1 to 256 (default: every core, or RAYON_NUM_THREADS, which must then
+    /// be a whole number 0 to 256).
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_threads)]
     threads: Option<usize>,
     /// Output folder.
     #[arg(long, default_value = "sweep")]
@@ -83,6 +86,24 @@ struct SweepArgs {
     /// Print nothing but errors.
     #[arg(long)]
     quiet: bool,
+}
+
+fn parse_threads(text: &str) -> Result<usize, String> {
+    let max = sweep::plan::MAX_THREADS;
+    match text.parse::<usize>() {
+        Ok(n) if (1..=max).contains(&n) => Ok(n),
+        _ => Err(format!("must be a whole number 1 to {max}")),
+    }
+}
+
+fn parse_random_starts(text: &str) -> Result<usize, String> {
+    let max = sweep::plan::MAX_RANDOM_STARTS;
+    match text.parse::<usize>() {
+        Ok(n) if n <= max => Ok(n),
+        _ => Err(format!(
+            "must be a whole number 0 to {max} (starts per seed)"
+        )),
+    }
 }
 
 fn command_line() -> String {

@@ -194,7 +194,7 @@ fn bad_input_is_one_line_before_any_run() {
             "--controllers `best`",
         ),
         (&|o| o.seeds = Some("9..3".into()), "--seeds `9..3`"),
-        (&|o| o.start_fraction = 1.5, "--start-fraction"),
+        (&|o| o.start_fraction = Some(1.5), "--start-fraction"),
         (
             &|o| o.preset = Some("everything".into()),
             "--preset `everything`",
@@ -336,4 +336,175 @@ fn portable_and_avx2_builds_give_the_same_rows() {
         );
         assert_eq!(portable, native, "{scenario}: portable vs {isa_n}");
     }
+}
+
+/// A tiny sweep: nominal and lit × 1 seed × 3 starts, 0.5 s each (6 rows).
+fn tiny(out: &Path) -> SweepOptions {
+    let mut o = SweepOptions::new(out);
+    o.sets = vec!["duration=0.5".into()];
+    o.controllers = Some("nominal,lit".into());
+    o.seeds = Some("1".into());
+    o.random_starts = Some(3);
+    o
+}
+
+fn bad_input(o: &SweepOptions, needles: &[&str]) {
+    match sweep::sweep(o) {
+        Err(Failure::BadInput(e)) => {
+            assert_eq!(e.lines().count(), 1, "{e}");
+            for n in needles {
+                assert!(e.contains(n), "`{n}` not in: {e}");
+            }
+        }
+        Err(e) => panic!("{needles:?}: not bad input (exit 2): {e}"),
+        Ok(_) => panic!("{needles:?}: accepted"),
+    }
+}
+
+/// `--resume` on a damaged folder is bad input (exit 2), duplicated rows are kept once (or
+/// refused when they differ), sweep.json records the real thread count, and a folder of
+/// another sweep is not overwritten without --resume.
+#[test]
+fn resume_and_the_out_folder_are_checked_as_input() {
+    let dir = tmp("resume-checks");
+    let mut o = tiny(&dir);
+    o.threads = Some(3);
+    let a = sweep::sweep(&o).unwrap();
+    assert_eq!((a.rows.len(), a.threads), (6, 3));
+    let json = read(&dir, "sweep.json");
+    assert!(json.contains("\"threads\": 3"), "{json}");
+    let runs = read(&dir, "runs.csv");
+    let lines: Vec<&str> = runs.lines().collect();
+
+    // Duplicated rows (8 lines for 6 planned rows): kept once, summary of 6.
+    let dup = format!("{}\n{}\n{}\n", lines.join("\n"), lines[1], lines[2]);
+    std::fs::write(dir.join("runs.csv"), &dup).unwrap();
+    let mut r = o.clone();
+    r.resume = true;
+    let b = sweep::sweep(&r).unwrap();
+    assert_eq!((b.rows.len(), b.ran), (6, 0));
+    assert_eq!(read(&dir, "runs.csv").lines().count(), 7);
+    assert!(read(&dir, "summary.md").contains("6 runs of 6 planned"));
+
+    // A duplicate that differs is refused.
+    let mut changed: Vec<String> = lines[1].split(',').map(String::from).collect();
+    let digest = changed.len() - 1;
+    changed[digest] = "0".repeat(64);
+    let conflict = format!("{}\n{}\n", lines.join("\n"), changed.join(","));
+    std::fs::write(dir.join("runs.csv"), &conflict).unwrap();
+    bad_input(&r, &["runs.csv", "row 0", "twice"]);
+
+    // Garbage in runs.csv, and runs.csv without sweep.json: bad input, not a failed write.
+    std::fs::write(dir.join("runs.csv"), b"\x00\xffnot,a\nsweep\n").unwrap();
+    bad_input(&r, &["runs.csv"]);
+    std::fs::write(dir.join("runs.csv"), &runs).unwrap();
+    let json_path = dir.join("sweep.json");
+    std::fs::rename(&json_path, dir.join("kept.json")).unwrap();
+    bad_input(&r, &["--resume", "sweep.json"]);
+    std::fs::rename(dir.join("kept.json"), &json_path).unwrap();
+
+    // Another sweep into this folder without --resume: refused, nothing touched.
+    let mut other = o.clone();
+    other.seeds = Some("2".into());
+    bad_input(&other, &["--out", "another sweep", "--resume"]);
+    assert_eq!(read(&dir, "runs.csv"), runs);
+    // The same sweep again is a re-run.
+    assert_eq!(sweep::sweep(&o).unwrap().ran, 6);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Through the CLI: the bounds, negative values, `--start-fraction` alone, a line break in
+/// `--vary` and an unparsable RAYON_NUM_THREADS are one line, exit 2, before anything.
+#[test]
+fn sweep_flags_are_refused_in_one_line_naming_the_option() {
+    let dir = tmp("flags");
+    let out = dir.to_str().unwrap().to_string();
+    let max = u64::MAX.to_string();
+    let cases: Vec<(Vec<String>, &[&str])> = vec![
+        (
+            vec!["--vary".into(), "step1.lambda=0.1:0.3:1000000000".into()],
+            &["--vary", "at most 100000"],
+        ),
+        (
+            vec!["--seeds".into(), "1..1000000000".into()],
+            &["--seeds", "at most 1000000"],
+        ),
+        (
+            vec!["--seeds".into(), format!("0..{max}")],
+            &["--seeds", "at most 1000000"],
+        ),
+        (
+            vec!["--random-starts".into(), "1000000000".into()],
+            &["--random-starts", "0 to 100000"],
+        ),
+        (
+            vec!["--random-starts".into(), max.clone()],
+            &["--random-starts", "0 to 100000"],
+        ),
+        (
+            vec![
+                "--vary".into(),
+                "step1.lambda=0.1:0.3:100000".into(),
+                "--vary".into(),
+                "step2.lambda=0.1:0.3:100000".into(),
+            ],
+            &["--vary", "grid points", "at most 10000"],
+        ),
+        (
+            vec!["--threads".into(), "100000000".into()],
+            &["--threads `100000000`", "1 to 256"],
+        ),
+        (vec!["--threads".into(), "-1".into()], &["--threads `-1`"]),
+        (vec!["--seeds".into(), "-3".into()], &["--seeds `-3`"]),
+        (
+            vec!["--random-starts".into(), "-1".into()],
+            &["--random-starts `-1`"],
+        ),
+        (
+            vec!["--start-fraction".into(), "0.5".into()],
+            &["--start-fraction", "--random-starts"],
+        ),
+        (
+            vec!["--start-fraction".into(), "-0.5".into()],
+            &["--start-fraction"],
+        ),
+        (
+            vec!["--vary".into(), "step1.lambda=0.1,\n0.2".into()],
+            &["--vary", "line break"],
+        ),
+        (
+            vec!["--resume".into(), "--traces".into()],
+            &["--traces with --resume"],
+        ),
+        (
+            vec!["--controllers".into(), "best".into()],
+            &["--controllers `best`", "irl-pi"],
+        ),
+    ];
+    let run = |args: &[String], env: Option<&str>| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_safe-lirl"));
+        c.arg("sweep").args(args).arg("--out").arg(&out);
+        if let Some(v) = env {
+            c.env("RAYON_NUM_THREADS", v);
+        }
+        c.output().unwrap()
+    };
+    let check = |o: std::process::Output, needles: &[&str], what: &str| {
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{what}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{what}: not one line: {err}");
+        for n in needles {
+            assert!(err.contains(n), "{what}: `{n}` not in: {err}");
+        }
+    };
+    for (args, needles) in &cases {
+        check(run(args, None), needles, &format!("{args:?}"));
+        assert!(!dir.exists(), "{args:?}: wrote {out}");
+    }
+    check(
+        run(&[], Some("abc")),
+        &["RAYON_NUM_THREADS `abc`"],
+        "RAYON_NUM_THREADS=abc",
+    );
+    assert!(!dir.exists());
 }

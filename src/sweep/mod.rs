@@ -75,7 +75,8 @@ pub struct Build {
 }
 
 impl Build {
-    fn here() -> Build {
+    /// This build, running on `threads` workers.
+    fn here(threads: usize) -> Build {
         Build {
             version: env!("CARGO_PKG_VERSION").into(),
             profile: if cfg!(debug_assertions) {
@@ -85,7 +86,7 @@ impl Build {
             }
             .into(),
             target: format!("{}-{}", std::env::consts::ARCH, std::env::consts::OS),
-            threads: rayon::current_num_threads(),
+            threads,
             instruction_set: crate::sim::isa::current().name().into(),
         }
     }
@@ -197,17 +198,42 @@ pub fn sweep(opts: &SweepOptions) -> Result<Outcome, Failure> {
     let json_path = out.join("sweep.json");
     let mut done: Vec<Row> = Vec::new();
     if opts.resume && runs_path.exists() {
-        let text = io(std::fs::read_to_string(&json_path), &json_path)?;
-        let record: SweepRecord = serde_json::from_str(&text)
-            .map_err(|e| bad(format!("--resume: {}: {e}", json_path.display())))?;
+        let record = read_record(&json_path, "--resume")?;
         if record.plan != plan.spec || record.shard != opts.shard {
             return Err(bad(format!(
                 "--resume: {} holds a different sweep (scenario, --vary, --controllers, --seeds, starts or --shard differ)",
                 out.display()
             )));
         }
-        done = read_rows(&plan, &runs_path)?;
+        let (rows, dropped) = read_rows(&plan, &runs_path)?;
+        if dropped > 0 && !opts.quiet {
+            eprintln!(
+                "sweep: {}: {dropped} duplicated rows (identical but for wall time) kept once",
+                runs_path.display()
+            );
+        }
+        done = rows;
+    } else if json_path.exists() {
+        // Without --resume a folder of another sweep (or shard) is not overwritten.
+        let same = std::fs::read_to_string(&json_path)
+            .ok()
+            .and_then(|t| serde_json::from_str::<SweepRecord>(&t).ok())
+            .is_some_and(|r| r.plan == plan.spec && r.shard == opts.shard);
+        if !same {
+            return Err(bad(format!(
+                "--out `{}`: holds another sweep (its sweep.json differs: scenario, --vary, --controllers, --seeds, starts or --shard); give another --out, or --resume to finish that sweep",
+                out.display()
+            )));
+        }
     }
+    let pool = {
+        let mut b = rayon::ThreadPoolBuilder::new();
+        if let Some(n) = opts.threads {
+            b = b.num_threads(n);
+        }
+        b.build().map_err(|e| Failure::Failed(e.to_string()))?
+    };
+    let threads = pool.current_num_threads();
     let mine: Vec<&PlannedRow> = plan
         .rows
         .iter()
@@ -225,7 +251,7 @@ pub fn sweep(opts: &SweepOptions) -> Result<Outcome, Failure> {
         let dir = out.join("traces");
         io(std::fs::create_dir_all(&dir), &dir)?;
     }
-    write_record(&plan, opts, &done, &json_path)?;
+    write_record(&plan, opts, &done, threads, &json_path)?;
     // runs.csv grows as runs finish (so an interrupted sweep can resume); sorted at the end.
     let mut writer = io(csv::Writer::from_path(&runs_path), &runs_path)?;
     io(writer.write_record(header(&plan)), &runs_path)?;
@@ -235,14 +261,6 @@ pub fn sweep(opts: &SweepOptions) -> Result<Outcome, Failure> {
     io(writer.flush(), &runs_path)?;
     let writer = Mutex::new(writer);
 
-    let pool = {
-        let mut b = rayon::ThreadPoolBuilder::new();
-        if let Some(n) = opts.threads {
-            b = b.num_threads(n);
-        }
-        b.build().map_err(|e| Failure::Failed(e.to_string()))?
-    };
-    let threads = pool.current_num_threads();
     let progress = Progress::new(todo.len(), opts.quiet);
     let clock = Instant::now();
     let results: Vec<Result<Row, Failure>> = pool.install(|| {
@@ -274,7 +292,7 @@ pub fn sweep(opts: &SweepOptions) -> Result<Outcome, Failure> {
         rows.push(r?);
     }
     rows.sort_by_key(|r| r.index);
-    write_outputs(&plan, opts, &rows, out)?;
+    write_outputs(&plan, opts, &rows, threads, out)?;
     if opts.figures {
         plots::write_figures(&plan, &rows, &out.join("figures"))?;
     }
@@ -291,13 +309,14 @@ fn write_record(
     plan: &Plan,
     opts: &SweepOptions,
     rows: &[Row],
+    threads: usize,
     path: &Path,
 ) -> Result<(), Failure> {
     let record = SweepRecord {
         command: opts.command.clone(),
         plan: plan.spec.clone(),
         shard: opts.shard.clone(),
-        build: Build::here(),
+        build: Build::here(threads),
         rows_planned: plan.rows.len(),
         counts: counts(rows),
     };
@@ -305,11 +324,20 @@ fn write_record(
     io(std::fs::write(path, text + "\n"), path)
 }
 
-/// Write runs.csv (sorted), sweep.json and the summaries for `rows`.
+/// A `sweep.json` (bounded like a scenario file), for `what` (`--resume`, `sweep merge`): a
+/// missing or unreadable one is bad input.
+fn read_record(path: &Path, what: &str) -> Result<SweepRecord, Failure> {
+    let text = crate::scenario::read_bounded(path, "a sweep.json")
+        .map_err(|e| bad(format!("{what}: {e}")))?;
+    serde_json::from_str(&text).map_err(|e| bad(format!("{what}: `{}`: {e}", path.display())))
+}
+
+/// Write runs.csv (sorted), sweep.json and the summaries for `rows` (run on `threads`).
 fn write_outputs(
     plan: &Plan,
     opts: &SweepOptions,
     rows: &[Row],
+    threads: usize,
     out: &Path,
 ) -> Result<(), Failure> {
     let runs_path = out.join("runs.csv");
@@ -323,7 +351,7 @@ fn write_outputs(
         io(w.flush(), &tmp)?;
     }
     io(std::fs::rename(&tmp, &runs_path), &runs_path)?;
-    write_record(plan, opts, rows, &out.join("sweep.json"))?;
+    write_record(plan, opts, rows, threads, &out.join("sweep.json"))?;
     let groups = summarise(plan, rows);
     let md = out.join("summary.md");
     io(std::fs::write(&md, summary_md(plan, rows, &groups)), &md)?;
@@ -343,16 +371,10 @@ pub fn merge(
         return Err(bad("sweep merge: give at least one folder".into()));
     }
     let mut spec: Option<PlanSpec> = None;
+    let mut first_threads: Option<usize> = None;
     for d in dirs {
-        let path = d.join("sweep.json");
-        let text = std::fs::read_to_string(&path).map_err(|e| {
-            bad(format!(
-                "sweep merge: cannot read `{}`: {e}",
-                path.display()
-            ))
-        })?;
-        let record: SweepRecord = serde_json::from_str(&text)
-            .map_err(|e| bad(format!("sweep merge: `{}`: {e}", path.display())))?;
+        let record = read_record(&d.join("sweep.json"), "sweep merge")?;
+        first_threads.get_or_insert(record.build.threads);
         match &spec {
             None => spec = Some(record.plan),
             Some(s) if *s != record.plan => {
@@ -371,7 +393,7 @@ pub fn merge(
     let plan = plan_from_spec(spec)?;
     let mut rows: BTreeMap<usize, Row> = BTreeMap::new();
     for d in dirs {
-        for r in read_rows(&plan, &d.join("runs.csv"))? {
+        for r in read_rows(&plan, &d.join("runs.csv"))?.0 {
             if let Some(old) = rows.get(&r.index) {
                 let same = Row {
                     wall_s: old.wall_s,
@@ -404,7 +426,9 @@ pub fn merge(
         command: command.to_string(),
         ..SweepOptions::new(out)
     };
-    write_outputs(&plan, &opts, &rows, out)?;
+    // A merge runs nothing: it records the threads of the first shard.
+    let threads = first_threads.unwrap_or(1);
+    write_outputs(&plan, &opts, &rows, threads, out)?;
     if figures {
         plots::write_figures(&plan, &rows, &out.join("figures"))?;
     }

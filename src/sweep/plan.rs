@@ -21,7 +21,9 @@ pub struct SweepOptions {
     pub controllers: Option<String>,
     pub seeds: Option<String>,
     pub random_starts: Option<usize>,
-    pub start_fraction: f64,
+    /// The part of κ1(0) random starts are drawn inside (default [`DEFAULT_START_FRACTION`]);
+    /// only with random starts.
+    pub start_fraction: Option<f64>,
     pub preset: Option<String>,
     pub shard: Option<String>,
     pub resume: bool,
@@ -45,7 +47,7 @@ impl SweepOptions {
             controllers: None,
             seeds: None,
             random_starts: None,
-            start_fraction: 0.9,
+            start_fraction: None,
             preset: None,
             shard: None,
             resume: false,
@@ -58,6 +60,22 @@ impl SweepOptions {
         }
     }
 }
+
+/// The default of `--start-fraction`.
+pub const DEFAULT_START_FRACTION: f64 = 0.9;
+/// At most this many seeds in `--seeds` (a range is counted before it is listed).
+pub const MAX_SEEDS: u64 = 1_000_000;
+/// At most this many `--random-starts` per seed.
+pub const MAX_RANDOM_STARTS: usize = 100_000;
+/// At most this many values on one `--vary` axis (a range's COUNT).
+pub const MAX_AXIS_VALUES: usize = 100_000;
+/// At most this many grid points, the product of the `--vary` axes' lengths (each holds a
+/// scenario).
+pub const MAX_GRID_POINTS: usize = 10_000;
+/// At most this many rows in one plan: grid points × controllers × seeds × starts.
+pub const MAX_ROWS: usize = 1_000_000;
+/// At most this many worker threads (`--threads`, `RAYON_NUM_THREADS`).
+pub const MAX_THREADS: usize = 256;
 
 /// The built-in presets: (name, controllers, seeds, random starts).
 pub const PRESETS: [(&str, &str, &str, usize); 1] =
@@ -113,6 +131,12 @@ fn parse_number(text: &str, what: &str) -> Result<f64, String> {
 
 /// Parse `KEY=V1,V2,...`, `KEY=START:STOP:COUNT` or `KEY=log:START:STOP:COUNT`.
 pub fn parse_axis(text: &str) -> Result<Axis, String> {
+    if text.contains(['\n', '\r']) {
+        return Err(format!(
+            "--vary `{}`: holds a line break; give the axis on one line",
+            text.escape_debug()
+        ));
+    }
     let fail = |why: &str| {
         format!(
             "--vary `{text}`: {why} (expected KEY=V1,V2,..., KEY=START:STOP:COUNT or KEY=log:START:STOP:COUNT)"
@@ -149,6 +173,11 @@ pub fn parse_axis(text: &str) -> Result<Axis, String> {
             if n == 0 {
                 return Err(fail("empty range: count must be ≥ 1"));
             }
+            if n > MAX_AXIS_VALUES {
+                return Err(fail(&format!(
+                    "count {n}: at most {MAX_AXIS_VALUES} values on one axis"
+                )));
+            }
             if log && !(a > 0.0 && b > 0.0) {
                 return Err(fail("a log range needs start and stop > 0"));
             }
@@ -170,6 +199,12 @@ pub fn parse_axis(text: &str) -> Result<Axis, String> {
         }
         None => split_list(list).map_err(|e| fail(&e))?,
     };
+    if values.len() > MAX_AXIS_VALUES {
+        return Err(fail(&format!(
+            "{} values: at most {MAX_AXIS_VALUES} on one axis",
+            values.len()
+        )));
+    }
     if values.is_empty() || values.iter().any(|v| v.is_empty()) {
         return Err(fail("an empty value"));
     }
@@ -212,18 +247,31 @@ pub fn parse_seeds(text: &str) -> Result<Vec<u64>, String> {
             .parse::<u64>()
             .map_err(|_| fail(&format!("`{s}` is not a seed (a whole number ≥ 0)")))
     };
+    let too_many = |n: &str| fail(&format!("{n} seeds; at most {MAX_SEEDS}"));
     let seeds: Vec<u64> = if let Some((a, b)) = text.split_once("..") {
         let (a, b) = (num(a)?, num(b.trim_start_matches('='))?);
         if b < a {
             return Err(fail("empty range"));
         }
+        // b − a + 1 overflows for 0..18446744073709551615: counted in u128.
+        let n = u128::from(b) - u128::from(a) + 1;
+        if n > u128::from(MAX_SEEDS) {
+            return Err(too_many(&n.to_string()));
+        }
         (a..=b).collect()
     } else if text.contains(',') {
+        let n = text.split(',').count();
+        if n as u64 > MAX_SEEDS {
+            return Err(too_many(&n.to_string()));
+        }
         text.split(',').map(num).collect::<Result<_, _>>()?
     } else {
         let n = num(text)?;
         if n == 0 {
             return Err(fail("no seeds"));
+        }
+        if n > MAX_SEEDS {
+            return Err(too_many(&n.to_string()));
         }
         (1..=n).collect()
     };
@@ -241,7 +289,7 @@ pub fn parse_controllers(text: &str) -> Result<Vec<ControllerKind>, String> {
         let k = ControllerKind::parse(name).ok_or_else(|| {
             format!(
                 "--controllers `{name}`: must be one of {}",
-                ControllerKind::ALL.map(|k| k.name()).join(", ")
+                ControllerKind::selectable_names()
             )
         })?;
         if out.contains(&k) {
@@ -272,6 +320,22 @@ fn load_base(opts: &SweepOptions) -> Result<Scenario, Failure> {
         sets.push(format!("seed={seed}"));
     }
     scenario::load(&opts.scenario, &sets).map_err(|e| bad(e.0))
+}
+
+/// `RAYON_NUM_THREADS`, which sets the workers when `--threads` is not given: unset, or a
+/// whole number 0 (every core) to [`MAX_THREADS`]; anything else is refused, not ignored.
+pub fn rayon_threads_env() -> Result<(), Failure> {
+    let Some(v) = std::env::var_os("RAYON_NUM_THREADS") else {
+        return Ok(());
+    };
+    let text = v.to_string_lossy();
+    match text.trim().parse::<usize>() {
+        Ok(n) if n <= MAX_THREADS => Ok(()),
+        _ => Err(bad(format!(
+            "RAYON_NUM_THREADS `{}`: must be a whole number 0 (every core) to {MAX_THREADS}, or unset",
+            text.escape_debug()
+        ))),
+    }
 }
 
 /// Apply a preset's defaults where the options leave them open.
@@ -312,15 +376,35 @@ pub fn plan(opts: &SweepOptions) -> Result<Plan, Failure> {
     if let Some(s) = &opts.shard {
         parse_shard(s).map_err(bad)?;
     }
-    let fraction = opts.start_fraction;
+    let fraction = opts.start_fraction.unwrap_or(DEFAULT_START_FRACTION);
     if !(fraction > 0.0 && fraction < 1.0) {
         return Err(bad(format!(
             "--start-fraction `{fraction}`: must be in (0, 1), the part of κ1(0) to draw inside"
         )));
     }
-    if opts.threads == Some(0) {
-        return Err(bad("--threads `0`: must be ≥ 1".into()));
+    if let Some(n) = opts.threads
+        && !(1..=MAX_THREADS).contains(&n)
+    {
+        return Err(bad(format!("--threads `{n}`: must be 1 to {MAX_THREADS}")));
     }
+    if opts.random_starts.unwrap_or(0) == 0 && opts.start_fraction.is_some() {
+        return Err(bad(format!(
+            "--start-fraction `{fraction}`: needs --random-starts N (without it every run starts at the scenario's initial_pose)"
+        )));
+    }
+    if let Some(n) = opts.random_starts
+        && n > MAX_RANDOM_STARTS
+    {
+        return Err(bad(format!(
+            "--random-starts `{n}`: at most {MAX_RANDOM_STARTS} per seed"
+        )));
+    }
+    if opts.resume && opts.traces {
+        return Err(bad(
+            "--traces with --resume: the kept rows would have no trace; run the sweep again without --resume to write every row's trace".into(),
+        ));
+    }
+    rayon_threads_env()?;
     let base = load_base(&opts)?;
     let seeds = match &opts.seeds {
         Some(text) => parse_seeds(text).map_err(bad)?,
@@ -359,6 +443,71 @@ pub(super) fn point_label(axes: &[Axis], values: &[&str]) -> String {
         .join(" ")
 }
 
+/// The grid points and rows of a spec, counted with checked arithmetic before anything is
+/// built: at most [`MAX_GRID_POINTS`] and [`MAX_ROWS`] (and the per-axis, seed and start
+/// bounds, for a spec read from a `sweep.json`).
+pub fn plan_size(spec: &PlanSpec) -> Result<(usize, usize), Failure> {
+    let mut points: Option<usize> = Some(1);
+    for a in &spec.axes {
+        if a.values.len() > MAX_AXIS_VALUES {
+            return Err(bad(format!(
+                "--vary `{}`: {} values; at most {MAX_AXIS_VALUES} on one axis",
+                a.key,
+                a.values.len()
+            )));
+        }
+        points = points.and_then(|p| p.checked_mul(a.values.len()));
+    }
+    let lengths = || {
+        spec.axes
+            .iter()
+            .map(|a| a.values.len().to_string())
+            .collect::<Vec<_>>()
+            .join(" × ")
+    };
+    let points = match points {
+        Some(p) if p <= MAX_GRID_POINTS => p,
+        Some(p) => {
+            return Err(bad(format!(
+                "--vary: {} = {p} grid points; at most {MAX_GRID_POINTS}",
+                lengths()
+            )));
+        }
+        None => {
+            return Err(bad(format!(
+                "--vary: {} grid points overflow; at most {MAX_GRID_POINTS}",
+                lengths()
+            )));
+        }
+    };
+    if spec.seeds.len() as u64 > MAX_SEEDS {
+        return Err(bad(format!(
+            "--seeds: {} seeds; at most {MAX_SEEDS}",
+            spec.seeds.len()
+        )));
+    }
+    if spec.random_starts > MAX_RANDOM_STARTS {
+        return Err(bad(format!(
+            "--random-starts `{}`: at most {MAX_RANDOM_STARTS} per seed",
+            spec.random_starts
+        )));
+    }
+    let rows = points
+        .checked_mul(spec.controllers.len())
+        .and_then(|r| r.checked_mul(spec.seeds.len()))
+        .and_then(|r| r.checked_mul(spec.random_starts.max(1)));
+    match rows {
+        Some(r) if r <= MAX_ROWS => Ok((points, r)),
+        _ => Err(bad(format!(
+            "sweep: {points} grid points × {} controllers × {} seeds × {} starts = {} rows; at most {MAX_ROWS} — fewer --vary values, --seeds or --random-starts",
+            spec.controllers.len(),
+            spec.seeds.len(),
+            spec.random_starts.max(1),
+            rows.map_or_else(|| "too many".to_string(), |r| r.to_string())
+        ))),
+    }
+}
+
 /// Build the rows of a spec (also what `--resume` and `merge` check against).
 pub fn plan_from_spec(spec: PlanSpec) -> Result<Plan, Failure> {
     let controllers: Vec<ControllerKind> = spec
@@ -366,7 +515,7 @@ pub fn plan_from_spec(spec: PlanSpec) -> Result<Plan, Failure> {
         .iter()
         .map(|c| ControllerKind::parse(c).ok_or_else(|| bad(format!("controller `{c}` unknown"))))
         .collect::<Result<_, _>>()?;
-    let n_points: usize = spec.axes.iter().map(|a| a.values.len()).product();
+    let (n_points, n_rows) = plan_size(&spec)?;
     let mut points = Vec::with_capacity(n_points);
     for p in 0..n_points {
         let values = point_values(&spec.axes, p);
@@ -385,7 +534,7 @@ pub fn plan_from_spec(spec: PlanSpec) -> Result<Plan, Failure> {
         })?;
         points.push(s);
     }
-    let mut rows = Vec::new();
+    let mut rows = Vec::with_capacity(n_rows);
     let starts: Vec<Option<usize>> = if spec.random_starts == 0 {
         vec![None]
     } else {
@@ -503,6 +652,121 @@ mod tests {
         for s in ["3/2", "0/2", "1", "a/b"] {
             assert!(parse_shard(s).unwrap_err().contains(s), "{s}");
         }
+    }
+
+    /// Counts past their bounds are refused in one line naming the option and the value,
+    /// before anything is listed (a count of 10⁹ or 2⁶⁴ − 1 would exhaust memory or panic).
+    #[test]
+    fn counts_past_their_bounds_are_refused_before_anything_is_listed() {
+        let max = u64::MAX.to_string();
+        for (text, needles) in [
+            (
+                "step1.lambda=0.1:0.3:1000000000".to_string(),
+                vec!["--vary", "1000000000", "at most 100000"],
+            ),
+            (
+                format!("step1.lambda=0.1:0.3:{max}"),
+                vec!["--vary", max.as_str(), "at most 100000"],
+            ),
+            (
+                "step1.lambda=0.1,\n0.2".to_string(),
+                vec!["--vary", "line break", "\\n"],
+            ),
+        ] {
+            let e = parse_axis(&text).unwrap_err();
+            assert_eq!(e.lines().count(), 1, "{e}");
+            for n in needles {
+                assert!(e.contains(n), "`{n}` not in: {e}");
+            }
+        }
+        for (text, needle) in [
+            ("1..1000000000".to_string(), "1000000000 seeds"),
+            (format!("0..{max}"), "18446744073709551616 seeds"),
+            (format!("1..{max}"), "18446744073709551615 seeds"),
+            (max.clone(), "at most 1000000"),
+            ("1000001".to_string(), "at most 1000000"),
+            ("-3".to_string(), "`-3` is not a seed"),
+        ] {
+            let e = parse_seeds(&text).unwrap_err();
+            assert!(
+                e.contains(&format!("--seeds `{text}`")) && e.contains(needle),
+                "{text}: {e}"
+            );
+        }
+        assert_eq!(parse_seeds("1..1000000").unwrap().len(), 1_000_000);
+
+        let refused = |tweak: &dyn Fn(&mut SweepOptions), needles: &[&str]| {
+            let mut o = SweepOptions::new("unused");
+            o.sets = vec!["duration=1".into()];
+            tweak(&mut o);
+            let Err(Failure::BadInput(e)) = plan(&o) else {
+                panic!("{needles:?}: accepted")
+            };
+            assert_eq!(e.lines().count(), 1, "{e}");
+            for n in needles {
+                assert!(e.contains(n), "`{n}` not in: {e}");
+            }
+        };
+        refused(
+            &|o| o.random_starts = Some(1_000_000_000),
+            &["--random-starts `1000000000`", "at most 100000"],
+        );
+        refused(
+            &|o| o.random_starts = Some(usize::MAX),
+            &["--random-starts", "at most 100000"],
+        );
+        refused(
+            &|o| {
+                o.vary = vec![
+                    "step1.lambda=0.1:0.3:100000".into(),
+                    "step2.lambda=0.1:0.3:100000".into(),
+                ]
+            },
+            &[
+                "--vary",
+                "100000 × 100000",
+                "10000000000 grid points",
+                "at most 10000",
+            ],
+        );
+        // Under each bound alone, over the bound on rows.
+        refused(
+            &|o| o.seeds = Some("1000000".into()),
+            &[
+                "6 controllers × 1000000 seeds",
+                "6000000 rows",
+                "at most 1000000",
+            ],
+        );
+        refused(
+            &|o| o.threads = Some(100_000_000),
+            &["--threads `100000000`", "1 to 256"],
+        );
+        refused(&|o| o.threads = Some(0), &["--threads `0`", "1 to 256"]);
+        refused(
+            &|o| o.start_fraction = Some(0.5),
+            &["--start-fraction `0.5`", "--random-starts"],
+        );
+        refused(
+            &|o| {
+                o.start_fraction = Some(0.5);
+                o.random_starts = Some(0);
+            },
+            &["--start-fraction `0.5`", "--random-starts"],
+        );
+        refused(
+            &|o| {
+                o.resume = true;
+                o.traces = true;
+            },
+            &["--traces with --resume"],
+        );
+        // A spec read back (a sweep.json) is bounded the same way.
+        let mut o = SweepOptions::new("unused");
+        o.sets = vec!["duration=1".into()];
+        let mut spec = plan(&o).unwrap().spec;
+        spec.random_starts = usize::MAX;
+        assert!(matches!(plan_from_spec(spec), Err(Failure::BadInput(_))));
     }
 
     #[test]

@@ -1,8 +1,8 @@
 //! One run of a sweep and its line of `runs.csv`: running a planned row, the columns, and
 //! writing and reading rows back (for `--resume` and `merge`).
 
+use super::bad;
 use super::plan::{Plan, PlannedRow, point_values};
-use super::{bad, io};
 use crate::exit::Failure;
 use crate::scenario::Scenario;
 use crate::sim::{Simulation, Status};
@@ -239,14 +239,21 @@ impl Row {
     }
 }
 
-/// Rows of `dir/runs.csv` that belong to `plan` (a truncated last line is left out).
-pub(super) fn read_rows(plan: &Plan, path: &Path) -> Result<Vec<Row>, Failure> {
-    let mut reader = io(
-        csv::ReaderBuilder::new().flexible(true).from_path(path),
-        path,
-    )?;
+/// Rows of `dir/runs.csv` that belong to `plan` (a truncated last line is left out), and how
+/// many duplicated rows were dropped: a row repeated with the same content (wall time aside)
+/// is kept once; a row index repeated with other content is bad input, as is a file that is
+/// not a `runs.csv` of this plan.
+pub(super) fn read_rows(plan: &Plan, path: &Path) -> Result<(Vec<Row>, usize), Failure> {
+    let unreadable =
+        |e: csv::Error| bad(format!("{}: not a sweep's runs.csv ({e})", path.display()));
+    let mut reader = csv::ReaderBuilder::new()
+        .flexible(true)
+        .from_path(path)
+        .map_err(|e| bad(format!("cannot read `{}`: {e}", path.display())))?;
     let want = header(plan);
-    let got: Vec<String> = io(reader.headers(), path)?
+    let got: Vec<String> = reader
+        .headers()
+        .map_err(unreadable)?
         .iter()
         .map(String::from)
         .collect();
@@ -256,11 +263,25 @@ pub(super) fn read_rows(plan: &Plan, path: &Path) -> Result<Vec<Row>, Failure> {
             path.display()
         )));
     }
-    let mut rows = Vec::new();
-    for rec in reader.records() {
-        let Ok(rec) = rec else { break };
-        // A line cut short by an interrupted sweep: fewer fields, or a digest cut short.
-        let Some(row) = Row::parse(plan, &rec).filter(|r| r.trace_digest.len() == 64) else {
+    let mut rows: Vec<Row> = Vec::new();
+    let mut seen: std::collections::HashMap<usize, usize> = std::collections::HashMap::new();
+    let mut dropped = 0;
+    let mut records = reader.records().peekable();
+    while let Some(rec) = records.next() {
+        // A last line cut short by an interrupted sweep (fewer fields, or a digest cut short)
+        // is left out; a bad line with rows after it is not a cut, but a damaged file.
+        let row = rec
+            .ok()
+            .and_then(|rec| Row::parse(plan, &rec))
+            .filter(|r| r.trace_digest.len() == 64);
+        let Some(row) = row else {
+            if records.peek().is_some() {
+                return Err(bad(format!(
+                    "{}: line {} is not a row of this sweep, and rows follow it",
+                    path.display(),
+                    rows.len() + dropped + 2
+                )));
+            }
             break;
         };
         let values: Vec<String> = point_values(
@@ -271,7 +292,7 @@ pub(super) fn read_rows(plan: &Plan, path: &Path) -> Result<Vec<Row>, Failure> {
         .map(String::from)
         .collect();
         match plan.rows.get(row.index) {
-            Some(p) if row.same_run(p, &values) => rows.push(row),
+            Some(p) if row.same_run(p, &values) => {}
             _ => {
                 return Err(bad(format!(
                     "{}: row {} is not this sweep's row {}",
@@ -281,6 +302,24 @@ pub(super) fn read_rows(plan: &Plan, path: &Path) -> Result<Vec<Row>, Failure> {
                 )));
             }
         }
+        if let Some(&at) = seen.get(&row.index) {
+            let old = &rows[at];
+            let same = Row {
+                wall_s: old.wall_s,
+                ..row.clone()
+            };
+            if &same != old {
+                return Err(bad(format!(
+                    "{}: row {} appears twice with different results; remove one (or the file, to run the sweep again)",
+                    path.display(),
+                    row.index
+                )));
+            }
+            dropped += 1;
+            continue;
+        }
+        seen.insert(row.index, rows.len());
+        rows.push(row);
     }
-    Ok(rows)
+    Ok((rows, dropped))
 }

@@ -88,6 +88,10 @@ impl ControllerKind {
     pub fn parse(s: &str) -> Option<Self> {
         Self::SELECTABLE.into_iter().find(|k| k.name() == s)
     }
+    /// The names [`ControllerKind::parse`] takes, comma-separated (for error messages).
+    pub fn selectable_names() -> String {
+        Self::SELECTABLE.map(|k| k.name()).join(", ")
+    }
 }
 
 impl fmt::Display for ControllerKind {
