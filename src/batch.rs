@@ -51,7 +51,16 @@ pub fn run(scenario: &Scenario, kind: ControllerKind, out: &Path) -> Result<RunO
 /// trace is not kept, so memory stays flat however long the run), then `dir/summary.json`.
 /// The digest is the simulation's own, taken step by step. A write that fails ends the run
 /// there with what was written kept (exit 1).
-pub fn run_streaming(mut sim: Simulation, dir: &Path) -> Result<(Simulation, Summary), Failure> {
+pub fn run_streaming(sim: Simulation, dir: &Path) -> Result<(Simulation, Summary), Failure> {
+    run_streaming_with(sim, dir, None)
+}
+
+/// [`run_streaming`], recording in `summary.json` the policy that ran (`run --policy`).
+pub fn run_streaming_with(
+    mut sim: Simulation,
+    dir: &Path,
+    policy: Option<crate::output::PolicyUsed>,
+) -> Result<(Simulation, Summary), Failure> {
     let start = Instant::now();
     let path = dir.join("trace.csv");
     let writing = || format!("writing {}", path.display());
@@ -68,8 +77,9 @@ pub fn run_streaming(mut sim: Simulation, dir: &Path) -> Result<(Simulation, Sum
         }
     }
     csv.flush().with_context(writing)?;
-    let summary = Summary::of(&sim, start.elapsed().as_secs_f64());
-    output::write_summary(&summary, dir).with_context(|| format!("writing {}", dir.display()))?;
+    let mut summary = Summary::of(&sim, start.elapsed().as_secs_f64());
+    summary.policy = policy;
+    output::write_summary(&summary, dir)?;
     Ok((sim, summary))
 }
 

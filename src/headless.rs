@@ -192,14 +192,33 @@ fn render_instants(
             .map(|h| h.join().expect("a simulation thread panicked"))
             .collect()
     });
-    let code = exit::runs_code(sims.iter());
     let sim = &sims[0];
     let ghost = sims.get(1);
+    // A run that diverged before the last instant: the frames up to its end are written, the
+    // later instants are not, and it is said in one line per run with exit 3 (as a whole-run
+    // render of a diverged run).
+    let mut reach = f64::INFINITY;
+    let mut short = false;
     for s in &sims {
         let last = s.trace.samples.last().map_or(0.0, |x| x.t);
-        if s.status != Status::Running
-            && last + s.scenario.dt * (s.scenario.record_every as f64) < until
-        {
+        let end = last + s.scenario.dt * (s.scenario.record_every as f64);
+        if s.status != Status::Running && end < until {
+            if let Status::Diverged { step, t, reason } = &s.status {
+                let later: Vec<String> = opts
+                    .at
+                    .iter()
+                    .filter(|&&x| x > end)
+                    .map(|&x| instant_file_name(x))
+                    .collect();
+                eprintln!(
+                    "safe-lirl: {} diverged at step {step} (t = {t:.3} s): {reason}; no frame after it ({} not written)",
+                    s.kind,
+                    later.join(", ")
+                );
+                reach = reach.min(end);
+                short = true;
+                continue;
+            }
             return Err(Failure::Failed(format!(
                 "--at {until}: the {} run ended at t = {last:.3} s ({})",
                 s.kind.name(),
@@ -212,11 +231,16 @@ fn render_instants(
             )));
         }
     }
+    let code = if short {
+        exit::EXIT_DIVERGED
+    } else {
+        exit::runs_code(sims.iter())
+    };
     let dir = out.join("frames");
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let frames = FrameSource::new(sim, ghost, opts.size);
     let mut renderer = frame_renderer(&gpu, opts.size)?;
-    for &t in &opts.at {
+    for &t in opts.at.iter().filter(|&&t| t <= reach) {
         let Some(idx) = nearest_index(&sim.trace, t) else {
             continue;
         };

@@ -91,15 +91,15 @@ struct GuiArgs {
     #[arg(long)]
     play: bool,
     /// Simulated seconds per wall second (0.1 to 100), or `max`.
-    #[arg(long, default_value = "1", value_parser = parse_speed)]
+    #[arg(long, default_value = "1", allow_negative_numbers = true, value_parser = parse_speed)]
     speed: Speed,
     /// Simulate up to this time (s, a whole number of steps) before the window opens (runs on
     /// past the duration).
-    #[arg(long, value_parser = parse_start_at)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_start_at)]
     start_at: Option<f64>,
     /// Close after this many seconds and print a frame-time report (for benchmarks; the run
     /// goes on past the scenario's duration).
-    #[arg(long, value_parser = parse_exit_after)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_exit_after)]
     exit_after: Option<f64>,
 }
 
@@ -111,10 +111,10 @@ struct RenderArgs {
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
     size: (u32, u32),
     /// Frames per simulated second (at most the trace's samples per second, 1/(dt·record_every)).
-    #[arg(long, default_value_t = 30.0, value_parser = parse_fps)]
+    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true, value_parser = parse_fps)]
     fps: f64,
     /// Number of frames (default: the whole run at --fps; never past the run's end, at most 100000).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_frames)]
     frames: Option<usize>,
     /// Only the figures, no frames.
     #[arg(long)]
@@ -181,7 +181,7 @@ struct FigureArgs {
     figure_size: Option<figure_export::FigureSize>,
     /// Figure resolution (dots per inch, 50 to 1200; default 96): text and lines keep their
     /// printed size, the PNG's pHYs chunk carries it.
-    #[arg(long, value_parser = figure_export::parse_dpi)]
+    #[arg(long, allow_negative_numbers = true, value_parser = figure_export::parse_dpi)]
     dpi: Option<f64>,
     /// Figure file format: png, or svg (vector, text as text; DIR/figures/<name>.svg).
     #[arg(long, default_value = "png", value_parser = figure_export::FigureFormat::parse)]
@@ -305,6 +305,11 @@ fn parse_size(text: &str) -> Result<(u32, u32), String> {
     }
 }
 
+fn parse_frames(text: &str) -> Result<usize, String> {
+    text.parse::<usize>()
+        .map_err(|_| "must be a whole number of frames ≥ 0".into())
+}
+
 fn parse_fps(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
@@ -365,11 +370,21 @@ fn run(cmd: &RunCmd) -> Result<u8, Failure> {
     let args = &cmd.run;
     let scenario = load(&args.common.input)?;
     let out = &args.common.out;
-    preflight::out_dir(out, &["trace.csv", "summary.json"])?;
-    let outcome = match &cmd.policy {
+    // The policy is checked before the output folder is made.
+    let policy = match &cmd.policy {
         Some(path) => {
             let kind = args.controller.map_or(ControllerKind::IrlPi, |c| c.0);
-            safe_lirl::train::run_policy(&scenario, kind, path, out)?
+            Some(safe_lirl::train::prepare_policy(&scenario, kind, path)?)
+        }
+        None => None,
+    };
+    preflight::out_dir(out, &["trace.csv", "summary.json"])?;
+    let outcome = match policy {
+        Some(p) => {
+            if let Some(w) = &p.warning {
+                eprintln!("safe-lirl: {w}");
+            }
+            safe_lirl::train::run_policy(&scenario, p, out)?
         }
         None => batch::run(&scenario, kind_or_default(args.controller, &scenario), out)?,
     };
@@ -419,10 +434,12 @@ fn render(args: &RenderArgs) -> Result<u8, Failure> {
     };
     let code = headless::render(&scenario, kind, &opts, &common.out)?;
     if !common.quiet && !args.at.is_empty() {
+        // A run that diverged before an instant leaves that frame unwritten (said on stderr).
         let names: Vec<String> = args
             .at
             .iter()
             .map(|t| headless::instant_file_name(*t))
+            .filter(|n| common.out.join("frames").join(n).exists())
             .collect();
         println!(
             "wrote {}/frames/{{{}}}{}",

@@ -62,6 +62,20 @@ pub struct Summary {
     pub trace_digest: String,
     pub final_weight_norms: WeightNorms,
     pub tasks: Vec<SegmentMetrics>,
+    /// `run --policy`: the policy file that ran and the scenario it was trained on.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub policy: Option<PolicyUsed>,
+}
+
+/// The policy a `run --policy` ran, as `summary.json` records it.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct PolicyUsed {
+    /// The `--policy` path as given.
+    pub file: String,
+    /// The scenario its `policy.json` says it was trained on (name and digest), if it says.
+    pub trained_on: Option<crate::sim::controller::irl_pi::PolicyScenario>,
+    /// Whether that scenario is the one run (same digest; the seed may differ).
+    pub same_scenario: Option<bool>,
 }
 
 impl Summary {
@@ -118,6 +132,7 @@ impl Summary {
                 actor2: w[3],
             },
             tasks: sim.metrics.segments.clone(),
+            policy: None,
         }
     }
 
@@ -207,12 +222,34 @@ pub fn write_run(sim: &Simulation, summary: &Summary, dir: &Path) -> anyhow::Res
     write_summary(summary, dir)
 }
 
-/// Write `summary.json` into `dir`.
+/// Write `summary.json` into `dir` (atomically: a cut file is never left).
 pub fn write_summary(summary: &Summary, dir: &Path) -> anyhow::Result<()> {
-    let mut f = std::fs::File::create(dir.join("summary.json"))?;
-    serde_json::to_writer_pretty(&mut f, summary)?;
-    writeln!(f)?;
-    Ok(())
+    let path = dir.join("summary.json");
+    let text = serde_json::to_string_pretty(summary)? + "\n";
+    write_atomic(&path, text.as_bytes())
+        .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))
+}
+
+/// Write `bytes` to `path` whole or not at all: into a temporary file in the same folder,
+/// then renamed over `path`. A failed write (a full disk, a file-size limit) removes the
+/// temporary file and leaves `path` as it was, never cut short.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let name = path
+        .file_name()
+        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    let written = std::fs::File::create(&tmp).and_then(|mut f| {
+        f.write_all(bytes)?;
+        f.flush()
+    });
+    match written.and_then(|()| std::fs::rename(&tmp, path)) {
+        Ok(()) => Ok(()),
+        Err(e) => {
+            // The temporary file is ours; failing to remove it loses nothing more.
+            let _ = std::fs::remove_file(&tmp);
+            Err(e)
+        }
+    }
 }
 
 /// One row of the comparison of all controllers on one scenario and seed.

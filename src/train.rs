@@ -90,22 +90,29 @@ pub fn learning_csv(result: &TrainingResult) -> anyhow::Result<Vec<u8>> {
     Ok(w.into_inner()?)
 }
 
-/// Write learning.csv, summary.json and (for `irl-pi`) policy.json into `dir`.
+/// Write learning.csv, summary.json and (for `irl-pi`) policy.json into `dir`, each whole or
+/// not at all ([`crate::output::write_atomic`]); an error names the file.
 pub fn write_outputs(
     result: &TrainingResult,
     summary: &TrainingSummary,
     dir: &Path,
 ) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    std::fs::write(dir.join("learning.csv"), learning_csv(result)?)?;
-    std::fs::write(
-        dir.join("summary.json"),
-        serde_json::to_string_pretty(summary)? + "\n",
+    use anyhow::Context;
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let write = |name: &str, bytes: &[u8]| {
+        let path = dir.join(name);
+        crate::output::write_atomic(&path, bytes)
+            .with_context(|| format!("writing {}", path.display()))
+    };
+    write("learning.csv", &learning_csv(result)?)?;
+    write(
+        "summary.json",
+        (serde_json::to_string_pretty(summary)? + "\n").as_bytes(),
     )?;
     if let Some(p) = result.policy() {
-        std::fs::write(
-            dir.join("policy.json"),
-            serde_json::to_string_pretty(p)? + "\n",
+        write(
+            "policy.json",
+            (serde_json::to_string_pretty(p)? + "\n").as_bytes(),
         )?;
     }
     Ok(())
@@ -239,41 +246,88 @@ pub fn write_figure(result: &TrainingResult, path: &Path) -> anyhow::Result<()> 
     Ok(())
 }
 
-/// Read a `policy.json` written by `train`, as the controller it drives.
-pub fn load_policy(path: &Path, scenario: &Scenario) -> Result<Controller, Failure> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| bad(format!("--policy {}: {e}", path.display())))?;
-    let policy: Policy = serde_json::from_str(&text)
-        .map_err(|e| bad(format!("--policy {}: {e}", path.display())))?;
-    policy
-        .check()
-        .map_err(|e| bad(format!("--policy {}: {e}", path.display())))?;
+/// A `policy.json` read and checked against the scenario it is to run on.
+pub struct LoadedPolicy {
+    pub controller: Controller,
+    /// What `summary.json` records of it.
+    pub used: crate::output::PolicyUsed,
+    /// A one-line warning when the policy was trained on another scenario, or says not which.
+    pub warning: Option<String>,
+}
+
+/// Read a `policy.json` written by `train` (at most 1 MiB, no unknown keys, P1 and P2
+/// symmetric positive definite, anchors naming the scenario's tasks), as the controller it
+/// drives. A policy trained on another scenario is run, with a warning.
+pub fn load_policy(path: &Path, scenario: &Scenario) -> Result<LoadedPolicy, Failure> {
+    let named = |e: String| bad(format!("--policy `{}`: {e}", path.display()));
+    let text = crate::scenario::read_bounded(path, "a policy file").map_err(|e| {
+        // read_bounded names the path already.
+        bad(format!("--policy: {e}"))
+    })?;
+    let policy: Policy = serde_json::from_str(&text).map_err(|e| named(e.to_string()))?;
+    policy.check_for(scenario).map_err(named)?;
     if !IrlPi::supports(scenario) {
         return Err(bad(
             "--policy: irl-pi needs method.error_model = robot_frame".into(),
         ));
     }
+    let here = crate::sim::controller::irl_pi::PolicyScenario::of(scenario);
+    let same = policy.scenario.as_ref().map(|t| *t == here);
+    let warning = match (&policy.scenario, same) {
+        (Some(t), Some(false)) => Some(format!(
+            "warning: --policy `{}` was trained on scenario `{}` (digest {}), not on this one (`{}`, digest {}); running it anyway",
+            path.display(),
+            t.name,
+            &t.digest[..t.digest.len().min(12)],
+            here.name,
+            &here.digest[..12]
+        )),
+        (None, _) => Some(format!(
+            "warning: --policy `{}` records no scenario (written before policies recorded theirs); running it on `{}` unchecked",
+            path.display(),
+            here.name
+        )),
+        _ => None,
+    };
+    let used = crate::output::PolicyUsed {
+        file: path.display().to_string(),
+        trained_on: policy.scenario.clone(),
+        same_scenario: same,
+    };
     let mut c = IrlPi::new(scenario);
     c.set_policy(policy);
-    Ok(Controller::IrlPi(Box::new(c)))
+    Ok(LoadedPolicy {
+        controller: Controller::IrlPi(Box::new(c)),
+        used,
+        warning,
+    })
 }
 
-/// `run --policy FILE`: the trained `irl-pi` policy over the scenario, outputs as `run`'s.
-pub fn run_policy(
+/// The checks of `run --policy FILE` before anything is written: the controller is `irl-pi`
+/// and the file a usable policy for `scenario`.
+pub fn prepare_policy(
     scenario: &Scenario,
     kind: ControllerKind,
     path: &Path,
-    out: &Path,
-) -> Result<RunOutcome, Failure> {
+) -> Result<LoadedPolicy, Failure> {
     if kind != ControllerKind::IrlPi {
         return Err(bad(format!(
             "--policy with --controller {kind}: a policy runs irl-pi"
         )));
     }
-    let controller = load_policy(path, scenario)?;
-    let mut sim = Simulation::new(scenario, kind);
-    sim.replace_controller(controller);
-    let (sim, summary) = crate::batch::run_streaming(sim, out)?;
+    load_policy(path, scenario)
+}
+
+/// `run --policy FILE`: the trained `irl-pi` policy over the scenario, outputs as `run`'s,
+/// with the policy recorded in `summary.json`.
+pub fn run_policy(
+    scenario: &Scenario,
+    policy: LoadedPolicy,
+    out: &Path,
+) -> Result<RunOutcome, Failure> {
+    let mut sim = Simulation::new(scenario, ControllerKind::IrlPi);
+    sim.replace_controller(policy.controller);
+    let (sim, summary) = crate::batch::run_streaming_with(sim, out, Some(policy.used))?;
     let code = exit::runs_code([&sim]);
     Ok(RunOutcome { summary, code })
 }

@@ -1,8 +1,8 @@
 //! `safe-lirl train`: its flags, a progress bar, and the library's training and outputs.
 
-use super::{CommonArgs, ControllerArg, load};
-use anyhow::Context;
-use clap::Args;
+use super::{CommonArgs, load};
+use clap::builder::PossibleValue;
+use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use safe_lirl::exit::Failure;
 use safe_lirl::scenario::ControllerKind;
@@ -13,37 +13,58 @@ pub struct TrainArgs {
     #[command(flatten)]
     pub common: CommonArgs,
     /// Controller: irl-pi (IRL policy iteration), or proposed, no-barrier, no-ll, no-svd,
-    /// nominal (their networks learn online through the episodes).
+    /// nominal (their networks learn online through the episodes). `lit` does not train.
     #[arg(long, default_value = "irl-pi")]
-    pub controller: ControllerArg,
-    /// Policy-iteration steps per trained task (each: `training.episodes` episodes, then a
-    /// frozen evaluation).
-    #[arg(long, default_value_t = 5)]
+    pub controller: Trainable,
+    /// Policy-iteration steps per trained task, 1 to 1000 (each: `training.episodes`
+    /// episodes, then a frozen evaluation).
+    #[arg(long, default_value = "5", allow_negative_numbers = true, value_parser = parse_iterations)]
     pub iterations: usize,
     /// Write no learning-curve figure (it needs a graphics adapter; lavapipe will do).
     #[arg(long)]
     pub no_figure: bool,
 }
 
-fn bad(message: String) -> Failure {
-    Failure::BadInput(message)
+/// A controller `train` trains: every selectable one but `lit` (whose RBF networks have no
+/// episode protocol), so `--help` and a refusal list what it takes.
+#[derive(Clone, Copy)]
+pub struct Trainable(pub ControllerKind);
+
+/// [`ControllerKind::SELECTABLE`] without `lit`, in the same order.
+const TRAINABLE: [Trainable; ControllerKind::SELECTABLE.len() - 1] = {
+    let mut out = [Trainable(ControllerKind::IrlPi); ControllerKind::SELECTABLE.len() - 1];
+    let (mut i, mut j) = (0, 0);
+    while i < ControllerKind::SELECTABLE.len() {
+        if !matches!(ControllerKind::SELECTABLE[i], ControllerKind::Lit) {
+            out[j] = Trainable(ControllerKind::SELECTABLE[i]);
+            j += 1;
+        }
+        i += 1;
+    }
+    out
+};
+
+impl ValueEnum for Trainable {
+    fn value_variants<'a>() -> &'a [Self] {
+        &TRAINABLE
+    }
+    fn to_possible_value(&self) -> Option<PossibleValue> {
+        Some(PossibleValue::new(self.0.name()))
+    }
+}
+
+fn parse_iterations(text: &str) -> Result<usize, String> {
+    match text.parse::<usize>() {
+        Ok(n) if (1..=1000).contains(&n) => Ok(n),
+        _ => Err("must be a whole number 1 to 1000".into()),
+    }
 }
 
 pub fn train(args: &TrainArgs) -> Result<u8, Failure> {
     let scenario = load(&args.common.input)?;
     let kind = args.controller.0;
-    if kind == ControllerKind::Lit {
-        return Err(bad(
-            "--controller `lit`: train takes irl-pi, proposed, no-barrier, no-ll, no-svd or nominal"
-                .into(),
-        ));
-    }
-    if args.iterations == 0 || args.iterations > 1000 {
-        return Err(bad(format!(
-            "--iterations {}: must be 1 to 1000",
-            args.iterations
-        )));
-    }
+    // The starts are checked before the output folder is made (train checks them again).
+    training::check_starts(&scenario)?;
     safe_lirl::preflight::out_dir(&args.common.out, &[])?;
     let bar = if args.common.quiet {
         ProgressBar::hidden()
@@ -62,8 +83,7 @@ pub fn train(args: &TrainArgs) -> Result<u8, Failure> {
     bar.finish_and_clear();
     let summary = result.summary(&scenario);
     let out = &args.common.out;
-    safe_lirl::train::write_outputs(&result, &summary, out)
-        .with_context(|| format!("writing {}", out.display()))?;
+    safe_lirl::train::write_outputs(&result, &summary, out)?;
     let figure = if args.no_figure {
         false
     } else {

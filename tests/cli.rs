@@ -294,3 +294,195 @@ fn the_window_without_a_display_says_what_to_use_instead() {
     refused(&["gui", "--controller", "magic"], &["magic", "proposed"]);
     refused(&["gui", "--set", "step1.q=nan"], &["step1.q", "NaN"]);
 }
+
+/// Short training settings: one episode of 0.5 s, evaluations of 0.5 s.
+const QUICK_TRAINING: [&str; 6] = [
+    "--set",
+    "training.episodes=1",
+    "--set",
+    "training.episode_length=0.5",
+    "--set",
+    "training.eval_length=0.5",
+];
+
+/// `run --policy`: a bad file is refused in one line before `--out` is made; a good one
+/// runs, its file and the scenario it was trained on recorded in summary.json; a policy of
+/// another scenario runs with a one-line warning.
+#[test]
+fn run_policy_checks_the_file_first_and_records_which_policy_ran() {
+    let d = tmp("policy");
+    let write = |name: &str, text: &str| {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_string_lossy().into_owned()
+    };
+    let eye6 =
+        "[[1,0,0,0,0,0],[0,1,0,0,0,0],[0,0,1,0,0,0],[0,0,0,1,0,0],[0,0,0,0,1,0],[0,0,0,0,0,1]]";
+    let cases = [
+        (
+            write("notpd.json", r#"{"p1": [[1,0,0],[0,-1,0],[0,0,1]]}"#),
+            "not positive definite",
+        ),
+        (
+            write("zero.json", r#"{"p1": [[0,0,0],[0,0,0],[0,0,0]]}"#),
+            "not positive definite",
+        ),
+        (
+            write("asym.json", r#"{"p1": [[1,0.5,0],[0,1,0],[0,0,1]]}"#),
+            "not symmetric",
+        ),
+        (
+            write(
+                "unknown.json",
+                r#"{"p1": [[1,0,0],[0,1,0],[0,0,1]], "bogus": 1}"#,
+            ),
+            "unknown field `bogus`",
+        ),
+        (
+            write(
+                "task99.json",
+                &format!(
+                    r#"{{"anchors": [{{"task": 99, "normal": {eye6}, "weights": [0,0,0,0,0,0]}}]}}"#
+                ),
+            ),
+            "anchor of task 99",
+        ),
+        ("/dev/zero".to_string(), "1 MiB"),
+    ];
+    let out = d.join("out");
+    for (file, needle) in &cases {
+        refused(
+            &["run", "--policy", file, "--out", out.to_str().unwrap()],
+            &["--policy", needle],
+        );
+        assert!(
+            !out.exists(),
+            "{file}: --out made before the policy was checked"
+        );
+    }
+
+    // A trained policy: policy.json records its scenario; run under another seed it matches.
+    let trained = d.join("trained");
+    let mut args = vec!["train", "--quiet", "--no-figure", "--iterations", "1"];
+    args.extend(QUICK_TRAINING);
+    succeeds(&args, &trained);
+    let policy = std::fs::read_to_string(trained.join("policy.json")).unwrap();
+    assert!(
+        policy.contains("\"scenario\"") && policy.contains("\"digest\""),
+        "{policy}"
+    );
+    let policy_path = trained.join("policy.json");
+    let policy_path = policy_path.to_str().unwrap();
+    let run = |extra: &[&str], dir: &std::path::Path| {
+        bin()
+            .args([
+                "run",
+                "--quiet",
+                "--policy",
+                policy_path,
+                "--set",
+                "duration=0.5",
+            ])
+            .args(extra)
+            .arg("--out")
+            .arg(dir)
+            .output()
+            .unwrap()
+    };
+    let same = d.join("same");
+    let o = run(&["--seed", "9"], &same);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(same.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["policy"]["file"], policy_path);
+    assert_eq!(summary["policy"]["trained_on"]["name"], "paper");
+    assert_eq!(summary["policy"]["same_scenario"], true);
+    // Another scenario: run, with one warning line naming both.
+    let other = d.join("other");
+    let o = run(&["--scenario", "forgetting"], &other);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("warning") && err.contains("`paper`") && err.contains("`forgetting`"),
+        "{err}"
+    );
+    let summary = std::fs::read_to_string(other.join("summary.json")).unwrap();
+    assert!(summary.contains("\"same_scenario\": false"), "{summary}");
+}
+
+/// `train`: starts outside the tube, a stride between steps, a task twice in a row and a
+/// negative count are refused in one line before anything is written; `--help` offers only
+/// the controllers it takes.
+#[test]
+fn train_refuses_bad_starts_strides_and_counts_before_any_work() {
+    let d = tmp("train-bad");
+    let out = d.join("out");
+    let out = out.to_str().unwrap();
+    for (set, needles) in [
+        (
+            "training.eval_starts=[[5,5,0]]",
+            &["`training.eval_starts[0]`", "outside the tube"][..],
+        ),
+        (
+            "training.start_offset=[0.05,5.0]",
+            &["`training.start_offset`", "outside the tube"],
+        ),
+        (
+            "training.stride=0.0015",
+            &["`training.stride`", "whole number of steps"],
+        ),
+        (
+            "training.tasks=[0,0]",
+            &["`training.tasks`", "twice in a row"],
+        ),
+    ] {
+        refused(
+            &["train", "--no-figure", "--set", set, "--out", out],
+            needles,
+        );
+    }
+    refused(
+        &["train", "--iterations", "-1", "--out", out],
+        &["--iterations `-1`", "1 to 1000"],
+    );
+    refused(
+        &["train", "--controller", "lit", "--out", out],
+        &["--controller `lit`", "irl-pi"],
+    );
+    assert!(!std::path::Path::new(out).exists(), "nothing written");
+    let help = bin().args(["train", "--help"]).output().unwrap();
+    let help = String::from_utf8_lossy(&help.stdout);
+    let values = help
+        .split("[possible values:")
+        .nth(1)
+        .and_then(|v| v.split(']').next())
+        .expect("the controller's possible values");
+    assert!(
+        values.contains("irl-pi") && values.contains("nominal"),
+        "{values}"
+    );
+    assert!(!values.contains("lit"), "{values}");
+}
+
+/// Negative values given as their own word are one line naming the option, as a flag value
+/// (not a usage error about an unknown argument).
+#[test]
+fn negative_values_name_their_option() {
+    for (args, needle) in [
+        (&["run", "--seed", "-3"][..], "--seed `-3`"),
+        (&["render", "--frames", "-1"], "--frames `-1`"),
+        (&["render", "--fps", "-5"], "--fps `-5`"),
+        (&["render", "--dpi", "-96"], "--dpi `-96`"),
+        (&["gui", "--speed", "-1"], "--speed `-1`"),
+        (&["gui", "--start-at", "-1"], "--start-at `-1`"),
+        (&["gui", "--exit-after", "-1"], "--exit-after `-1`"),
+    ] {
+        refused(args, &[needle]);
+    }
+}

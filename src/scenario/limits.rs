@@ -170,3 +170,124 @@ fn a_scenario_file_past_1_mib_is_refused_before_it_is_read_whole() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_lesson_file_is_bounded_like_a_scenario_file_and_keeps_its_toml_reason() {
+    use crate::lesson::{Lesson, load};
+    let dir = std::env::temp_dir().join(format!("safe-lirl-lesson-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    // 2 MiB of comments before a valid lesson: refused by size, not read whole.
+    let path = dir.join("big.toml");
+    let text = "# padding\n".repeat(210_000) + crate::lesson::BUILTINS[0].1;
+    std::fs::write(&path, &text).expect("write");
+    let e = load(path.to_str().expect("utf-8")).unwrap_err().to_string();
+    one_line_with(&e, &["big.toml", "1 MiB", "lesson"]);
+    if std::path::Path::new("/dev/zero").exists() {
+        let e = load("/dev/zero").unwrap_err().to_string();
+        one_line_with(&e, &["/dev/zero", "1 MiB"]);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    // A duplicate key says so, with where.
+    let dup = format!("title = \"x\"\n{}", crate::lesson::BUILTINS[0].1);
+    let e = Lesson::from_toml_str(&dup).unwrap_err().to_string();
+    one_line_with(&e, &["malformed lesson TOML", "line", "duplicate key"]);
+}
+
+#[test]
+fn training_strides_and_tasks_are_refused_not_rounded_or_merged() {
+    one_line_with(
+        &refused(&["training.stride=0.0015"]),
+        &[
+            "`training.stride`",
+            "0.0015",
+            "whole number of steps",
+            "1.5",
+        ],
+    );
+    assert!(Scenario::from_toml_str(PAPER_TOML, &["training.stride=0.002".into()]).is_ok());
+    one_line_with(
+        &refused(&["training.tasks=[0,0]"]),
+        &["`training.tasks`", "[0, 0]", "twice in a row"],
+    );
+    // A return to an earlier task is lifelong learning, not a repeat.
+    assert!(Scenario::from_toml_str(PAPER_TOML, &["training.tasks=[0,1,0]".into()]).is_ok());
+}
+
+#[test]
+fn training_starts_outside_the_tube_are_refused_like_the_initial_pose() {
+    use crate::sim::training::check_starts;
+    let with = |sets: &[&str]| {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let s = Scenario::from_toml_str(PAPER_TOML, &sets).expect("a valid scenario");
+        check_starts(&s).map_err(|e| e.to_string())
+    };
+    let e = with(&["training.eval_starts=[[0.1,0,0],[5,5,0]]"]).unwrap_err();
+    one_line_with(
+        &e,
+        &[
+            "`training.eval_starts[1]`",
+            "[5.0, 5.0, 0.0]",
+            "outside the tube",
+            "κ1(0)",
+        ],
+    );
+    let e = with(&["training.start_offset=[0.05,5.0]"]).unwrap_err();
+    one_line_with(&e, &["`training.start_offset`", "5", "outside the tube"]);
+    let e = with(&["training.start_heading=3.0"]).unwrap_err();
+    one_line_with(&e, &["`training.start_offset`", "heading offset"]);
+    // The second task of a lifelong run is checked at its own reference.
+    assert!(with(&["training.tasks=[0,1]"]).is_ok());
+    for (name, text) in BUILTINS {
+        let s = Scenario::from_toml_str(text, &[]).expect(name);
+        assert!(check_starts(&s).is_ok(), "{name}");
+    }
+}
+
+#[test]
+fn a_policy_must_be_symmetric_positive_definite_known_and_of_the_scenarios_tasks() {
+    use crate::sim::controller::irl_pi::Policy;
+    let s = Scenario::paper();
+    let anchor = |task: usize| {
+        let normal: Vec<Vec<f64>> = (0..6)
+            .map(|i| (0..6).map(|j| f64::from(u8::from(i == j))).collect())
+            .collect();
+        format!(
+            r#"{{"task": {task}, "normal": {}, "weights": [0,0,0,0,0,0]}}"#,
+            serde_json::to_string(&normal).expect("json")
+        )
+    };
+    let good = r#"{"p1": [[2,0.1,0],[0.1,1,0],[0,0,1]]}"#;
+    let p: Policy = serde_json::from_str(good).expect("parses");
+    assert!(p.check_for(&s).is_ok());
+    for (text, needle) in [
+        (
+            r#"{"p1": [[1,0,0],[0,-1,0],[0,0,1]]}"#.to_string(),
+            "not positive definite",
+        ),
+        (
+            r#"{"p1": [[0,0,0],[0,0,0],[0,0,0]]}"#.to_string(),
+            "not positive definite",
+        ),
+        (
+            r#"{"p1": [[1,0.5,0],[0,1,0],[0,0,1]]}"#.to_string(),
+            "not symmetric",
+        ),
+        (
+            format!(
+                r#"{{"p1": [[1,0,0],[0,1,0],[0,0,1]], "anchors": [{}]}}"#,
+                anchor(99)
+            ),
+            "anchor of task 99",
+        ),
+    ] {
+        let p: Policy = serde_json::from_str(&text).expect("parses");
+        let e = p.check_for(&s).unwrap_err();
+        one_line_with(&e, &[needle]);
+    }
+    let e = serde_json::from_str::<Policy>(r#"{"p1": [[1,0,0],[0,1,0],[0,0,1]], "bogus": 1}"#)
+        .unwrap_err()
+        .to_string();
+    one_line_with(&e, &["unknown field `bogus`"]);
+    let p: Policy = serde_json::from_str(&format!(r#"{{"anchors": [{}]}}"#, anchor(1))).unwrap();
+    assert!(p.check_for(&s).is_ok(), "paper has tasks 0 and 1");
+}

@@ -62,6 +62,7 @@ pub fn p_to_weights(p: &DMatrix<f64>) -> Vec<f64> {
 /// A stored task for lifelong learning: its normal matrix N_A (the Fisher information of the
 /// least-squares fit) and the weights w_A it ended with.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TaskAnchor {
     pub task: usize,
     /// N_A = Φ_Aᵀ Φ_A, row-major.

@@ -18,9 +18,70 @@ use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
+/// The scenario a policy was trained on, as `policy.json` records it.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolicyScenario {
+    /// The scenario's `name`.
+    pub name: String,
+    /// SHA-256 (hex) of the scenario's canonical TOML with the fields of a run rather than of
+    /// the problem (name, seed, duration, record_every, initial state, on_violation,
+    /// controller, schedule, training, edits) set to the `paper` scenario's: the same plant,
+    /// tasks, tubes, costs and method give the same digest, whatever run they are used in.
+    pub digest: String,
+}
+
+impl PolicyScenario {
+    /// The record of `scenario`.
+    pub fn of(scenario: &Scenario) -> PolicyScenario {
+        use sha2::{Digest, Sha256};
+        let run = Scenario::paper();
+        let s = Scenario {
+            name: run.name,
+            seed: run.seed,
+            duration: run.duration,
+            record_every: run.record_every,
+            initial_pose: run.initial_pose,
+            initial_velocity: run.initial_velocity,
+            on_violation: run.on_violation,
+            controller: run.controller,
+            schedule: run.schedule,
+            training: run.training,
+            edits: run.edits,
+            ..scenario.clone()
+        };
+        let digest = Sha256::digest(s.to_toml().as_bytes());
+        PolicyScenario {
+            name: scenario.name.clone(),
+            digest: digest.iter().map(|b| format!("{b:02x}")).collect(),
+        }
+    }
+}
+
+/// Symmetric within a relative 1e-9 and positive definite (a Cholesky factorisation exists).
+fn check_spd(name: &str, p: &DMatrix<f64>) -> Result<(), String> {
+    let scale = p.amax().max(f64::MIN_POSITIVE);
+    let asym = (p - p.transpose()).amax();
+    if asym > 1e-9 * scale {
+        return Err(format!(
+            "{name} is not symmetric (|{name} − {name}ᵀ| up to {asym:e}); a value function's matrix is"
+        ));
+    }
+    if p.clone().cholesky().is_none() {
+        return Err(format!(
+            "{name} is not positive definite (no Cholesky factor); a value function's matrix is"
+        ));
+    }
+    Ok(())
+}
+
 /// A trained `irl-pi` policy, as `policy.json` stores it.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Policy {
+    /// The scenario it was trained on (absent in files written before it was recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scenario: Option<PolicyScenario>,
     /// P1 of step 1's critic, row-major; absent: the nominal law (policy 0).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub p1: Option<[[f64; 3]; 3]>,
@@ -53,7 +114,8 @@ impl Policy {
                 .collect(),
         );
     }
-    /// Shapes and values usable: P1 3 × 3, P2 5 × 5, anchors square and sized, all finite.
+    /// Shapes and values usable: P1 3 × 3, P2 5 × 5, each symmetric and positive definite,
+    /// anchors square and sized, all finite.
     pub fn check(&self) -> Result<(), String> {
         let finite = |x: &f64| x.is_finite();
         if let Some(p) = &self.p1
@@ -66,6 +128,12 @@ impl Policy {
         {
             return Err("p2 must be 5 × 5 finite numbers".into());
         }
+        if let Some(p) = self.p1_matrix() {
+            check_spd("p1", &DMatrix::from_column_slice(3, 3, p.as_slice()))?;
+        }
+        if let Some(p) = self.p2_matrix() {
+            check_spd("p2", &p)?;
+        }
         for a in &self.anchors {
             let m = a.weights.len();
             if m != 6 || a.normal.len() != m || a.normal.iter().any(|r| r.len() != m) {
@@ -74,6 +142,28 @@ impl Policy {
                     a.task
                 ));
             }
+            if !a
+                .weights
+                .iter()
+                .chain(a.normal.iter().flatten())
+                .all(finite)
+            {
+                return Err(format!("anchor of task {}: a non-finite entry", a.task));
+            }
+        }
+        Ok(())
+    }
+
+    /// [`Policy::check`], and every anchor names a task of `scenario`.
+    pub fn check_for(&self, scenario: &Scenario) -> Result<(), String> {
+        self.check()?;
+        let tasks = scenario.tasks.len();
+        if let Some(a) = self.anchors.iter().find(|a| a.task >= tasks) {
+            return Err(format!(
+                "anchor of task {}: the scenario has tasks 0..{}",
+                a.task,
+                tasks - 1
+            ));
         }
         Ok(())
     }

@@ -111,6 +111,13 @@ impl Training {
         if !pos(self.stride) || self.stride < dt {
             return bad("stride", self.stride.to_string(), "must be ≥ dt (s)");
         }
+        if let Err(n) = crate::sim::config::whole_steps(self.stride, dt) {
+            return bad(
+                "stride",
+                self.stride.to_string(),
+                &format!("must be a whole number of steps of dt = {dt} (it is {n} steps)"),
+            );
+        }
         if !(self.ridge.is_finite() && self.ridge >= 0.0) {
             return bad("ridge", self.ridge.to_string(), "must be ≥ 0");
         }
@@ -122,6 +129,16 @@ impl Training {
                 "tasks",
                 t.to_string(),
                 &format!("must name tasks 0..{}", tasks.saturating_sub(1)),
+            );
+        }
+        if let Some(w) = self.tasks.windows(2).find(|w| w[0] == w[1]) {
+            return bad(
+                "tasks",
+                format!("{:?}", self.tasks),
+                &format!(
+                    "task {} twice in a row would train once; raise --iterations instead",
+                    w[0]
+                ),
             );
         }
         if !(self.ewc_lambda.is_finite() && self.ewc_lambda >= 0.0) {

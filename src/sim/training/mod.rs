@@ -71,6 +71,48 @@ impl TrainingResult {
     }
 }
 
+/// The starts of training: every evaluation start and the farthest training starts (offset
+/// `start_offset[1]` at 16 angles, heading offset 0 and ±`start_heading`) of every trained task
+/// pass the scenario's initial-state check (inside the tube κ1(0)), as its `initial_pose` does.
+/// A start outside the tube would train and evaluate on violations from the first step.
+pub fn check_starts(s: &Scenario) -> Result<(), ScenarioError> {
+    let t = &s.training;
+    let mut distinct = t.tasks.clone();
+    distinct.sort_unstable();
+    distinct.dedup();
+    let admissible = |task: usize, offset: [f64; 3]| {
+        let es = episode_scenario(s, task, offset, t.episode_length, s.seed);
+        crate::sim::initial_state::check(&es).map_err(|e| {
+            // The check names `initial_pose`; say which training start it was.
+            e.0.split_once(": ")
+                .map_or(e.0.clone(), |(_, why)| why.to_string())
+        })
+    };
+    for &task in &distinct {
+        for (i, start) in t.eval_starts.iter().enumerate() {
+            if let Err(why) = admissible(task, *start) {
+                return Err(ScenarioError(format!(
+                    "field `training.eval_starts[{i}]` = {start:?}: outside the tube at the start of task {task} ({why}); an evaluation start must be admissible"
+                )));
+            }
+        }
+        let rho = t.start_offset[1];
+        for k in 0..16 {
+            let theta = std::f64::consts::TAU * f64::from(k) / 16.0;
+            for dpsi in [0.0, -t.start_heading, t.start_heading] {
+                let offset = [rho * theta.cos(), rho * theta.sin(), dpsi];
+                if let Err(why) = admissible(task, offset) {
+                    return Err(ScenarioError(format!(
+                        "field `training.start_offset` = {:?}: a start {rho} m away (heading offset {dpsi}) is outside the tube of task {task} ({why}); lower the maximum",
+                        t.start_offset
+                    )));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Progress: (episodes and evaluations done, total).
 pub type Progress<'a> = &'a mut dyn FnMut(usize, usize);
 
@@ -93,8 +135,8 @@ pub fn train(
             "field `method.error_model` = look_ahead: irl-pi needs robot_frame".into(),
         ));
     }
-    let mut tasks: Vec<usize> = t.tasks.clone();
-    tasks.dedup();
+    check_starts(s)?;
+    let tasks: Vec<usize> = t.tasks.clone();
     let mut distinct = tasks.clone();
     distinct.sort_unstable();
     distinct.dedup();
@@ -279,6 +321,9 @@ pub fn train(
         policy.anchors.retain(|a| a.task != last);
         policy.anchors.push(data.anchor(last, &w));
         c.set_policy(policy);
+    }
+    if let Controller::IrlPi(c) = &mut controller {
+        c.policy.scenario = Some(irl_pi::PolicyScenario::of(s));
     }
     Ok(TrainingResult {
         kind,
