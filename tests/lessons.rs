@@ -2,7 +2,8 @@
 //! lesson loads its preset, driving the simulation to a lesson's moment makes its check fire
 //! (lesson 2 with the violation time `run` reports), a bad lesson file is refused in one line,
 //! a drag on the robot pushes it and the exported scenario replays the push bit for bit, the
-//! value panel's heat map is the core's V̂, and at 800 px wide no plot title wraps.
+//! value panel's heat map is the core's V̂, at 800 px wide no plot title wraps, and every
+//! first screen shows the robot and its constraint before Play.
 
 #[path = "common/kittest.rs"]
 mod kittest;
@@ -381,5 +382,79 @@ fn at_800_px_wide_no_plot_title_is_wider_than_its_cell() {
                 "{width} px: a title of {title} in a cell of {cell}"
             );
         }
+    }
+}
+
+/// The first screen, before Play — the window on the paper scenario and every built-in lesson:
+/// the scene holds the robot at the initial pose, the reference point and the constraint disk
+/// of radius κ1(0) about it (drawn: robot-blue pixels in the scene view, as the browser test
+/// counts them), the readouts hold the start's margin and κ1, and nothing has run.
+#[test]
+fn every_first_screen_shows_the_robot_and_the_constraint_before_play() {
+    let apps = std::iter::once((
+        "window".to_string(),
+        App::new(paper(&[]), ControllerKind::Proposed),
+    ))
+    .chain((1..=lesson::BUILTINS.len()).map(|n| (format!("lesson {n}"), lesson_app(n))));
+    for (what, app) in apps {
+        let scenario = app.run.scenario().clone();
+        let (mut h, rs) = harness(app);
+        let mut view = SceneView::new(&rs.device);
+        h.run();
+        draw_scene(&mut h, &rs, &mut view);
+        h.run();
+        assert_eq!(h.state().run.sim().step_index, 0, "{what}: nothing ran");
+        assert!(!h.state().run.playing(), "{what}: paused");
+        let [w, hh] = h.state().view.scene_size_px;
+        let scene = h.state_mut().scene(w as f32 / hh as f32);
+        let robot = scene
+            .robot
+            .as_ref()
+            .unwrap_or_else(|| panic!("{what}: no robot"));
+        let [x0, y0, _] = scenario.initial_pose;
+        assert!(
+            (robot.x - x0 as f32).abs() < 1e-4 && (robot.y - y0 as f32).abs() < 1e-4,
+            "{what}: the robot at the initial pose"
+        );
+        let disk = scene
+            .constraint
+            .as_ref()
+            .unwrap_or_else(|| panic!("{what}: no constraint disk"));
+        let kappa1 = scenario.constraints.tube1.initial;
+        assert!(
+            (disk.kappa1 - kappa1 as f32).abs() < 1e-6,
+            "{what}: the disk's radius is κ1(0) = {kappa1}: {}",
+            disk.kappa1
+        );
+        assert_eq!(scene.reference_point, Some(disk.centre), "{what}");
+        assert!(disk.rho > 0.0 && disk.rho < 1.0, "{what}: ρ = {}", disk.rho);
+        // The readouts, where the lesson leaves their section open (the window's is).
+        let readout = format!("{:.3}  (κ1 = {kappa1:.3} m)", disk.rho);
+        if what == "window" || h.query_by_label("IAE, cost").is_some() {
+            assert!(
+                h.query_by_label_contains(&readout).is_some(),
+                "{what}: the readout `{readout}`"
+            );
+        }
+        let image = h.render().expect("the UI renders");
+        let rect = h
+            .state()
+            .view
+            .scene_rect
+            .expect("the scene view was laid out");
+        let blue = image
+            .enumerate_pixels()
+            .filter(|(x, y, _)| rect.contains(egui::pos2(*x as f32, *y as f32)))
+            .filter(|(_, _, p)| {
+                let [r, g, b, _] = p.0.map(i32::from);
+                b > r + 50 && b > g + 25 && g < 80 && b > 70 && b < 150
+            })
+            .count();
+        // (A ghost starts on the robot and covers most of it: lesson 2 shows 17 such pixels, a
+        // lesson without a ghost over a hundred, an empty scene none.)
+        assert!(
+            blue > 10,
+            "{what}: {blue} robot-blue pixels in the scene view"
+        );
     }
 }

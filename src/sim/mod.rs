@@ -111,6 +111,7 @@ pub fn effective_scenario(scenario: &Scenario, kind: ControllerKind) -> Scenario
     s
 }
 
+#[derive(Clone)]
 pub struct Simulation {
     /// The scenario as it runs (ablation applied).
     pub scenario: Scenario,
@@ -346,6 +347,20 @@ impl Simulation {
             // already running) is skipped, exactly as it was live.
             let _ = self.apply(&e);
         }
+    }
+
+    /// This run as its first step leaves it, on a copy (this run does not advance): the copy's
+    /// trace holds the t = 0 sample (the scenario's initial state, the reference, κ1, κ2 and
+    /// the command there) and its `last` that step's snapshot, so a view can show the start
+    /// before anything ran. `None` once this run has stepped, or if that step diverges.
+    pub fn first_step_preview(&self) -> Option<Simulation> {
+        if self.step_index != 0 || self.status != Status::Running {
+            return None;
+        }
+        let mut preview = self.clone();
+        preview.recording = true;
+        preview.step();
+        (!preview.trace.samples.is_empty()).then_some(preview)
     }
 
     /// Simulated time now.
@@ -630,5 +645,29 @@ impl Simulation {
     /// The true g2 = M⁻¹B in force (for showing ĝ against g; the controller never reads it).
     pub fn true_g2(&self) -> nalgebra::Matrix2<f64> {
         self.robot.g2()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The preview is the first step, taken on a copy: its t = 0 sample and snapshot equal the
+    /// run's own after that step, bit for bit, and the run itself has not moved.
+    #[test]
+    fn the_first_step_preview_is_the_first_step_without_taking_it() {
+        let mut sim = Simulation::new(&Scenario::paper(), ControllerKind::Proposed);
+        let preview = sim.first_step_preview().expect("a preview at t = 0");
+        assert_eq!(sim.step_index, 0);
+        assert!(sim.trace.samples.is_empty());
+        assert_eq!(preview.trace.samples.len(), 1);
+        assert_eq!(preview.trace.samples[0].t, 0.0);
+        sim.step();
+        assert_eq!(preview.trace.samples, sim.trace.samples);
+        assert_eq!(preview.trace_digest(), sim.trace_digest());
+        assert!(
+            sim.first_step_preview().is_none(),
+            "none once the run has stepped"
+        );
     }
 }

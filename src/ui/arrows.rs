@@ -55,7 +55,7 @@ pub fn factor_text(f: f64) -> String {
 
 /// The three parts of α̂ and of τ at the last step, as robot-frame vectors (forward, left).
 pub fn parts(app: &App) -> ([Vector2<f64>; 3], [Vector2<f64>; 3]) {
-    let c = &app.run.sim().last.command;
+    let c = &app.run.shown().last.command;
     let tau = |t: Vector2<f64>| Vector2::new(0.5 * (t.x + t.y), 0.5 * (t.x - t.y));
     (
         [c.alpha_nominal, c.alpha_learned, c.alpha_safety],

@@ -45,7 +45,7 @@ pub fn violations_label(ui: &mut egui::Ui, m: &crate::sim::metrics::SegmentMetri
 
 /// The ghost's readouts, if a ghost runs (nothing otherwise).
 pub fn readouts(app: &App, ui: &mut egui::Ui) {
-    let (Some(g), Some(kind)) = (app.run.ghost(), app.run.ghost_kind()) else {
+    let (Some(g), Some(kind)) = (app.run.shown_ghost(), app.run.ghost_kind()) else {
         return;
     };
     let c = ghost_colour(kind).0;

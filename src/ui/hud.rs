@@ -6,14 +6,14 @@ use crate::render::overlay::{self, Hud, HudLevel};
 
 /// The overlay of the app's run now, over the scene the view last drew.
 pub fn hud(app: &App) -> Option<Hud> {
-    let sim = app.run.sim();
+    let sim = app.run.shown();
     let last = sim.trace.samples.len().checked_sub(1)?;
     Hud::from_trace(
         &sim.scenario,
         sim.kind.name(),
         &sim.trace,
         last,
-        app.run.ghost().map(|g| &g.trace),
+        app.run.shown_ghost().map(|g| &g.trace),
         app.view.scene_geometry.clone()?,
     )
 }

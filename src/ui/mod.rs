@@ -239,7 +239,7 @@ impl App {
     pub fn camera(&mut self, aspect: f32) -> Camera {
         let robot = self
             .run
-            .sim()
+            .shown()
             .trace
             .samples
             .last()
@@ -256,7 +256,7 @@ impl App {
         let scale = self.view.camera.robot_scale;
         let rs = self.run_scene(size[0] as f32 / size[1].max(1) as f32);
         let half_axle = rs.half_axle() * scale;
-        let Some(s) = self.run.sim().trace.samples.last() else {
+        let Some(s) = self.run.shown().trace.samples.last() else {
             return false;
         };
         let robot = crate::render::Robot::new(s.x as f32, s.y as f32, s.psi as f32, half_axle);
@@ -281,7 +281,7 @@ impl App {
         let Some((_, _, rs)) = &self.view.run_scene else {
             return Scene::new(camera);
         };
-        let sim = self.run.sim();
+        let sim = self.run.shown();
         let trace = &sim.trace;
         let Some(last) = trace.samples.len().checked_sub(1) else {
             return Scene::new(camera);
@@ -292,7 +292,7 @@ impl App {
         if let Some(kind) = self.run.ghost_kind() {
             scene.style.ghost = ghost::ghost_colour(kind);
         }
-        if let Some(g) = self.run.ghost()
+        if let Some(g) = self.run.shown_ghost()
             && let Some(gs) = g.trace.samples.last()
         {
             scene.ghost = Some(rs.robot(gs, view.robot_scale));

@@ -356,7 +356,7 @@ fn camera_controls(app: &mut App, ui: &mut egui::Ui) {
 }
 
 fn readouts(app: &mut App, ui: &mut egui::Ui) {
-    let sim = app.run.sim();
+    let sim = app.run.shown();
     let last = &sim.last;
     let c = &last.command;
     let z1: f64 = c.step1.z().iter().map(|x| x * x).sum::<f64>().sqrt();
@@ -378,7 +378,8 @@ fn readouts(app: &mut App, ui: &mut egui::Ui) {
             RichText::new(format!("{r2:.3}  (κ2 = {:.3})", last.kappa2)).color(ratio_colour(r2)),
         );
         ui.end_row();
-        let m = &sim.metrics.whole;
+        // What has accumulated: the run's own (zero before the first step), not the preview's.
+        let m = &app.run.sim().metrics.whole;
         ui.label("violations");
         violations_label(ui, m);
         ui.end_row();
@@ -566,8 +567,8 @@ fn plots_panel(app: &mut App, ui: &mut egui::Ui) {
     if shown.is_empty() {
         return;
     }
-    let mut traces = vec![&app.run.sim().trace];
-    if let Some(g) = app.run.ghost() {
+    let mut traces = vec![&app.run.shown().trace];
+    if let Some(g) = app.run.shown_ghost() {
         traces.push(&g.trace);
     }
     ui.label(

@@ -33,12 +33,18 @@ pub struct RunState {
     real_time_factor: Option<f64>,
     /// Counts restarts, so views can tell a new run from the old one at the same time.
     generation: u64,
+    /// Before the main run's first step, a copy of it stepped once
+    /// ([`Simulation::first_step_preview`]): what the views show at t = 0.
+    preview: Option<Simulation>,
+    /// The same for the ghost.
+    ghost_preview: Option<Simulation>,
 }
 
 impl RunState {
     /// `kind` running on `scenario` (validated), paused at t = 0.
     pub fn new(scenario: Scenario, kind: ControllerKind) -> RunState {
         let sim = Self::build(&scenario, kind, true);
+        let preview = sim.first_step_preview();
         RunState {
             live: scenario.clone(),
             draft: scenario.clone(),
@@ -54,6 +60,35 @@ impl RunState {
             owed: 0.0,
             real_time_factor: None,
             generation: 0,
+            preview,
+            ghost_preview: None,
+        }
+    }
+
+    /// Show the start before the first step: refresh the copies stepped once (after a restart,
+    /// a replaced controller, a live edit or a push at t = 0; none once the runs have stepped).
+    fn refresh_preview(&mut self) {
+        self.preview = self.sim.first_step_preview();
+        self.ghost_preview = self.ghost.as_ref().and_then(Simulation::first_step_preview);
+    }
+
+    /// What the views draw (scene, overlay, readouts, arrows, plots): the main run, or before
+    /// its first step the copy stepped once, so the start (robot, reference, constraint and the
+    /// command at t = 0) shows before Play. The clock, the controls and the exports read
+    /// [`RunState::sim`].
+    pub fn shown(&self) -> &Simulation {
+        match &self.preview {
+            Some(p) if self.sim.step_index == 0 => p,
+            _ => &self.sim,
+        }
+    }
+
+    /// What the views draw of the ghost run, like [`RunState::shown`].
+    pub fn shown_ghost(&self) -> Option<&Simulation> {
+        let g = self.ghost.as_ref()?;
+        match &self.ghost_preview {
+            Some(p) if g.step_index == 0 => Some(p),
+            _ => Some(g),
         }
     }
 
@@ -184,6 +219,7 @@ impl RunState {
         self.live = self.scenario.clone();
         self.owed = 0.0;
         self.generation += 1;
+        self.refresh_preview();
     }
 
     /// Change the main controller (restarts the run); true if it changed.
@@ -199,6 +235,7 @@ impl RunState {
     /// Put `controller` in place of the main run's (a trained policy, at t = 0).
     pub fn replace_controller(&mut self, controller: crate::sim::controller::Controller) {
         self.sim.replace_controller(controller);
+        self.refresh_preview();
     }
 
     /// Run a ghost of `kind` beside the main run (restarts both so they stay in step).
@@ -227,6 +264,9 @@ impl RunState {
         }
         if let Ok(EditAction::Set(key, value)) = edit.action() {
             let _ = self.live.set_live(key, value);
+        }
+        if self.sim.step_index == 0 {
+            self.refresh_preview();
         }
         Ok(())
     }

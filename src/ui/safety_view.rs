@@ -17,7 +17,7 @@ pub fn cancelled_share(learned: f64, feedback: f64) -> Option<f64> {
 /// The readout and the plot, in the left panel.
 pub fn show(app: &App, ui: &mut egui::Ui) {
     let s = &app.run.sim().scenario;
-    let c = &app.run.sim().last.command;
+    let c = &app.run.shown().last.command;
     let (learned, feedback) = (c.alpha_learned.y, c.step1.alpha_fb.y);
     let barrier = match s.method.barrier {
         BarrierKind::Paper => "paper (lateral error: relative degree 2)",
@@ -45,7 +45,7 @@ pub fn show(app: &App, ui: &mut egui::Ui) {
         "When the learned ω cancels the nominal's feedback the lateral error parks; the tube \
          then shrinks onto it",
     );
-    let samples = &app.run.sim().trace.samples;
+    let samples = &app.run.shown().trace.samples;
     let step = samples.len().div_ceil(400).max(1);
     let pts = |f: fn(&crate::sim::trace::Sample) -> f64| -> PlotPoints<'static> {
         samples

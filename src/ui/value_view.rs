@@ -286,7 +286,9 @@ fn draw(ui: &mut egui::Ui, g: &ValueGrid, labels: (&str, &str), side: f32) {
 
 /// The Value panel.
 pub fn panel(app: &mut App, ui: &mut egui::Ui) {
-    app.view.value.refresh(app.run.sim(), app.run.generation());
+    app.view
+        .value
+        .refresh(app.run.shown(), app.run.generation());
     let [g1, g2] = &app.view.value.grids;
     let (Some(g1), Some(g2)) = (g1, g2) else {
         ui.label("This controller has no neural critic (V̂ is the proposed controller's and its ablations').");
