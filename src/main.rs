@@ -525,7 +525,21 @@ fn quiet_graphics_drivers(cli: &Cli) {
     }
 }
 
+/// A file-size limit (`ulimit -f`) sends SIGXFSZ, whose default kills the process with no
+/// word (exit 153). Ignored, the write fails with EFBIG instead and is reported as any failed
+/// write: one line naming the file, exit 1. Runs first in `main`, before any thread.
+fn ignore_file_size_signal() {
+    #[cfg(unix)]
+    // SAFETY: setting a signal's disposition to SIG_IGN installs no handler code; called
+    // first in `main`, while the process has one thread.
+    #[expect(unsafe_code, reason = "signal(2) has no safe wrapper in std")]
+    unsafe {
+        libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+    }
+}
+
 fn main() -> ExitCode {
+    ignore_file_size_signal();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => match flag_failure(&e) {

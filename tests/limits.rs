@@ -315,3 +315,148 @@ fn run_memory_does_not_grow_with_the_run() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// A file-size limit with SIGXFSZ at its default (which kills with no word, exit 153): the
+/// process ignores the signal, so the write fails and says so, exit 1, for `run`, `sweep`
+/// and `train`; train's outputs are whole or absent, never cut.
+#[test]
+fn a_file_size_limit_is_a_failed_write_not_a_signal() {
+    let d = tmp("xfsz");
+    let run = d.join("run");
+    let (o, _) = spawn(
+        "ulimit -f 16;",
+        &["run", "--quiet", "--out", run.to_str().unwrap()],
+        false,
+    );
+    let line = one_line(&o, "run under ulimit -f");
+    assert_eq!(o.status.code(), Some(1), "{line}");
+    assert!(line.contains("trace.csv"), "{line}");
+
+    let sweep = d.join("sweep");
+    let (o, _) = spawn(
+        "ulimit -f 16;",
+        &[
+            "sweep",
+            "--quiet",
+            "--set",
+            "duration=2",
+            "--controllers",
+            "nominal",
+            "--seeds",
+            "2",
+            "--traces",
+            "--out",
+            sweep.to_str().unwrap(),
+        ],
+        false,
+    );
+    let line = one_line(&o, "sweep under ulimit -f");
+    assert_eq!(o.status.code(), Some(1), "{line}");
+    assert!(line.contains("row_00000"), "{line}");
+
+    // 1 block (512 B or 1 KiB): learning.csv or summary.json is past it.
+    let train = d.join("train");
+    let (o, _) = spawn(
+        "ulimit -f 1;",
+        &[
+            "train",
+            "--quiet",
+            "--no-figure",
+            "--iterations",
+            "1",
+            "--set",
+            "training.episodes=1",
+            "--set",
+            "training.episode_length=0.5",
+            "--set",
+            "training.eval_length=0.5",
+            "--out",
+            train.to_str().unwrap(),
+        ],
+        false,
+    );
+    let line = one_line(&o, "train under ulimit -f");
+    assert_eq!(o.status.code(), Some(1), "{line}");
+    assert!(
+        line.contains("learning.csv") || line.contains("summary.json"),
+        "names the file: {line}"
+    );
+    for entry in std::fs::read_dir(&train).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(!name.starts_with('.'), "a temporary file left: {name}");
+        if name == "summary.json" || name == "policy.json" {
+            let text = std::fs::read_to_string(&path).unwrap();
+            assert!(
+                serde_json::from_str::<serde_json::Value>(&text).is_ok(),
+                "{name} cut"
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Files that never end or pass 1 MiB (a policy, a lesson) are refused like a scenario file.
+#[test]
+fn policy_and_lesson_files_are_bounded_like_scenario_files() {
+    let d = tmp("files");
+    let out = d.join("out");
+    let big = d.join("big.toml");
+    std::fs::write(&big, "# padding\n".repeat(210_000)).unwrap();
+    for args in [
+        vec![
+            "run",
+            "--policy",
+            "/dev/zero",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        vec!["gui", "--lesson", "/dev/zero"],
+        vec!["gui", "--lesson", big.to_str().unwrap()],
+    ] {
+        let (o, took) = spawn(LIMIT_4GB, &args, true);
+        let line = one_line(&o, &format!("{args:?}"));
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {line}");
+        assert!(line.contains("1 MiB"), "{line}");
+        assert!(took < Duration::from_secs(1), "{args:?} took {took:?}");
+    }
+    assert!(!out.exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// `render --at` past the step a run diverged at: the earlier frames are written, the run's
+/// divergence is one line and the exit code is 3, as for `render --figures-only`.
+#[test]
+fn render_at_past_a_divergence_exits_3_in_one_line() {
+    let d = tmp("at-diverged");
+    let (o, _) = spawn(
+        "",
+        &[
+            "render",
+            "--quiet",
+            "--size",
+            "160x120",
+            "--at",
+            "5,49",
+            "--set",
+            "method.step2_safety=\"explicit\"",
+            "--out",
+            d.to_str().unwrap(),
+        ],
+        false,
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    let lines: Vec<&str> = err
+        .lines()
+        .filter(|l| !l.contains("XDG_RUNTIME_DIR"))
+        .collect();
+    assert_eq!(lines.len(), 1, "{err}");
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        lines[0].contains("diverged at step") && lines[0].contains("t49.000.png"),
+        "{err}"
+    );
+    assert!(d.join("frames/t5.000.png").exists());
+    assert!(!d.join("frames/t49.000.png").exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
