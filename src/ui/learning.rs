@@ -139,10 +139,13 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
             .labelled_by(l.id)
             .on_hover_text("A policy.json written by `safe-lirl train`");
         if ui.button("Load").clicked() {
-            let loaded = std::fs::read_to_string(&st.policy_path)
-                .map_err(|e| e.to_string())
-                .and_then(|t| serde_json::from_str::<Policy>(&t).map_err(|e| e.to_string()))
-                .and_then(|p| p.check().map(|()| p));
+            let scenario = app.run.scenario().clone();
+            let loaded = crate::scenario::read_bounded(
+                std::path::Path::new(&st.policy_path),
+                "a policy file",
+            )
+            .and_then(|t| serde_json::from_str::<Policy>(&t).map_err(|e| e.to_string()))
+            .and_then(|p| p.check_for(&scenario).map(|()| p));
             match loaded {
                 Ok(p) => run = Some(p),
                 Err(e) => app.view.notice = Some(format!("policy {}: {e}", st.policy_path)),
