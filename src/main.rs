@@ -26,8 +26,9 @@ wheeled robot follows a reference inside constraint tubes that shrink over time,
 networks learn online from the integral Bellman error, a barrier keeps the errors in the tubes \
 and a Fisher-information penalty keeps the critic from forgetting earlier tasks.\n\n\
 Without a subcommand it opens the interactive window (`gui`, whose options it takes).\n\n\
-Exit codes: 0 a completed run (violations are results), 2 bad input, 3 a diverged run, 4 no \
-display or graphics adapter for the window.",
+Exit codes: 0 a completed run (violations are results), 1 a failed write or render after the \
+run started (a full disk, a file-size limit), 2 bad input (refused before any work, including \
+sizes past a limit), 3 a diverged run, 4 no display or graphics adapter for the window.",
     args_conflicts_with_subcommands = true
 )]
 struct Cli {
@@ -228,8 +229,9 @@ struct RunArgs {
 struct RunCmd {
     #[command(flatten)]
     run: RunArgs,
-    /// Run the `irl-pi` policy in this file (a `train` output's policy.json); implies
-    /// --controller irl-pi.
+    /// Run the `irl-pi` policy in this file (a `train` output's policy.json, at most 1 MiB,
+    /// checked before anything is written); implies --controller irl-pi. A policy trained on
+    /// another scenario runs after a one-line warning; summary.json records which ran.
     #[arg(long, value_name = "FILE")]
     policy: Option<PathBuf>,
 }

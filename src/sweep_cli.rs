@@ -39,7 +39,8 @@ struct SweepArgs {
     /// A grid axis, repeatable (grid = every combination, the first axis outermost):
     /// KEY=V1,V2,... (a list of TOML values), KEY=START:STOP:COUNT (linear) or
     /// KEY=log:START:STOP:COUNT (log-spaced), e.g. --vary step1.lambda=0.05,0.13,0.3
-    /// --vary critic.beta_w=0.5:4:8.
+    /// --vary critic.beta_w=0.5:4:8. At most 100000 values an axis, 10000 grid points and
+    /// 1000000 rows (points × controllers × seeds × starts).
     #[arg(long, value_name = "KEY=VALUES")]
     vary: Vec<String>,
     /// Controllers, comma-separated (default: all six).
@@ -66,7 +67,8 @@ struct SweepArgs {
     /// join the shards with `sweep merge`.
     #[arg(long, value_name = "K/N")]
     shard: Option<String>,
-    /// Skip the rows already in DIR/runs.csv (of the same sweep) and run the rest.
+    /// Skip the rows already in DIR/runs.csv (of the same sweep) and run the rest (not with
+    /// --traces). Without it, an --out holding another sweep is refused.
     #[arg(long)]
     resume: bool,
     /// Also write each run's trace, DIR/traces/row_NNNNNN.csv.
