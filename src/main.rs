@@ -109,7 +109,7 @@ struct RenderArgs {
     #[command(flatten)]
     run: RunArgs,
     /// Frame size, WIDTHxHEIGHT.
-    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    #[arg(long, default_value = "1280x720", allow_hyphen_values = true, value_parser = parse_size)]
     size: (u32, u32),
     /// Frames per simulated second (at most the trace's samples per second, 1/(dt·record_every)).
     #[arg(long, default_value_t = 30.0, allow_negative_numbers = true, value_parser = parse_fps)]
@@ -178,7 +178,12 @@ impl ValueEnum for HudArg {
 struct FigureArgs {
     /// Figure size, WIDTHxHEIGHT in inches or pixels, e.g. 6x4in or 1600x1000px
     /// (default 960x640px).
-    #[arg(long, value_name = "WxH[in|px]", value_parser = figure_export::parse_figure_size)]
+    #[arg(
+        long,
+        value_name = "WxH[in|px]",
+        allow_hyphen_values = true,
+        value_parser = figure_export::parse_figure_size
+    )]
     figure_size: Option<figure_export::FigureSize>,
     /// Figure resolution (dots per inch, 50 to 1200; default 96): text and lines keep their
     /// printed size, the PNG's pHYs chunk carries it.
@@ -200,7 +205,7 @@ struct ScenarioArgs {
     seed: Option<u64>,
     /// Override a scenario value by its dotted TOML key, e.g. --set step1.lambda=0.2
     /// --set initial_pose=[1,2,0.4] --set tasks.1.plant.mass=14 (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
+    #[arg(long = "set", value_name = "KEY=VALUE", allow_hyphen_values = true)]
     sets: Vec<String>,
 }
 

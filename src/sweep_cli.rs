@@ -41,14 +41,14 @@ struct SweepArgs {
     /// KEY=log:START:STOP:COUNT (log-spaced), e.g. --vary step1.lambda=0.05,0.13,0.3
     /// --vary critic.beta_w=0.5:4:8. At most 100000 values an axis, 10000 grid points and
     /// 1000000 rows (points × controllers × seeds × starts).
-    #[arg(long, value_name = "KEY=VALUES")]
+    #[arg(long, value_name = "KEY=VALUES", allow_hyphen_values = true)]
     vary: Vec<String>,
     /// Controllers, comma-separated (default: all six).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     controllers: Option<String>,
     /// Seeds: A..B (inclusive), N for 1..N, or a list 1,5,9, at most 1000000 of them
     /// (default: the scenario's seed).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     seeds: Option<String>,
     /// Random admissible starts per seed: initial poses with robot-frame errors uniform in
     /// the ball of radius --start-fraction·κ1(0) around the reference at t = 0, drawn from the
@@ -65,7 +65,7 @@ struct SweepArgs {
     preset: Option<String>,
     /// Run only the K-th of N deterministic slices of the rows (row index mod N = K − 1);
     /// join the shards with `sweep merge`.
-    #[arg(long, value_name = "K/N")]
+    #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     shard: Option<String>,
     /// Skip the rows already in DIR/runs.csv (of the same sweep) and run the rest (not with
     /// --traces). Without it, an --out holding another sweep is refused.

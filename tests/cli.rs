@@ -482,6 +482,16 @@ fn negative_values_name_their_option() {
         (&["gui", "--speed", "-1"], "--speed `-1`"),
         (&["gui", "--start-at", "-1"], "--start-at `-1`"),
         (&["gui", "--exit-after", "-1"], "--exit-after `-1`"),
+        (&["render", "--size", "-1x2"], "--size `-1x2`"),
+        (
+            &["render", "--figure-size", "-6x4in"],
+            "--figure-size `-6x4in`",
+        ),
+        (&["run", "--set", "-x"], "--set"),
+        (&["sweep", "--shard", "-1/2"], "--shard `-1/2`"),
+        (&["sweep", "--vary", "-1"], "--vary `-1`"),
+        (&["sweep", "--controllers", "-x"], "--controllers `-x`"),
+        (&["sweep", "--seeds", "-3..5"], "--seeds `-3..5`"),
     ] {
         refused(args, &[needle]);
     }
