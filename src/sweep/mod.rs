@@ -321,7 +321,11 @@ fn write_record(
         counts: counts(rows),
     };
     let text = serde_json::to_string_pretty(&record).map_err(|e| Failure::Failed(e.to_string()))?;
-    io(std::fs::write(path, text + "\n"), path)
+    // Whole or not at all: a cut sweep.json would make the folder unresumable.
+    io(
+        crate::output::write_atomic(path, (text + "\n").as_bytes()),
+        path,
+    )
 }
 
 /// A `sweep.json` (bounded like a scenario file), for `what` (`--resume`, `sweep merge`): a
