@@ -65,6 +65,7 @@ pub fn train(args: &TrainArgs) -> Result<u8, Failure> {
     let kind = args.controller.0;
     // The starts are checked before the output folder is made (train checks them again).
     training::check_starts(&scenario)?;
+    training::check_budget(&scenario, args.iterations)?;
     safe_lirl::preflight::out_dir(&args.common.out, &[])?;
     let bar = if args.common.quiet {
         ProgressBar::hidden()

@@ -452,6 +452,18 @@ fn train_refuses_bad_starts_strides_and_counts_before_any_work() {
         &["--iterations `-1`", "1 to 1000"],
     );
     refused(
+        &[
+            "train",
+            "--iterations",
+            "1000",
+            "--set",
+            "training.episodes=1000",
+            "--out",
+            out,
+        ],
+        &["--iterations `1000`", "at most 1000000000"],
+    );
+    refused(
         &["train", "--controller", "lit", "--out", out],
         &["--controller `lit`", "irl-pi"],
     );

@@ -214,6 +214,26 @@ fn training_strides_and_tasks_are_refused_not_rounded_or_merged() {
 }
 
 #[test]
+fn a_whole_training_past_its_bound_is_refused_before_it_runs() {
+    use crate::sim::training::check_budget;
+    let sets = vec!["training.episodes=1000".to_string()];
+    let s = Scenario::from_toml_str(PAPER_TOML, &sets).expect("one iteration is in bounds");
+    // 1000 episodes of 4 s and 2 evaluations of 4 s at dt = 1 ms: 1.2e7 steps an iteration.
+    let e = check_budget(&s, 1000).unwrap_err().to_string();
+    one_line_with(
+        &e,
+        &[
+            "--iterations `1000`",
+            "12000000 steps",
+            "12000000000 training steps",
+            "at most 1000000000",
+        ],
+    );
+    assert!(check_budget(&s, 5).is_ok());
+    assert!(check_budget(&Scenario::paper(), 1000).is_ok());
+}
+
+#[test]
 fn training_starts_outside_the_tube_are_refused_like_the_initial_pose() {
     use crate::sim::training::check_starts;
     let with = |sets: &[&str]| {

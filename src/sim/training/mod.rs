@@ -113,6 +113,26 @@ pub fn check_starts(s: &Scenario) -> Result<(), ScenarioError> {
     Ok(())
 }
 
+/// The whole training's steps, `iterations` × trained tasks × one iteration's steps (the
+/// validator bounds one iteration), at most [`MAX_TRAINING_STEPS`](crate::sim::config::MAX_TRAINING_STEPS)
+/// (about an hour), counted with checked arithmetic before anything runs.
+pub fn check_budget(s: &Scenario, iterations: usize) -> Result<(), ScenarioError> {
+    use crate::sim::config::{MAX_TRAINING_STEPS, Needs};
+    let per = Needs::of(s).training_steps;
+    let tasks = s.training.tasks.len() as u64;
+    let total = per
+        .and_then(|p| p.checked_mul(iterations as u64))
+        .and_then(|p| p.checked_mul(tasks));
+    match total {
+        Some(n) if n <= MAX_TRAINING_STEPS => Ok(()),
+        _ => Err(ScenarioError(format!(
+            "--iterations `{iterations}`: {iterations} iterations × {tasks} tasks × {} steps = {} training steps; at most {MAX_TRAINING_STEPS} — fewer iterations, training.episodes or shorter episodes",
+            per.map_or_else(|| "too many".to_string(), |p| p.to_string()),
+            total.map_or_else(|| "too many".to_string(), |n| n.to_string()),
+        ))),
+    }
+}
+
 /// Progress: (episodes and evaluations done, total).
 pub type Progress<'a> = &'a mut dyn FnMut(usize, usize);
 
@@ -136,6 +156,7 @@ pub fn train(
         ));
     }
     check_starts(s)?;
+    check_budget(s, iterations)?;
     let tasks: Vec<usize> = t.tasks.clone();
     let mut distinct = tasks.clone();
     distinct.sort_unstable();
