@@ -215,10 +215,14 @@ pub fn sweep(opts: &SweepOptions) -> Result<Outcome, Failure> {
         done = rows;
     } else if json_path.exists() {
         // Without --resume a folder of another sweep (or shard) is not overwritten.
-        let same = std::fs::read_to_string(&json_path)
-            .ok()
-            .and_then(|t| serde_json::from_str::<SweepRecord>(&t).ok())
-            .is_some_and(|r| r.plan == plan.spec && r.shard == opts.shard);
+        let same = read_record(&json_path, "--out")
+            .is_ok_and(|r| r.plan == plan.spec && r.shard == opts.shard);
+        if !same && opts.resume {
+            return Err(bad(format!(
+                "--resume: {} holds a different sweep (scenario, --vary, --controllers, --seeds, starts or --shard differ)",
+                out.display()
+            )));
+        }
         if !same {
             return Err(bad(format!(
                 "--out `{}`: holds another sweep (its sweep.json differs: scenario, --vary, --controllers, --seeds, starts or --shard); give another --out, or --resume to finish that sweep",
