@@ -26,8 +26,9 @@ wheeled robot follows a reference inside constraint tubes that shrink over time,
 networks learn online from the integral Bellman error, a barrier keeps the errors in the tubes \
 and a Fisher-information penalty keeps the critic from forgetting earlier tasks.\n\n\
 Without a subcommand it opens the interactive window (`gui`, whose options it takes).\n\n\
-Exit codes: 0 a completed run (violations are results), 2 bad input, 3 a diverged run, 4 no \
-display or graphics adapter for the window.",
+Exit codes: 0 a completed run (violations are results), 1 a failed write or render after the \
+run started (a full disk, a file-size limit), 2 bad input (refused before any work, including \
+sizes past a limit), 3 a diverged run, 4 no display or graphics adapter for the window.",
     args_conflicts_with_subcommands = true
 )]
 struct Cli {
@@ -108,7 +109,7 @@ struct RenderArgs {
     #[command(flatten)]
     run: RunArgs,
     /// Frame size, WIDTHxHEIGHT.
-    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    #[arg(long, default_value = "1280x720", allow_hyphen_values = true, value_parser = parse_size)]
     size: (u32, u32),
     /// Frames per simulated second (at most the trace's samples per second, 1/(dt·record_every)).
     #[arg(long, default_value_t = 30.0, allow_negative_numbers = true, value_parser = parse_fps)]
@@ -177,7 +178,12 @@ impl ValueEnum for HudArg {
 struct FigureArgs {
     /// Figure size, WIDTHxHEIGHT in inches or pixels, e.g. 6x4in or 1600x1000px
     /// (default 960x640px).
-    #[arg(long, value_name = "WxH[in|px]", value_parser = figure_export::parse_figure_size)]
+    #[arg(
+        long,
+        value_name = "WxH[in|px]",
+        allow_hyphen_values = true,
+        value_parser = figure_export::parse_figure_size
+    )]
     figure_size: Option<figure_export::FigureSize>,
     /// Figure resolution (dots per inch, 50 to 1200; default 96): text and lines keep their
     /// printed size, the PNG's pHYs chunk carries it.
@@ -199,7 +205,7 @@ struct ScenarioArgs {
     seed: Option<u64>,
     /// Override a scenario value by its dotted TOML key, e.g. --set step1.lambda=0.2
     /// --set initial_pose=[1,2,0.4] --set tasks.1.plant.mass=14 (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
+    #[arg(long = "set", value_name = "KEY=VALUE", allow_hyphen_values = true)]
     sets: Vec<String>,
 }
 
@@ -228,8 +234,9 @@ struct RunArgs {
 struct RunCmd {
     #[command(flatten)]
     run: RunArgs,
-    /// Run the `irl-pi` policy in this file (a `train` output's policy.json); implies
-    /// --controller irl-pi.
+    /// Run the `irl-pi` policy in this file (a `train` output's policy.json, at most 1 MiB,
+    /// checked before anything is written); implies --controller irl-pi. A policy trained on
+    /// another scenario runs after a one-line warning; summary.json records which ran.
     #[arg(long, value_name = "FILE")]
     policy: Option<PathBuf>,
 }
@@ -525,7 +532,21 @@ fn quiet_graphics_drivers(cli: &Cli) {
     }
 }
 
+/// A file-size limit (`ulimit -f`) sends SIGXFSZ, whose default kills the process with no
+/// word (exit 153). Ignored, the write fails with EFBIG instead and is reported as any failed
+/// write: one line naming the file, exit 1. Runs first in `main`, before any thread.
+fn ignore_file_size_signal() {
+    #[cfg(unix)]
+    // SAFETY: setting a signal's disposition to SIG_IGN installs no handler code; called
+    // first in `main`, while the process has one thread.
+    #[expect(unsafe_code, reason = "signal(2) has no safe wrapper in std")]
+    unsafe {
+        libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+    }
+}
+
 fn main() -> ExitCode {
+    ignore_file_size_signal();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => match flag_failure(&e) {

@@ -452,6 +452,18 @@ fn train_refuses_bad_starts_strides_and_counts_before_any_work() {
         &["--iterations `-1`", "1 to 1000"],
     );
     refused(
+        &[
+            "train",
+            "--iterations",
+            "1000",
+            "--set",
+            "training.episodes=1000",
+            "--out",
+            out,
+        ],
+        &["--iterations `1000`", "at most 1000000000"],
+    );
+    refused(
         &["train", "--controller", "lit", "--out", out],
         &["--controller `lit`", "irl-pi"],
     );
@@ -482,6 +494,16 @@ fn negative_values_name_their_option() {
         (&["gui", "--speed", "-1"], "--speed `-1`"),
         (&["gui", "--start-at", "-1"], "--start-at `-1`"),
         (&["gui", "--exit-after", "-1"], "--exit-after `-1`"),
+        (&["render", "--size", "-1x2"], "--size `-1x2`"),
+        (
+            &["render", "--figure-size", "-6x4in"],
+            "--figure-size `-6x4in`",
+        ),
+        (&["run", "--set", "-x"], "--set"),
+        (&["sweep", "--shard", "-1/2"], "--shard `-1/2`"),
+        (&["sweep", "--vary", "-1"], "--vary `-1`"),
+        (&["sweep", "--controllers", "-x"], "--controllers `-x`"),
+        (&["sweep", "--seeds", "-3..5"], "--seeds `-3..5`"),
     ] {
         refused(args, &[needle]);
     }
