@@ -458,3 +458,41 @@ fn every_first_screen_shows_the_robot_and_the_constraint_before_play() {
         );
     }
 }
+
+/// At 1280×720 (a lab PC, a projector), 800×900 and 1920×1080, with every plot ticked: each plot
+/// panel shown has a data area at least 160 px high (fewer plots at a time, not smaller ones),
+/// no two panels overlap, and the scene keeps at least half the window's width and height.
+#[test]
+fn every_plot_shown_is_at_least_160_px_high_and_the_scene_keeps_half_the_window() {
+    for (w, hgt) in [(1280.0, 720.0), (800.0, 900.0), (1920.0, 1080.0)] {
+        let mut app = App::new(Scenario::paper(), ControllerKind::Proposed);
+        app.run.step_n(3000);
+        let (mut h, _rs) = harness_sized(app, egui::vec2(w, hgt));
+        h.run();
+        let frames = h.state().view.plot_frames.clone();
+        assert!(!frames.is_empty(), "{w}×{hgt}: plots shown");
+        for f in &frames {
+            assert!(
+                f.height() >= safe_lirl::ui::panels::PLOT_MIN_DATA_H,
+                "{w}×{hgt}: a plot {} px high ({frames:?})",
+                f.height()
+            );
+        }
+        for (i, a) in frames.iter().enumerate() {
+            for b in &frames[i + 1..] {
+                assert!(!a.intersects(*b), "{w}×{hgt}: {a:?} overlaps {b:?}");
+            }
+        }
+        let scene = h
+            .state()
+            .view
+            .scene_rect
+            .expect("the scene view was laid out");
+        assert!(
+            scene.width() >= 0.5 * w && scene.height() >= 0.5 * hgt,
+            "{w}×{hgt}: the scene gets {}×{}",
+            scene.width(),
+            scene.height()
+        );
+    }
+}

@@ -155,7 +155,13 @@ fn data_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
 }
 
 /// Draw `layout` (legend row, then the panels) into the rest of `ui`.
-pub fn show_layout(ui: &mut egui::Ui, id: &str, layout: &Layout, compact: bool) {
+pub fn show_layout(
+    ui: &mut egui::Ui,
+    id: &str,
+    layout: &Layout,
+    compact: bool,
+    one_row: bool,
+) -> Vec<Rect> {
     if !layout.legend.is_empty() && !compact {
         show_legend(ui, &layout.legend);
         // Room for the top tick label, which egui_plot writes above the frame.
@@ -163,10 +169,30 @@ pub fn show_layout(ui: &mut egui::Ui, id: &str, layout: &Layout, compact: bool) 
     }
     let area = ui.available_rect_before_wrap();
     ui.allocate_rect(area, Sense::hover());
-    let n_rows = layout.rows.len().max(1) as f32;
-    let gap = if compact { 2.0 } else { 6.0 };
+    // `one_row`: every panel side by side, each keeping its share of its own row.
+    let flat: Vec<Vec<(f32, &Panel)>> = if one_row {
+        vec![
+            layout
+                .rows
+                .iter()
+                .flat_map(|row| {
+                    let total: f32 = row.iter().map(|(w, _)| *w).sum::<f32>().max(1e-6);
+                    row.iter().map(move |(w, p)| (w / total, p))
+                })
+                .collect(),
+        ]
+    } else {
+        layout
+            .rows
+            .iter()
+            .map(|row| row.iter().map(|(w, p)| (*w, p)).collect())
+            .collect()
+    };
+    let n_rows = flat.len().max(1) as f32;
+    let gap = if compact { COMPACT_GAP } else { 6.0 };
     let row_h = (area.height() - gap * (n_rows - 1.0)) / n_rows;
-    for (r, row) in layout.rows.iter().enumerate() {
+    let mut frames = Vec::new();
+    for (r, row) in flat.iter().enumerate() {
         let total: f32 = row.iter().map(|(w, _)| *w).sum::<f32>().max(1e-6);
         let width = area.width() - gap * (row.len().saturating_sub(1)) as f32;
         let mut x = area.left();
@@ -175,11 +201,20 @@ pub fn show_layout(ui: &mut egui::Ui, id: &str, layout: &Layout, compact: bool) 
             let w = width * weight / total;
             let rect = Rect::from_min_size(Pos2::new(x, y), Vec2::new(w, row_h));
             let mut child = ui.new_child(egui::UiBuilder::new().max_rect(rect));
-            show_panel(&mut child, &format!("{id}/{r}/{c}"), panel, compact);
+            frames.push(show_panel(
+                &mut child,
+                &format!("{id}/{r}/{c}"),
+                panel,
+                compact,
+            ));
             x += w + gap;
         }
     }
+    frames
 }
+
+/// The gap between the panels of a compact figure (points).
+pub const COMPACT_GAP: f32 = 2.0;
 
 /// The legend: a wrapped row of line samples and names.
 pub fn show_legend(ui: &mut egui::Ui, entries: &[LegendEntry]) {
@@ -218,7 +253,8 @@ fn visible(c: Color32, dark: bool) -> Color32 {
     }
 }
 
-fn show_panel(ui: &mut egui::Ui, id: &str, panel: &Panel, compact: bool) {
+/// Draw one panel; its data area (the plot's frame) on screen.
+fn show_panel(ui: &mut egui::Ui, id: &str, panel: &Panel, compact: bool) -> Rect {
     // A small live panel has no room for a rotated axis label: its quantity goes in the corner.
     let (y_label, note) = if compact {
         (String::new(), Some(&panel.y_label))
@@ -324,6 +360,7 @@ fn show_panel(ui: &mut egui::Ui, id: &str, panel: &Panel, compact: bool) {
         );
         painter.galley(at, galley, ink);
     }
+    frame
 }
 
 /// The data points in screen space, keeping only those within (one point beyond) the visible

@@ -217,25 +217,32 @@ pub fn tick_label(mark: egui_plot::GridMark) -> String {
 /// Draw `fig` for `traces` into `ui` (title, legend, then the panels filling the rest). Works
 /// in the live UI and off-screen alike.
 pub fn show_figure(ui: &mut egui::Ui, fig: Figure, traces: &[&Trace]) {
-    figure(ui, fig, traces, false);
-}
-
-/// [`show_figure`] with a small title and no legend, for the live plot grid.
-pub fn show_figure_compact(ui: &mut egui::Ui, fig: Figure, traces: &[&Trace]) {
-    figure(ui, fig, traces, true);
-}
-
-fn figure(ui: &mut egui::Ui, fig: Figure, traces: &[&Trace], compact: bool) {
     ui.vertical_centered(|ui| {
-        if compact {
-            ui.label(egui::RichText::new(fig.title()).strong());
-        } else {
-            ui.heading(fig.title());
-        }
+        ui.heading(fig.title());
     });
-    let budget = if compact { COMPACT_POINTS } else { MAX_POINTS };
-    let layout = content::layout(fig, traces, budget, compact);
-    draw::show_layout(ui, fig.stem(), &layout, compact);
+    let layout = content::layout(fig, traces, MAX_POINTS, false);
+    draw::show_layout(ui, fig.stem(), &layout, false, false);
+}
+
+/// The layout of `fig` for the live plot grid (fewer points, the transient kept in the panel):
+/// what [`show_figure_compact`] draws, for the grid to size its cells by.
+pub fn compact_layout(fig: Figure, traces: &[&Trace]) -> draw::Layout {
+    content::layout(fig, traces, COMPACT_POINTS, true)
+}
+
+/// [`show_figure`] with a small title and no legend, for the live plot grid: `layout` from
+/// [`compact_layout`], its panels stacked as laid out or, with `one_row`, side by side (a short
+/// wide cell). The panels' data areas on screen.
+pub fn show_figure_compact(
+    ui: &mut egui::Ui,
+    fig: Figure,
+    layout: &draw::Layout,
+    one_row: bool,
+) -> Vec<egui::Rect> {
+    ui.vertical_centered(|ui| {
+        ui.label(egui::RichText::new(fig.title()).strong());
+    });
+    draw::show_layout(ui, fig.stem(), layout, true, one_row)
 }
 
 /// Number of egui passes run before the last one is rendered (layout and fonts settle).

@@ -112,6 +112,8 @@ pub struct ViewState {
     pub picker: picker::PickerState,
     /// The plot panel's last layout: each plot cell's width and its title's width (points).
     pub plot_layout: Vec<(f32, f32)>,
+    /// The data area of every live plot panel shown, as last drawn (screen points).
+    pub plot_frames: Vec<egui::Rect>,
     /// How much of the overlay the scene view shows (`render`'s `--hud`).
     pub hud: crate::render::overlay::HudLevel,
     /// Where the parts of the scene the view last drew are (the overlay's labels read it).
@@ -160,6 +162,7 @@ impl App {
                 push: push::PushState::default(),
                 picker: picker::PickerState::default(),
                 plot_layout: Vec::new(),
+                plot_frames: Vec::new(),
                 hud: crate::render::overlay::HudLevel::Full,
                 scene_geometry: None,
                 run_scene: None,

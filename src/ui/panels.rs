@@ -101,9 +101,12 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
     );
     let fold = app.view.open_panels.as_ref().map(|_| false);
     app.view.open_panels = None;
+    // The scene keeps at least half the window's width: the panel column scrolls beyond that.
+    let controls_max = (0.5 * ui.available_width() - 30.0).max(200.0);
     egui::Panel::left("controls")
         .resizable(true)
-        .default_size(330.0)
+        .default_size(330.0_f32.min(controls_max))
+        .max_size(controls_max)
         .show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 egui::CollapsingHeader::new("Lesson")
@@ -147,9 +150,12 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
                     .show(ui, |ui| export_panel(app, ui));
             });
         });
+    // The scene keeps at least half the window's height: the plots take at most the rest.
+    let plots_max = (0.5 * ui.available_height() - 24.0).max(120.0);
     egui::Panel::bottom("plots")
         .resizable(true)
-        .default_size(330.0)
+        .default_size(300.0_f32.min(plots_max))
+        .max_size(plots_max)
         .show(ui, |ui| plots_panel(app, ui));
     egui::CentralPanel::default().show(ui, |ui| scene_panel(app, ui));
 }
@@ -550,11 +556,26 @@ fn export_panel(app: &mut App, ui: &mut egui::Ui) {
 }
 
 fn plots_panel(app: &mut App, ui: &mut egui::Ui) {
-    ui.horizontal_wrapped(|ui| {
-        ui.label("Plots:");
-        for (fig, on) in &mut app.view.plots.shown {
-            ui.checkbox(on, fig.short_name()).on_hover_text(fig.title());
-        }
+    // One line of controls: which plots, (below) which one when they cannot all fit, and the
+    // colour key as a tooltip, so the plots keep the panel's height.
+    ui.horizontal(|ui| {
+        let n = app.view.plots.shown.iter().filter(|(_, on)| *on).count();
+        ui.menu_button(
+            format!("Plots ({n} of {})", app.view.plots.shown.len()),
+            |ui| {
+                for (fig, on) in &mut app.view.plots.shown {
+                    ui.checkbox(on, fig.short_name()).on_hover_text(fig.title());
+                }
+            },
+        )
+        .response
+        .on_hover_text("Which figures the plot panel shows");
+        ui.label("colours (?)").on_hover_text(
+            "colour = controller, the same in every figure (blue proposed, vermillion lit, \
+             purple no-barrier, green no-ll, orange no-svd, sky blue irl-pi, black/white \
+             nominal); solid and dashed = the components sharing a panel (e1/e2, τr/τl). Drag, \
+             scroll and double-click to pan, zoom and fit.",
+        );
     });
     let shown: Vec<Figure> = app
         .view
@@ -571,71 +592,124 @@ fn plots_panel(app: &mut App, ui: &mut egui::Ui) {
     if let Some(g) = app.run.shown_ghost() {
         traces.push(&g.trace);
     }
-    ui.label(
-        egui::RichText::new(
-            "colour = controller, the same in every figure (blue proposed, vermillion lit, \
-             purple no-barrier, green no-ll, orange no-svd, sky blue irl-pi, black/white \
-             nominal); solid and dashed = the components sharing a panel (e1/e2, τr/τl). Drag, \
-             scroll and double-click to pan, zoom and fit.",
-        )
-        .small(),
-    );
-    let area = ui.available_rect_before_wrap();
+    let layouts: Vec<(Figure, figures::draw::Layout)> = shown
+        .iter()
+        .map(|f| (*f, figures::compact_layout(*f, &traces)))
+        .collect();
     let gap = 8.0;
-    // As many columns as keep every title on one line (at most 4); when even two columns
-    // would wrap a title, one plot at a time with a chooser (a narrow window, a phone).
-    let title_w: Vec<(Figure, f32)> = shown
+    let title_w: Vec<f32> = shown
         .iter()
         .map(|f| {
             let font = egui::TextStyle::Body.resolve(ui.style());
-            let w = ui.fonts_mut(|fo| {
+            ui.fonts_mut(|fo| {
                 fo.layout_no_wrap(f.title().to_string(), font, Color32::WHITE)
                     .size()
                     .x
-            });
-            (*f, w + 12.0)
+            }) + 12.0
         })
         .collect();
-    let fits = |cols: usize| {
-        let w = (area.width() - gap * (cols as f32 - 1.0)) / cols as f32;
-        title_w.iter().all(|(_, t)| *t <= w)
+    let title_h = ui.text_style_height(&egui::TextStyle::Body) + ui.spacing().item_spacing.y;
+    let area = ui.available_rect_before_wrap();
+    // The largest grid (at most 4 columns) in which every title fits on one line and every
+    // panel's data area is at least PLOT_MIN_DATA_H high, each figure's panels stacked or side
+    // by side; failing that, one figure at a time with a chooser (fewer plots, not smaller).
+    let grid = |area: egui::Rect, figs: &[usize]| -> Option<(usize, Vec<bool>)> {
+        (1..=figs.len().min(4)).rev().find_map(|cols| {
+            let rows = figs.len().div_ceil(cols);
+            let w = (area.width() - gap * (cols as f32 - 1.0)) / cols as f32;
+            let h = (area.height() - gap * (rows as f32 - 1.0)) / rows as f32;
+            let arrangement: Option<Vec<bool>> = figs
+                .iter()
+                .map(|&k| {
+                    if title_w[k] > w {
+                        return None;
+                    }
+                    cell_arrangement(&layouts[k].1, w, h - title_h)
+                })
+                .collect();
+            arrangement.map(|a| (cols, a))
+        })
     };
-    let cols = (1..=shown.len().min(4))
-        .rev()
-        .find(|c| fits(*c))
-        .unwrap_or(1);
-    let shown = if cols == 1 && shown.len() > 1 {
-        let mut pick = app.view.plots.single.min(shown.len() - 1);
-        ui.horizontal_wrapped(|ui| {
-            ui.label("Plot:");
-            for (i, fig) in shown.iter().enumerate() {
-                ui.selectable_value(&mut pick, i, fig.short_name());
+    let all: Vec<usize> = (0..shown.len()).collect();
+    let (picked, cols, one_row) = match grid(area, &all) {
+        Some((cols, one_row)) => (all, cols, one_row),
+        None => {
+            let mut pick = app.view.plots.single.min(shown.len() - 1);
+            if shown.len() > 1 {
+                ui.horizontal(|ui| {
+                    egui::ComboBox::from_label("plot shown")
+                        .selected_text(shown[pick].short_name())
+                        .show_ui(ui, |ui| {
+                            for (i, fig) in shown.iter().enumerate() {
+                                ui.selectable_value(&mut pick, i, fig.short_name());
+                            }
+                        });
+                    ui.label(format!("and the next that fit ({} ticked)", shown.len()))
+                        .on_hover_text(
+                            "Too little room to show every plot at a readable height: the \
+                             chosen one and as many after it as fit (enlarge the plot panel or \
+                             the window to see more)",
+                        );
+                });
             }
-        });
-        app.view.plots.single = pick;
-        vec![shown[pick]]
-    } else {
-        shown
+            app.view.plots.single = pick;
+            // As many plots from the chosen one on as fit (one at the least).
+            let area = ui.available_rect_before_wrap();
+            (1..shown.len())
+                .rev()
+                .find_map(|k| {
+                    let figs: Vec<usize> = (0..k).map(|i| (pick + i) % shown.len()).collect();
+                    grid(area, &figs).map(|(cols, a)| (figs, cols, a))
+                })
+                .unwrap_or((vec![pick], 1, vec![true]))
+        }
     };
     let area = ui.available_rect_before_wrap();
-    let rows = shown.len().div_ceil(cols);
+    let rows = picked.len().div_ceil(cols);
     let w = ((area.width() - gap * (cols as f32 - 1.0)) / cols as f32).max(60.0);
     let h = ((area.height() - gap * (rows as f32 - 1.0)) / rows as f32).max(60.0);
     app.view.plot_layout.clear();
-    for (i, fig) in shown.iter().enumerate() {
+    app.view.plot_frames.clear();
+    for (i, &k) in picked.iter().enumerate() {
         let (r, c) = (i / cols, i % cols);
         let min = area.min + egui::vec2(c as f32 * (w + gap), r as f32 * (h + gap));
         let cell = egui::Rect::from_min_size(min, egui::vec2(w, h));
-        let title = title_w
-            .iter()
-            .find(|(f, _)| f == fig)
-            .map_or(0.0, |(_, t)| *t);
-        app.view.plot_layout.push((w, title));
-        ui.scope_builder(egui::UiBuilder::new().max_rect(cell), |ui| {
-            figures::show_figure_compact(ui, *fig, &traces);
-        });
+        app.view.plot_layout.push((w, title_w[k]));
+        let (fig, layout) = &layouts[k];
+        let frames = ui
+            .scope_builder(egui::UiBuilder::new().max_rect(cell), |ui| {
+                figures::show_figure_compact(ui, *fig, layout, one_row[i])
+            })
+            .inner;
+        app.view.plot_frames.extend(frames);
     }
     ui.allocate_rect(area, egui::Sense::hover());
+}
+
+/// The smallest data area a live plot may get (points): below it tick labels collide.
+pub const PLOT_MIN_DATA_H: f32 = 160.0;
+/// What a compact panel takes beyond its data area, height (its x-axis ticks) and width (its
+/// y-axis ticks), in points.
+const PLOT_AXIS_H: f32 = 22.0;
+const PLOT_AXIS_W: f32 = 36.0;
+/// The narrowest data area a side-by-side panel may get (points).
+const PLOT_MIN_DATA_W: f32 = 120.0;
+
+/// How a figure's panels fit a cell of `w` × `h` points below its title: `Some(false)` stacked
+/// as laid out, `Some(true)` all side by side, `None` when neither gives every panel a data area
+/// [`PLOT_MIN_DATA_H`] high (and [`PLOT_MIN_DATA_W`] wide).
+fn cell_arrangement(layout: &figures::draw::Layout, w: f32, h: f32) -> Option<bool> {
+    let gap = figures::draw::COMPACT_GAP;
+    let rows = layout.rows.len().max(1) as f32;
+    let widest_row = layout.rows.iter().map(Vec::len).max().unwrap_or(1) as f32;
+    let stacked_h = (h - gap * (rows - 1.0)) / rows - PLOT_AXIS_H;
+    let stacked_w = (w - gap * (widest_row - 1.0)) / widest_row - PLOT_AXIS_W;
+    if stacked_h >= PLOT_MIN_DATA_H && stacked_w >= PLOT_MIN_DATA_W {
+        return Some(false);
+    }
+    let panels = layout.rows.iter().map(Vec::len).sum::<usize>().max(1) as f32;
+    let side_w = (w - gap * (panels - 1.0)) / panels - PLOT_AXIS_W;
+    (h - PLOT_AXIS_H >= PLOT_MIN_DATA_H && side_w >= PLOT_MIN_DATA_W).then_some(true)
 }
 
 fn scene_panel(app: &mut App, ui: &mut egui::Ui) {

@@ -19,6 +19,7 @@ cd "$(dirname "$0")/../.."
 export WGPU_BACKEND="${WGPU_BACKEND:-vulkan}"
 out="${1:-tests/output/spread.tsv}"
 mkdir -p "$(dirname "$out")"
+out="$(cd "$(dirname "$out")" && pwd)/$(basename "$out")"
 : > "$out"
 variants=(
   "native|"
@@ -36,7 +37,7 @@ for v in "${variants[@]}"; do
   vars="${v#*|}"
   echo "== $name ${vars:-(this CPU as it is)}"
   # shellcheck disable=SC2086 # the variables are words on purpose
-  if ! env $vars SAFE_LIRL_IMAGE_SPREAD="$PWD/$out" SAFE_LIRL_IMAGE_VARIANT="$name" \
+  if ! env $vars SAFE_LIRL_IMAGE_SPREAD="$out" SAFE_LIRL_IMAGE_VARIANT="$name" \
     cargo test --release --locked -q --no-fail-fast "${suites[@]}" >"$out.$name.log" 2>&1; then
     echo "   some test failed on this code path (a geometry check?): see $out.$name.log"
     status=1
