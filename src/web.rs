@@ -254,3 +254,36 @@ pub fn benchmark(seconds: f64) -> f64 {
     sim.run();
     sim.time() / start.elapsed().as_secs_f64().max(1e-9)
 }
+
+/// The whole default run of a built-in scenario (`paper`, `paper-literal`, `forgetting`) with
+/// `controller`, headless on the page's core, as JSON: `trace_digest` (to compare with the
+/// native one, `tests/golden/digests.tsv`), `sim_s` and `wall_s` (the core alone, as `run`'s
+/// `summary.json` times it), `seed`. The browser test's digest and speed check.
+#[wasm_bindgen]
+pub fn run_headless(scenario: &str, controller: &str) -> Result<String, JsValue> {
+    let text = crate::scenario::builtin(scenario).ok_or_else(|| {
+        let names = crate::scenario::BUILTIN_NAMES.join(", ");
+        JsValue::from_str(&format!(
+            "no built-in scenario `{scenario}` (one of {names})"
+        ))
+    })?;
+    let s = crate::scenario::Scenario::from_toml_str(text, &[])
+        .map_err(|e| JsValue::from_str(&e.to_string()))?;
+    let kind = crate::scenario::ControllerKind::parse(controller).ok_or_else(|| {
+        let names = crate::scenario::ControllerKind::selectable_names();
+        JsValue::from_str(&format!("no controller `{controller}` (one of {names})"))
+    })?;
+    let start = web_time::Instant::now();
+    let mut sim = crate::sim::Simulation::new(&s, kind);
+    sim.run();
+    let wall = start.elapsed().as_secs_f64();
+    let report = serde_json::json!({
+        "scenario": scenario,
+        "controller": kind.name(),
+        "seed": s.seed,
+        "sim_s": sim.time(),
+        "wall_s": wall,
+        "trace_digest": sim.trace_digest(),
+    });
+    Ok(report.to_string())
+}

@@ -3,19 +3,29 @@
 // a screenshot), switches task on a key press, restores a shared link, and shows a readable
 // message for a bad one. Then, once on WebGL2 and once on WebGPU (SwiftShader's Vulkan), the
 // page a teacher sends: `#lesson=2` opens lesson 2, a bad link's "Open the default" button
-// works, and at 800×900 no plot title is wider than its cell (the app's layout readout).
+// works, and at 800×900 no plot title is wider than its cell (the app's layout readout). The
+// page's core (`run_headless`, built with WebAssembly SIMD) gives every controller's default
+// `paper` run the native trace digest (tests/golden/digests.tsv and the native binary's), and
+// its speed is printed against the native binary's, timed in the same minute; a browser without
+// WebAssembly SIMD gets a readable message.
 // Usage: node tests/web/browser.mjs [dist-dir] [screenshot.png]
+// (the native binary: $SAFE_LIRL_BIN, default target/release/safe-lirl)
 import { chromium } from "playwright-core";
 import { PNG } from "pngjs";
-import { spawn } from "node:child_process";
-import { mkdtempSync, writeFileSync, rmSync } from "node:fs";
+import { spawn, spawnSync } from "node:child_process";
+import { mkdtempSync, readFileSync, writeFileSync, rmSync } from "node:fs";
 import { tmpdir } from "node:os";
-import { join, resolve } from "node:path";
+import { dirname, join, resolve } from "node:path";
+import { fileURLToPath } from "node:url";
 import net from "node:net";
 
 const dist = resolve(process.argv[2] ?? "dist");
 const shotPath = process.argv[3] ?? "tests/output/browser.png";
 const TIMEOUT = 180_000; // SwiftShader on 2 cores is slow to compile shaders.
+const root = resolve(dirname(fileURLToPath(import.meta.url)), "../..");
+const nativeBin = process.env.SAFE_LIRL_BIN ?? join(root, "target/release/safe-lirl");
+/// Every controller a run can name (as tests/digests.rs).
+const CONTROLLERS = ["proposed", "lit", "no-barrier", "no-ll", "no-svd", "nominal", "irl-pi"];
 
 function freePort() {
   return new Promise((ok, err) => {
@@ -153,6 +163,40 @@ async function teacherChecks(context, base, api) {
   check(failed.length === 0, `${api}: no failed requests (${failed.join(", ") || "none"})`);
 }
 
+/// The pinned native trace digests of `scenario`'s default runs, by controller
+/// (tests/golden/digests.tsv: kind, scenario, controller, SHA-256).
+function goldenTraces(scenario) {
+  const out = new Map();
+  for (const line of readFileSync(join(root, "tests/golden/digests.tsv"), "utf8").split("\n")) {
+    const [kind, sc, controller, sha] = line.split("\t");
+    if (kind === "trace" && sc === scenario) out.set(controller, sha);
+  }
+  return out;
+}
+
+/// One native `run --quiet --out DIR` of `paper` × `controller`: its summary's trace digest,
+/// the core's wall time (`wall_time_s`, as the page's hook times it) and the whole process's.
+function nativeRun(controller) {
+  const dir = mkdtempSync(join(tmpdir(), "safe-lirl-native-"));
+  try {
+    const t0 = process.hrtime.bigint();
+    const r = spawnSync(nativeBin, ["run", "--quiet", "--scenario", "paper", "--controller", controller, "--out", dir]);
+    const process_s = Number(process.hrtime.bigint() - t0) / 1e9;
+    if (r.status !== 0) throw new Error(`${nativeBin} run exited ${r.status}: ${r.stderr}`);
+    const sum = JSON.parse(readFileSync(join(dir, "summary.json"), "utf8"));
+    return { digest: sum.trace_digest, sim_s: sum.sim_time_s, wall_s: sum.wall_time_s, process_s };
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+}
+
+/// One run of the page's core (`run_headless` of the loaded module) on `scenario` × `controller`.
+async function browserRun(page, scenario, controller) {
+  const json = await page.evaluate(async ([s, c]) => (await import("./safe_lirl.js")).run_headless(s, c),
+    [scenario, controller]);
+  return JSON.parse(json);
+}
+
 const port = await freePort();
 const server = spawn("python3", ["-m", "http.server", "--bind", "127.0.0.1", "--directory", dist, String(port)], {
   stdio: "ignore",
@@ -196,9 +240,32 @@ try {
   s = await waitStatus(page, (s) => s.task === 1, "task 2 after pressing 2");
   check(s.task === 1 && s.task_name === "weave", `key 2 switched to task 2 (${s.task_name})`);
 
-  // Browser speed of the core: simulated seconds per wall second on a 5 s run.
-  const rate = await page.evaluate(async () => (await import("./safe_lirl.js")).benchmark(5.0));
-  console.log(`browser: ${rate.toFixed(1)} simulated s per wall s (first frame after ${loadMs} ms)`);
+  console.log(`browser: first frame after ${loadMs} ms`);
+
+  // The page's core against the native one: every controller's default `paper` run has the
+  // pinned native trace digest; then its speed, interleaved with the native binary's (same
+  // machine, same minute; the fastest of 3 each, the core alone on both sides).
+  const golden = goldenTraces("paper");
+  for (const c of CONTROLLERS) {
+    const r = await browserRun(page, "paper", c);
+    check(golden.has(c) && r.trace_digest === golden.get(c),
+      `browser trace digest of paper × ${c} (seed ${r.seed}, ${r.sim_s} s) equals native: ${r.trace_digest}` +
+      (r.trace_digest === golden.get(c) ? "" : ` (tests/golden/digests.tsv: ${golden.get(c)})`));
+  }
+  const web = [], native = [];
+  for (let i = 0; i < 3; i++) {
+    native.push(nativeRun("proposed"));
+    web.push(await browserRun(page, "paper", "proposed"));
+  }
+  check(native.every((n) => n.digest === web[0].trace_digest),
+    `browser trace digest of paper × proposed equals the native binary's (${native[0].digest})`);
+  const rtf = (runs) => Math.max(...runs.map((r) => r.sim_s / r.wall_s));
+  const rw = rtf(web), rn = rtf(native);
+  const rp = Math.max(...native.map((r) => r.sim_s / r.process_s));
+  // Timings wander on a shared machine; only a collapse (a scalar or debug build) fails.
+  check(rw / rn > 0.3,
+    `browser core: ${rw.toFixed(1)} simulated s per wall s (native ${rn.toFixed(1)} on this machine, ` +
+    `ratio ${(rw / rn).toFixed(2)}; native whole process ${rp.toFixed(1)}; paper × proposed, fastest of 3)`);
   await page.close();
 
   // 3. A shared link restores seed and λ1 (and keeps them in the address bar).
@@ -218,6 +285,19 @@ try {
   const msg = await p3.locator("#message-text").textContent();
   check(msg.includes("step1.lambda") && msg.includes("-1"), `bad link explained: ${msg}`);
   await p3.close();
+
+  // A browser without WebAssembly SIMD (the probe made to fail) gets a readable message and
+  // never fetches the module.
+  const p5 = await context.newPage();
+  const fetched = [];
+  p5.on("request", (r) => { if (/safe_lirl/.test(r.url())) fetched.push(r.url()); });
+  await p5.addInitScript(() => { WebAssembly.validate = () => false; });
+  await p5.goto(base);
+  await p5.waitForFunction(() => document.getElementById("message-text").textContent.length > 0, null, { timeout: TIMEOUT });
+  const noSimd = await p5.locator("#message-text").textContent();
+  check(/SIMD/.test(noSimd) && fetched.length === 0 && await p5.locator("#loading").isHidden(),
+    `no WebAssembly SIMD explained (module not fetched: ${fetched.length === 0}): ${noSimd}`);
+  await p5.close();
   await teacherChecks(context, base, "WebGL2");
   await context.close();
   context = undefined;
