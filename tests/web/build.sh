@@ -18,6 +18,13 @@ if [ "$have" != "$want" ]; then
     cargo install wasm-bindgen-cli --version "$want"
 fi
 
+# WebAssembly SIMD (simd128, in every current browser; the page checks for it before loading):
+# the core's loops vectorise to f64x2. The same IEEE operations in the same order (no relaxed
+# SIMD, no fused multiply-add), so the same trace digests as native (tests/web/browser.mjs
+# checks). WASM_SIMD=0 builds the scalar module instead, to measure against.
+if [ "${WASM_SIMD:-1}" != 0 ]; then
+    export CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUSTFLAGS="${CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUSTFLAGS:-} -C target-feature=+simd128"
+fi
 cargo rustc --locked --profile web --lib --target wasm32-unknown-unknown --crate-type cdylib
 wasm=target/wasm32-unknown-unknown/web/safe_lirl.wasm
 rm -rf dist
@@ -27,4 +34,5 @@ wasm-bindgen --target web --no-typescript --remove-name-section --remove-produce
 cp assets/web/index.html dist/index.html
 raw=$(stat -c %s dist/safe_lirl_bg.wasm)
 gz=$(gzip -9 -c dist/safe_lirl_bg.wasm | wc -c)
-echo "web: dist/ built; safe_lirl_bg.wasm $raw bytes raw, $gz bytes gzip -9"
+simd=$([ "${WASM_SIMD:-1}" != 0 ] && echo "with simd128" || echo "without SIMD")
+echo "web: dist/ built ($simd); safe_lirl_bg.wasm $raw bytes raw, $gz bytes gzip -9"
