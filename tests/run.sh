@@ -62,7 +62,9 @@ boundaries() {
 stage "module boundaries" boundaries
 stage "cargo fmt --check" cargo fmt --check
 stage "clippy (native)" cargo clippy --release --all-targets --locked -- -D warnings
-stage "clippy (wasm)" cargo clippy --release --lib --locked --target wasm32-unknown-unknown -- -D warnings
+# (with the browser build's SIMD, tests/web/build.sh, so it checks what ships)
+stage "clippy (wasm)" env CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUSTFLAGS="-C target-feature=+simd128" \
+  cargo clippy --release --lib --locked --target wasm32-unknown-unknown -- -D warnings
 
 # Library, binary and integration tests (doc-tests: none; benches: `cargo bench`).
 log=$(mktemp)

@@ -93,7 +93,7 @@ async function open(context, url, beforeGoto = () => {}) {
 
 function colourStats(png) {
   const { width, height, data } = png;
-  let tube = 0, robot = 0;
+  let tube = 0, robot = 0, amber = 0;
   const distinct = new Set();
   for (let i = 0; i < width * height * 4; i += 4) {
     const [r, g, b] = [data[i], data[i + 1], data[i + 2]];
@@ -103,9 +103,12 @@ function colourStats(png) {
     // The robot's body, rgb(40, 90, 200) under the constraint disk's tint: a dark blue no
     // plot line has (the plot's blue is rgb(0, 114, 178)).
     if (b > r + 50 && b > g + 25 && g < 80 && b > 70 && b < 150) robot++;
+    // The amber of a margin ‖ζ1‖/κ1 between 0.35 and 0.7 (the constraint disk, its inset and
+    // its gauge at the default start, ρ = 0.6).
+    if (r - b > 40 && g - b > 25) amber++;
     distinct.add((r << 16) | (g << 8) | b);
   }
-  return { tube, robot, distinct: distinct.size, pixels: width * height };
+  return { tube, robot, amber, distinct: distinct.size, pixels: width * height };
 }
 
 /// The checks of the page a teacher sends, on one graphics API: the first frame reports `api`,
@@ -126,6 +129,18 @@ async function teacherChecks(context, base, api) {
   const hash = await page.evaluate(() => location.hash);
   check(hash === "#lesson=2", `${api}: the address keeps the lesson (${hash})`);
   await page.close();
+
+  // A lesson's first screen, before Play: the robot and its constraint are drawn from the
+  // initial state (lesson 1 has no ghost over the robot; lesson 5 has one).
+  for (const n of [1, 5]) {
+    const { page: lp } = await open(context, `${base}#lesson=${n}`, listen);
+    const ls = await waitStatus(lp, (s) => s.frame >= 3 && s.lesson === n, `${api}: frames of #lesson=${n}`);
+    const st = colourStats(PNG.sync.read(await lp.locator("#safe-lirl").screenshot()));
+    check(ls.t === 0 && !ls.playing && st.amber > 1000 && (n !== 1 || st.robot > 10),
+      `${api}: #lesson=${n} before Play shows the robot and its constraint (t = ${ls.t}, ` +
+      `${st.robot} robot-blue, ${st.amber} margin-amber pixels)`);
+    await lp.close();
+  }
 
   const bad = await context.newPage();
   listen(bad);
