@@ -246,6 +246,15 @@ pub fn write_figure(result: &TrainingResult, path: &Path) -> anyhow::Result<()> 
     Ok(())
 }
 
+/// A `policy.json`'s text as a policy usable on `scenario` (no unknown keys, P1 and P2
+/// symmetric positive definite, anchors naming the scenario's tasks): what `run --policy` and
+/// the window's Learning panel both load.
+pub fn parse_policy(text: &str, scenario: &Scenario) -> Result<Policy, String> {
+    let policy: Policy = serde_json::from_str(text).map_err(|e| e.to_string())?;
+    policy.check_for(scenario)?;
+    Ok(policy)
+}
+
 /// A `policy.json` read and checked against the scenario it is to run on.
 pub struct LoadedPolicy {
     pub controller: Controller,
@@ -264,8 +273,7 @@ pub fn load_policy(path: &Path, scenario: &Scenario) -> Result<LoadedPolicy, Fai
         // read_bounded names the path already.
         bad(format!("--policy: {e}"))
     })?;
-    let policy: Policy = serde_json::from_str(&text).map_err(|e| named(e.to_string()))?;
-    policy.check_for(scenario).map_err(named)?;
+    let policy = parse_policy(&text, scenario).map_err(named)?;
     if !IrlPi::supports(scenario) {
         return Err(bad(
             "--policy: irl-pi needs method.error_model = robot_frame".into(),

@@ -403,11 +403,7 @@ pub fn merge(
     for d in dirs {
         for r in read_rows(&plan, &d.join("runs.csv"))?.0 {
             if let Some(old) = rows.get(&r.index) {
-                let same = Row {
-                    wall_s: old.wall_s,
-                    ..r.clone()
-                };
-                if &same != old {
+                if !r.same_results(old) {
                     return Err(bad(format!(
                         "sweep merge: row {} differs between folders",
                         r.index

@@ -50,6 +50,14 @@ impl Row {
         s
     }
 
+    /// The same results as `other`, its wall time aside (a row written twice, or by two
+    /// shards).
+    pub fn same_results(&self, other: &Row) -> bool {
+        let mut a = self.clone();
+        a.wall_s = other.wall_s;
+        a == *other
+    }
+
     fn same_run(&self, r: &PlannedRow, values: &[String]) -> bool {
         self.index == r.index
             && self.point == r.point
@@ -303,12 +311,7 @@ pub(super) fn read_rows(plan: &Plan, path: &Path) -> Result<(Vec<Row>, usize), F
             }
         }
         if let Some(&at) = seen.get(&row.index) {
-            let old = &rows[at];
-            let same = Row {
-                wall_s: old.wall_s,
-                ..row.clone()
-            };
-            if &same != old {
+            if !row.same_results(&rows[at]) {
                 return Err(bad(format!(
                     "{}: row {} appears twice with different results; remove one (or the file, to run the sweep again)",
                     path.display(),

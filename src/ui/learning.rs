@@ -144,8 +144,7 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
                 std::path::Path::new(&st.policy_path),
                 "a policy file",
             )
-            .and_then(|t| serde_json::from_str::<Policy>(&t).map_err(|e| e.to_string()))
-            .and_then(|p| p.check_for(&scenario).map(|()| p));
+            .and_then(|t| crate::train::parse_policy(&t, &scenario));
             match loaded {
                 Ok(p) => run = Some(p),
                 Err(e) => app.view.notice = Some(format!("policy {}: {e}", st.policy_path)),

@@ -72,6 +72,13 @@ impl TrainingResult {
     }
 }
 
+/// A training start's offset from the reference pose: `rho` m at angle `theta`, heading offset
+/// `dpsi` (what `train` draws and [`check_starts`] checks at its farthest).
+fn start_offset(rho: f64, theta: f64, dpsi: f64) -> [f64; 3] {
+    let (s, c) = activation::sin_cos(theta);
+    [rho * c, rho * s, dpsi]
+}
+
 /// The starts of training: every evaluation start and the farthest training starts (offset
 /// `start_offset[1]` at 16 angles, heading offset 0 and ±`start_heading`) of every trained task
 /// pass the scenario's initial-state check (inside the tube κ1(0)), as its `initial_pose` does.
@@ -101,8 +108,7 @@ pub fn check_starts(s: &Scenario) -> Result<(), ScenarioError> {
         for k in 0..16 {
             let theta = std::f64::consts::TAU * f64::from(k) / 16.0;
             for dpsi in [0.0, -t.start_heading, t.start_heading] {
-                let offset = [rho * theta.cos(), rho * theta.sin(), dpsi];
-                if let Err(why) = admissible(task, offset) {
+                if let Err(why) = admissible(task, start_offset(rho, theta, dpsi)) {
                     return Err(ScenarioError(format!(
                         "field `training.start_offset` = {:?}: a start {rho} m away (heading offset {dpsi}) is outside the tube of task {task} ({why}); lower the maximum",
                         t.start_offset
@@ -275,10 +281,7 @@ pub fn train(
                 let es = episode_scenario(
                     s,
                     task,
-                    {
-                        let (s, c) = activation::sin_cos(theta);
-                        [rho * c, rho * s, dpsi]
-                    },
+                    start_offset(rho, theta, dpsi),
                     t.episode_length,
                     seed,
                 );
