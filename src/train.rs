@@ -1,17 +1,17 @@
 //! Outputs of `safe-lirl train`: `learning.csv` (a row per iteration), `policy.json`,
-//! `summary.json`, and the learning curve drawn with egui_plot (the figure and the window's
-//! Learning panel share it).
+//! `summary.json`, and the training figures (the learning curve and the evaluation-cost
+//! landscape, [`crate::figures::training`], which the window's Learning panel draws too).
 
 use crate::batch::RunOutcome;
 use crate::exit::{self, Failure};
-use crate::figures::{nice_grid_spacer, tick_label, trace_colour};
-use crate::scenario::{ControllerKind, Scenario};
+use crate::figures::training::TrainingFigures;
+use crate::scenario::{ControllerKind, Scenario, ScenarioError};
 use crate::sim::Simulation;
 use crate::sim::controller::Controller;
+use crate::sim::controller::irl_pi::linear::LinearGains;
 use crate::sim::controller::irl_pi::{IrlPi, Policy};
-use crate::sim::training::{IterationRecord, TrainingResult, TrainingSummary};
-use egui::{Color32, Stroke};
-use egui_plot::{Corner, HLine, Legend, Line, LineStyle, Plot, PlotPoints, Points};
+use crate::sim::training::landscape::{self, Landscape, LandscapeGrid};
+use crate::sim::training::{TrainingResult, TrainingSummary};
 use std::path::Path;
 
 fn bad(message: String) -> Failure {
@@ -212,91 +212,158 @@ pub fn table(result: &TrainingResult) -> String {
     out
 }
 
-/// The learning curve: evaluation feedback cost relative to the nominal (%) per iteration, one
-/// line per evaluated task, with the LQR limit of each and the nominal at 0 %. Rejected fits
-/// are marked.
-pub fn show_learning_curve(ui: &mut egui::Ui, records: &[IterationRecord], lqr: &[(usize, f64)]) {
-    ui.vertical_centered(|ui| ui.heading("Learning curve: evaluation feedback cost"));
-    let mut tasks: Vec<usize> = records
-        .iter()
-        .flat_map(|r| r.relative_by_task.iter().map(|x| x.0))
-        .collect();
-    tasks.sort_unstable();
-    tasks.dedup();
-    Plot::new("learning-curve")
-        .x_axis_label("iteration")
-        .y_axis_label("relative to nominal (%)")
-        .legend(
-            Legend::default()
-                .position(Corner::RightTop)
-                .follow_insertion_order(true)
-                .text_style(egui::TextStyle::Small)
-                .background_alpha(0.85),
-        )
-        .y_axis_min_width(44.0)
-        .x_grid_spacer(nice_grid_spacer)
-        .y_grid_spacer(nice_grid_spacer)
-        .x_axis_formatter(|m, _| tick_label(m))
-        .y_axis_formatter(|m, _| tick_label(m))
-        .width(ui.available_width())
-        .height(ui.available_height())
-        .show(ui, |pui| {
-            pui.hline(
-                HLine::new("nominal", 0.0)
-                    .color(Color32::DARK_GRAY)
-                    .width(1.0)
-                    .style(LineStyle::Dashed { length: 6.0 }),
-            );
-            for (i, &k) in tasks.iter().enumerate() {
-                let colour = trace_colour(i);
-                let pts: PlotPoints = records
-                    .iter()
-                    .filter_map(|r| {
-                        let v = r.relative_by_task.iter().find(|x| x.0 == k)?.1;
-                        Some([r.iteration as f64, 100.0 * v])
-                    })
-                    .collect();
-                pui.line(Line::new(format!("task {k}"), pts).stroke(Stroke::new(2.0, colour)));
-                if let Some((_, l)) = lqr.iter().find(|x| x.0 == k) {
-                    pui.hline(
-                        HLine::new(format!("LQR, task {k}"), 100.0 * l)
-                            .color(colour)
-                            .width(1.0)
-                            .style(LineStyle::Dotted { spacing: 4.0 }),
-                    );
-                }
-            }
-            let rejected: PlotPoints = records
+/// The evaluation-cost landscape of `s`'s first trained task on `grid`
+/// ([`landscape::landscape_with`]), its cells on rayon's pool (one after another in the
+/// browser): each cell depends on its gains alone, so it is the same on any thread count.
+pub fn compute_landscape(s: &Scenario, grid: &LandscapeGrid) -> Result<Landscape, ScenarioError> {
+    let task = s.training.tasks.first().copied().unwrap_or(0);
+    landscape::landscape_with(s, task, grid, &|gains| {
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            use rayon::prelude::*;
+            gains
+                .par_iter()
+                .map(|g| landscape::evaluate_gains(s, task, *g))
+                .collect()
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            gains
                 .iter()
-                .filter(|r| r.accepted == Some(false))
-                .map(|r| [r.iteration as f64, 100.0 * r.relative_to_nominal])
-                .collect();
-            pui.points(
-                Points::new("rejected fit (policy kept)", rejected)
-                    .radius(4.0)
-                    .color(Color32::RED),
-            );
-        });
+                .map(|g| landscape::evaluate_gains(s, task, *g))
+                .collect()
+        }
+    })
 }
 
-/// Draw the learning curve off-screen into a PNG at `path` (needs a graphics adapter).
+/// The figures' data of `result`: the tuned law evaluated on the first trained task (one
+/// evaluation), `optimum` the law of `--optimum`.
+pub fn training_figures(
+    result: &TrainingResult,
+    s: &Scenario,
+    optimum: Option<&LinearGains>,
+) -> Option<TrainingFigures> {
+    let task = s.training.tasks.first().copied().unwrap_or(0);
+    let tuned = landscape::evaluate_gains(s, task, landscape::tuned_gains());
+    TrainingFigures::of(result, s, &tuned, optimum)
+}
+
+/// `landscape.csv`: one row per evaluated law, `part` = tuned (the tuned nominal), scan (the
+/// coarse k1 × k2 × k3 scan) or slice (the k2 × k3 grid at the slice's k1), its gains, cost,
+/// cost relative to the tuned law's, violations, divergence, largest ‖ζ1‖/κ1 and whether it is
+/// safe (no violation, no divergence).
+pub fn landscape_csv(l: &Landscape) -> anyhow::Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record([
+        "part",
+        "k1",
+        "k2",
+        "k3",
+        "k_velocity",
+        "eval_cost_feedback",
+        "relative_to_tuned",
+        "violations",
+        "diverged",
+        "max_tube_ratio_1",
+        "safe",
+    ])?;
+    let parts = std::iter::once(("tuned", &l.tuned))
+        .chain(l.scan.iter().map(|c| ("scan", c)))
+        .chain(l.cells.iter().map(|c| ("slice", c)));
+    for (part, c) in parts {
+        let e = &c.eval;
+        w.write_record([
+            part.to_string(),
+            format!("{}", c.gains[0]),
+            format!("{}", c.gains[1]),
+            format!("{}", c.gains[2]),
+            format!("{}", l.k_velocity),
+            format!("{}", e.cost_feedback),
+            format!("{}", l.relative(e.cost_feedback)),
+            e.violations.to_string(),
+            e.diverged.to_string(),
+            format!("{}", e.max_tube_ratio_1),
+            c.safe().to_string(),
+        ])?;
+    }
+    Ok(w.into_inner()?)
+}
+
+/// The console's summary of a landscape computed in `secs` seconds: the grid optimum against
+/// the tuned law, and the cells that touched a tube or diverged.
+pub fn landscape_line(l: &Landscape, secs: f64) -> String {
+    let unsafe_cells = l.cells.iter().chain(&l.scan).filter(|c| !c.safe()).count();
+    let t = &l.tuned;
+    let best = l.optimum.map_or_else(
+        || "no safe cell".to_string(),
+        |o| {
+            format!(
+                "grid optimum (k1, k2, k3) = ({}, {}, {}) costs {:.4}, {:+.1} %",
+                o.gains[0],
+                o.gains[1],
+                o.gains[2],
+                o.eval.cost_feedback,
+                100.0 * l.relative(o.eval.cost_feedback)
+            )
+        },
+    );
+    format!(
+        "landscape of task {} at k1 = {} (the best of the k1 scan): {best} vs the tuned nominal ({}, {}, {}) at {:.4}; {} of {} cells touched a tube or diverged; {:.1} s\n",
+        l.task,
+        l.k1,
+        t.gains[0],
+        t.gains[1],
+        t.gains[2],
+        t.eval.cost_feedback,
+        unsafe_cells,
+        l.cells.len() + l.scan.len(),
+        secs
+    )
+}
+
+/// Write `learning-curve.png` and `.svg` and, with a landscape, `landscape.png`, `.svg` and
+/// `.csv` into `dir` (960 × 640 px at 96 dpi); their names. Without a graphics adapter the
+/// SVGs are still written and the PNGs' error is the warning returned beside them.
 #[cfg(not(target_arch = "wasm32"))]
-pub fn write_figure(result: &TrainingResult, path: &Path) -> anyhow::Result<()> {
+pub fn write_training_figures(
+    f: &TrainingFigures,
+    l: Option<&Landscape>,
+    dir: &Path,
+) -> anyhow::Result<(Vec<String>, Option<String>)> {
+    use crate::figures::export::{FigureOptions, FigureWriter, ui_svg};
+    use crate::figures::training::{show_landscape, show_learning_curve};
     use anyhow::Context;
-    let gpu = crate::render::GpuContext::new_headless()?;
-    let mut fig = crate::figures::FigureRenderer::new(&gpu);
-    let lqr: Vec<(usize, f64)> = result
-        .references
-        .iter()
-        .map(|r| (r.task, r.lqr_relative()))
-        .collect();
-    let (w, h) = (960, 640);
-    let rgba = fig.render_ui_rgba(&gpu, w, h, &|ui| {
-        crate::train::show_learning_curve(ui, &result.records, &lqr)
-    })?;
-    std::fs::write(path, crate::render::encode_png(w, h, &rgba)?)
-        .with_context(|| format!("writing {}", path.display()))?;
-    Ok(())
+    let opts = FigureOptions::default();
+    let gpu = crate::render::GpuContext::new_headless();
+    let mut warning = None;
+    let mut writer = FigureWriter::new(gpu.as_ref().ok(), opts);
+    let mut written = Vec::new();
+    let mut write = |name: &str, bytes: &[u8]| -> anyhow::Result<()> {
+        let path = dir.join(name);
+        crate::output::write_atomic(&path, bytes)
+            .with_context(|| format!("writing {}", path.display()))?;
+        written.push(name.to_string());
+        Ok(())
+    };
+    let curve = |ui: &mut egui::Ui| show_learning_curve(ui, f, l);
+    let map = |ui: &mut egui::Ui| {
+        if let Some(l) = l {
+            show_landscape(ui, f, l);
+        }
+    };
+    let mut figures: Vec<(&str, &dyn Fn(&mut egui::Ui))> = vec![("learning-curve", &curve)];
+    if let Some(l) = l {
+        write("landscape.csv", &landscape_csv(l)?)?;
+        figures.push(("landscape", &map));
+    }
+    for (stem, draw) in figures {
+        write(&format!("{stem}.svg"), ui_svg(draw, &opts).as_bytes())?;
+        match &gpu {
+            Ok(_) => write(&format!("{stem}.png"), &writer.png(draw)?)?,
+            Err(e) => warning = Some(format!("no PNG figures (SVG written): {e}")),
+        }
+    }
+    Ok((written, warning))
 }
 
 /// A `policy.json`'s text as a policy usable on `scenario` (no unknown keys, P1 and P2

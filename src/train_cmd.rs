@@ -7,6 +7,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use safe_lirl::exit::Failure;
 use safe_lirl::scenario::ControllerKind;
 use safe_lirl::sim::training;
+use safe_lirl::sim::training::landscape::{Axis, LandscapeGrid};
 
 #[derive(Args, Clone)]
 pub struct TrainArgs {
@@ -26,9 +27,56 @@ pub struct TrainArgs {
     /// (learning.csv's relative_to_optimum, k_distance_to_optimum).
     #[arg(long, value_name = "FILE")]
     pub optimum: Option<std::path::PathBuf>,
-    /// Write no learning-curve figure (it needs a graphics adapter; lavapipe will do).
+    /// Write no figures (learning-curve.png and .svg, and with --landscape landscape.png and
+    /// .svg; the PNGs need a graphics adapter, lavapipe will do).
     #[arg(long)]
     pub no_figure: bool,
+    /// Also map the evaluation cost of the nominal law over k2 × k3 at the best k1 of a coarse
+    /// scan (assets/docs/TRAINING.md, "The landscape"; 270 cells by default, about 10 s on
+    /// one core, in parallel on all): DIR/landscape.csv, landscape.png and landscape.svg.
+    #[arg(long)]
+    pub landscape: bool,
+    /// The landscape's k1 scan: LO:HI:N, N values from LO to HI (default 1:4:4); implies
+    /// --landscape.
+    #[arg(long, value_name = "LO:HI:N", value_parser = Axis::parse)]
+    pub landscape_k1: Option<Axis>,
+    /// The landscape's k2 axis (default 1:13:13); implies --landscape.
+    #[arg(long, value_name = "LO:HI:N", value_parser = Axis::parse)]
+    pub landscape_k2: Option<Axis>,
+    /// The landscape's k3 axis (default 1:13:13); implies --landscape.
+    #[arg(long, value_name = "LO:HI:N", value_parser = Axis::parse)]
+    pub landscape_k3: Option<Axis>,
+    /// The k1 scan takes every N-th value of k2 and k3 (and the last; default 3); implies
+    /// --landscape.
+    #[arg(long, value_name = "N", value_parser = parse_stride)]
+    pub landscape_stride: Option<usize>,
+}
+
+impl TrainArgs {
+    /// The landscape's grid, if one was asked for.
+    fn landscape_grid(&self) -> Option<LandscapeGrid> {
+        let any = self.landscape
+            || self.landscape_k1.is_some()
+            || self.landscape_k2.is_some()
+            || self.landscape_k3.is_some()
+            || self.landscape_stride.is_some();
+        any.then(|| {
+            let d = LandscapeGrid::default();
+            LandscapeGrid {
+                k1: self.landscape_k1.unwrap_or(d.k1),
+                k2: self.landscape_k2.unwrap_or(d.k2),
+                k3: self.landscape_k3.unwrap_or(d.k3),
+                stride: self.landscape_stride.unwrap_or(d.stride),
+            }
+        })
+    }
+}
+
+fn parse_stride(text: &str) -> Result<usize, String> {
+    match text.parse::<usize>() {
+        Ok(n) if (1..=64).contains(&n) => Ok(n),
+        _ => Err("must be a whole number 1 to 64".into()),
+    }
 }
 
 /// A controller `train` trains: every selectable one but `lit` (whose RBF networks have no
@@ -102,6 +150,10 @@ pub fn train(args: &TrainArgs) -> Result<u8, Failure> {
         }
         None => None,
     };
+    let grid = args.landscape_grid();
+    if let Some(g) = &grid {
+        g.check(&scenario)?;
+    }
     safe_lirl::preflight::out_dir(&args.common.out, &[])?;
     let bar = if args.common.quiet {
         ProgressBar::hidden()
@@ -126,17 +178,34 @@ pub fn train(args: &TrainArgs) -> Result<u8, Failure> {
     let summary = result.summary(&scenario);
     let out = &args.common.out;
     safe_lirl::train::write_outputs(&result, &summary, out)?;
-    let figure = if args.no_figure {
-        false
-    } else {
-        match safe_lirl::train::write_figure(&result, &out.join("learning_curve.png")) {
-            Ok(()) => true,
-            Err(e) => {
-                eprintln!("safe-lirl: no learning-curve figure: {e:#}");
-                false
+    let landscape = match &grid {
+        Some(g) => {
+            let started = std::time::Instant::now();
+            let l = safe_lirl::train::compute_landscape(&scenario, g)?;
+            Some((l, started.elapsed().as_secs_f64()))
+        }
+        None => None,
+    };
+    let mut written = Vec::new();
+    let figures = safe_lirl::train::training_figures(&result, &scenario, optimum.as_ref());
+    match (&figures, args.no_figure) {
+        (Some(f), false) => {
+            let (names, warning) =
+                safe_lirl::train::write_training_figures(f, landscape.as_ref().map(|l| &l.0), out)?;
+            if let Some(w) = warning {
+                eprintln!("safe-lirl: {w}");
+            }
+            written = names;
+        }
+        _ => {
+            if let Some((l, _)) = &landscape {
+                let path = out.join("landscape.csv");
+                safe_lirl::output::write_atomic(&path, &safe_lirl::train::landscape_csv(l)?)
+                    .map_err(|e| Failure::Failed(format!("writing {}: {e}", path.display())))?;
+                written.push("landscape.csv".to_string());
             }
         }
-    };
+    }
     if !args.common.quiet {
         print!("{}", safe_lirl::train::table(&result));
         println!(
@@ -167,6 +236,9 @@ pub fn train(args: &TrainArgs) -> Result<u8, Failure> {
                 summary.final_k_distance_to_optimum.unwrap_or(f64::NAN)
             );
         }
+        if let Some((l, secs)) = &landscape {
+            print!("{}", safe_lirl::train::landscape_line(l, *secs));
+        }
         println!(
             "wrote {}/learning.csv, summary.json{}{}",
             out.display(),
@@ -175,7 +247,7 @@ pub fn train(args: &TrainArgs) -> Result<u8, Failure> {
             } else {
                 ""
             },
-            if figure { ", learning_curve.png" } else { "" }
+            written.iter().map(|n| format!(", {n}")).collect::<String>()
         );
     }
     Ok(0)

@@ -6,7 +6,7 @@
 use egui::Color32;
 
 use super::catalog::{Figure, TRANSIENT_S, controller_colour};
-use super::draw::{Dash, Layout, LegendEntry, Panel, SWITCH_COLOUR, Series};
+use super::draw::{Dash, Layout, LegendEntry, MarkerShape, Panel, SWITCH_COLOUR, Series};
 use crate::sim::run::trace::{Sample, Trace};
 
 /// Colour of tube bounds ±κ and of the reference path.
@@ -88,7 +88,7 @@ fn controllers_legend(traces: &[&Trace]) -> Vec<LegendEntry> {
             name: label(tr, i),
             colour: colour(tr, i),
             dash: Dash::Solid,
-            dot: false,
+            marker: None,
         })
         .collect()
 }
@@ -98,7 +98,7 @@ fn entry(name: &str, colour: Color32, dash: Dash) -> LegendEntry {
         name: name.to_string(),
         colour,
         dash,
-        dot: false,
+        marker: None,
     }
 }
 
@@ -264,7 +264,7 @@ pub fn layout(fig: Figure, traces: &[&Trace], budget: usize, compact: bool) -> L
                         name: "task switch".into(),
                         colour: SWITCH_COLOUR,
                         dash: Dash::Solid,
-                        dot: true,
+                        marker: Some(MarkerShape::Dot),
                     });
                 }
             }

@@ -101,14 +101,71 @@ pub struct Series {
     pub points: Vec<[f64; 2]>,
 }
 
-/// A legend entry: a line sample (or a dot) and its text.
+/// A legend entry: a line sample (or a marker) and its text.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LegendEntry {
     pub name: String,
     pub colour: Color32,
     pub dash: Dash,
-    /// A dot instead of a line sample.
-    pub dot: bool,
+    /// A marker of this shape (filled with `colour`) instead of a line sample.
+    pub marker: Option<MarkerShape>,
+}
+
+/// The shape of a [`Marker`]: a plain filled dot (the task switches), or a shape of its own
+/// with a dark outline, to tell points apart beyond their colour.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MarkerShape {
+    Dot,
+    Circle,
+    Square,
+    Diamond,
+    Triangle,
+    TriangleDown,
+}
+
+/// A point drawn as a marker, in data coordinates; `size` its half-width (points).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Marker {
+    pub at: [f64; 2],
+    pub shape: MarkerShape,
+    pub fill: Color32,
+    pub size: f32,
+}
+
+/// A filled rectangle in data coordinates (a heat map's cell).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellRect {
+    pub min: [f64; 2],
+    pub max: [f64; 2],
+    pub fill: Color32,
+}
+
+/// Outline of the markers.
+const MARKER_OUTLINE: Color32 = Color32::from_rgb(20, 20, 20);
+
+/// The shape of `shape` at `c`, half-width `r` (points), filled with `fill`.
+pub fn marker_shape(shape: MarkerShape, c: Pos2, r: f32, fill: Color32) -> Shape {
+    let stroke = Stroke::new(1.0, MARKER_OUTLINE);
+    let poly = |pts: &[(f32, f32)]| {
+        Shape::convex_polygon(
+            pts.iter().map(|(x, y)| c + Vec2::new(*x, *y) * r).collect(),
+            fill,
+            stroke,
+        )
+    };
+    match shape {
+        MarkerShape::Dot => Shape::circle_filled(c, r, fill),
+        MarkerShape::Circle => Shape::Circle(egui::epaint::CircleShape {
+            center: c,
+            radius: r,
+            fill,
+            stroke,
+        }),
+        MarkerShape::Square => poly(&[(-0.85, -0.85), (0.85, -0.85), (0.85, 0.85), (-0.85, 0.85)]),
+        MarkerShape::Diamond => poly(&[(0.0, -1.2), (1.0, 0.0), (0.0, 1.2), (-1.0, 0.0)]),
+        MarkerShape::Triangle => poly(&[(0.0, -1.2), (1.1, 0.8), (-1.1, 0.8)]),
+        MarkerShape::TriangleDown => poly(&[(-1.1, -0.8), (1.1, -0.8), (0.0, 1.2)]),
+    }
 }
 
 /// One set of axes.
@@ -125,6 +182,12 @@ pub struct Panel {
     pub vlines: Vec<f64>,
     /// Filled dots (task switches on the path).
     pub dots: Vec<([f64; 2], Color32)>,
+    /// Filled cells under everything else (a heat map).
+    pub cells: Vec<CellRect>,
+    /// Markers over everything else, in order.
+    pub markers: Vec<Marker>,
+    /// No x axis (ticks or label): a colour bar.
+    pub no_x_axis: bool,
     /// Fixed x range (default: the data's).
     pub x_range: Option<(f64, f64)>,
     /// Fixed y range (default: the data's and the reference lines').
@@ -220,13 +283,34 @@ pub const COMPACT_GAP: f32 = 2.0;
 pub fn show_legend(ui: &mut egui::Ui, entries: &[LegendEntry]) {
     ui.horizontal_wrapped(|ui| {
         ui.spacing_mut().item_spacing.x = 4.0;
+        let full = ui.available_width();
         for e in entries {
-            // One unit per entry, so a wrap never parts a sample from its name.
+            // One unit per entry, so a wrap never parts a sample from its name; the wrapping
+            // layout cannot measure a unit before placing it, so a unit that would not fit
+            // starts the next row itself.
+            let text = egui::RichText::new(&e.name).small();
+            let width = 26.0
+                + ui.spacing().item_spacing.x
+                + egui::WidgetText::from(text.clone())
+                    .into_galley(
+                        ui,
+                        Some(egui::TextWrapMode::Extend),
+                        f32::INFINITY,
+                        egui::TextStyle::Small,
+                    )
+                    .size()
+                    .x;
+            let left = ui.available_size_before_wrap().x;
+            if width > left && left < full {
+                ui.end_row();
+            }
             ui.horizontal(|ui| {
                 let (rect, _) = ui.allocate_exact_size(Vec2::new(26.0, 10.0), Sense::hover());
                 let y = rect.center().y;
-                if e.dot {
-                    ui.painter().circle_filled(rect.center(), 3.5, e.colour);
+                if let Some(shape) = e.marker {
+                    let r = if shape == MarkerShape::Dot { 3.5 } else { 4.5 };
+                    ui.painter()
+                        .add(marker_shape(shape, rect.center(), r, e.colour));
                 } else {
                     ui.painter().add(styled_line(
                         vec![Pos2::new(rect.left(), y), Pos2::new(rect.right(), y)],
@@ -234,10 +318,7 @@ pub fn show_legend(ui: &mut egui::Ui, entries: &[LegendEntry]) {
                         e.dash,
                     ));
                 }
-                ui.add(
-                    egui::Label::new(egui::RichText::new(&e.name).small())
-                        .wrap_mode(egui::TextWrapMode::Extend),
-                );
+                ui.add(egui::Label::new(text).wrap_mode(egui::TextWrapMode::Extend));
             });
             ui.add_space(10.0);
         }
@@ -274,11 +355,19 @@ fn show_panel(ui: &mut egui::Ui, id: &str, panel: &Panel, compact: bool) -> Rect
         .show_y(false)
         .width(ui.available_width())
         .height(ui.available_height());
+    let corners = || {
+        panel
+            .cells
+            .iter()
+            .flat_map(|c| [c.min, c.max])
+            .chain(panel.markers.iter().map(|m| m.at))
+    };
     let xs = panel
         .series
         .iter()
         .flat_map(|s| s.points.iter().map(|p| p[0]))
-        .chain(panel.dots.iter().map(|d| d.0[0]));
+        .chain(panel.dots.iter().map(|d| d.0[0]))
+        .chain(corners().map(|p| p[0]));
     let x = panel.x_range.or_else(|| data_range(xs));
     let y = panel.y_range.or_else(|| {
         data_range(
@@ -287,6 +376,7 @@ fn show_panel(ui: &mut egui::Ui, id: &str, panel: &Panel, compact: bool) -> Rect
                 .iter()
                 .flat_map(|s| s.points.iter().map(|p| p[1]))
                 .chain(panel.dots.iter().map(|d| d.0[1]))
+                .chain(corners().map(|p| p[1]))
                 .chain(panel.hlines.iter().map(|h| h.0))
                 .chain(panel.y_include.iter().copied()),
         )
@@ -307,11 +397,20 @@ fn show_panel(ui: &mut egui::Ui, id: &str, panel: &Panel, compact: bool) -> Rect
     if panel.equal_aspect {
         plot = plot.data_aspect(1.0);
     }
+    if panel.no_x_axis {
+        plot = plot.show_axes([false, true]).show_grid([false, false]);
+    }
     let resp = plot.show(ui, |_| {});
     let t = resp.transform;
     let frame = *t.frame();
     let painter = ui.painter().with_clip_rect(frame);
     let bounds = t.bounds();
+    let screen = |p: [f64; 2]| t.position_from_point(&PlotPoint::new(p[0], p[1]));
+    for c in &panel.cells {
+        // A hair larger, so that neighbours' anti-aliased edges leave no seam.
+        let r = Rect::from_two_pos(screen(c.min), screen(c.max)).expand(0.3);
+        painter.rect_filled(r, 0.0, c.fill);
+    }
     for &v in &panel.vlines {
         let sx = t.position_from_point_x(v);
         painter.add(styled_line(
@@ -344,6 +443,9 @@ fn show_panel(ui: &mut egui::Ui, id: &str, panel: &Panel, compact: bool) -> Rect
             3.5,
             colour,
         );
+    }
+    for m in &panel.markers {
+        painter.add(marker_shape(m.shape, screen(m.at), m.size, m.fill));
     }
     if let Some(note) = note
         && !note.is_empty()

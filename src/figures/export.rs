@@ -188,10 +188,13 @@ impl FigureOptions {
 
 /// `fig` for `traces` as an SVG document at `opts`' page size (no GPU).
 pub fn figure_svg(fig: Figure, traces: &[&Trace], opts: &FigureOptions) -> String {
+    ui_svg(&|ui| show_figure(ui, fig, traces), opts)
+}
+
+/// Whatever `draw` paints as an SVG document at `opts`' page size (no GPU).
+pub fn ui_svg(draw: &dyn Fn(&mut egui::Ui), opts: &FigureOptions) -> String {
     let ppp = opts.pixels_per_point();
-    let (ctx, _, output) = run_passes(opts.size_px, ppp, 16_384, &|ui| {
-        show_figure(ui, fig, traces)
-    });
+    let (ctx, _, output) = run_passes(opts.size_px, ppp, 16_384, draw);
     drop(ctx);
     let (pw, ph) = opts.size_points();
     svg::to_svg(

@@ -18,6 +18,7 @@ pub mod draw;
 pub mod export;
 pub mod svg;
 pub mod ticks;
+pub mod training;
 
 pub use catalog::{Figure, TRANSIENT_S, controller_colour, trace_colour};
 pub use content::switch_times;

@@ -140,7 +140,7 @@ pub fn rate_plot(ui: &mut egui::Ui, title: &str, x_label: &str, series: &[RateSe
             name: s.label.clone(),
             colour: controller_colour(&s.label, i),
             dash: Dash::Solid,
-            dot: false,
+            marker: None,
         })
         .collect();
     show_legend(ui, &legend);

@@ -1,4 +1,5 @@
-//! The Learning panel: train `irl-pi` in episodes, its learning curve, P1 against the LQR's,
+//! The Learning panel: train `irl-pi` in episodes, its learning curve and landscape
+//! ([`super::learning_figures`]), P1 against the LQR's,
 //! loading and saving a policy, and its lifelong anchors.
 
 use super::App;
@@ -173,14 +174,7 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
                 reference.omega_r
             ));
         }
-        let lqr: Vec<(usize, f64)> = r
-            .references
-            .iter()
-            .map(|t| (t.task, t.lqr_relative()))
-            .collect();
-        ui.allocate_ui(egui::vec2(ui.available_width(), 220.0), |ui| {
-            crate::train::show_learning_curve(ui, &r.records, &lqr);
-        });
+        super::learning_figures::show_learning_figures(ui, app.run.scenario(), r);
     }
     if let Some(p) = run {
         run_policy(app, p);

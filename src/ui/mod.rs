@@ -22,6 +22,7 @@ pub mod fonts;
 pub mod ghost;
 pub mod hud;
 pub mod learning;
+pub mod learning_figures;
 pub mod lessons;
 pub mod panels;
 pub mod picker;

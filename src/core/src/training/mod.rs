@@ -7,6 +7,7 @@
 mod evaluation;
 pub mod gain_search;
 mod irl_pi;
+pub mod landscape;
 mod shared;
 mod summary;
 

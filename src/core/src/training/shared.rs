@@ -56,11 +56,17 @@ pub fn step1_gain(c: &Controller, s: &Scenario, v_r: f64) -> Option<LinearGains>
     Some(match (&c.policy.gains, c.policy.p1) {
         (Some(g), _) => *g,
         (None, Some(p)) => LinearGains {
-            k: [p[0].map(|x| x / s.step1.r), p[2].map(|x| x / s.step1.r)],
+            k: p1_gain(&p, s.step1.r),
             k_velocity: s.nominal.k_velocity,
         },
         (None, None) => nominal,
     })
+}
+
+/// The step-1 gain K = R1⁻¹BᵀP1 of a quadratic critic P1 (B = g1(0) = [[1, 0], [0, 0], [0, 1]]:
+/// rows 0 and 2 of P1 over r), row-major.
+pub fn p1_gain(p: &[[f64; 3]; 3], r: f64) -> [[f64; 3]; 2] {
+    [p[0].map(|x| x / r), p[2].map(|x| x / r)]
 }
 
 /// One row of the learning curve of `c` on `task`, with the evaluations `evals` of every
