@@ -62,8 +62,9 @@ enum Command {
     /// Run one controller headless; write DIR/trace.csv and DIR/summary.json.
     Run(RunCmd),
     /// Train a controller in episodes (IRL policy iteration by default): DIR/learning.csv,
-    /// DIR/policy.json (for `run --policy`), DIR/summary.json and DIR/learning_curve.png,
-    /// measured against the nominal law and the step-1 LQR.
+    /// DIR/policy.json (for `run --policy`), DIR/summary.json and DIR/learning-curve.png,
+    /// measured against the nominal law and the step-1 LQR; with --landscape the nominal
+    /// law's cost over k2 × k3, DIR/landscape.png.
     Train(train_cmd::TrainArgs),
     /// Run all six controllers on the same scenario and seed; write per-controller outputs
     /// and DIR/comparison.{csv,md}.

@@ -298,7 +298,7 @@ pub fn landscape_line(l: &Landscape, secs: f64) -> String {
         || "no safe cell".to_string(),
         |o| {
             format!(
-                "grid optimum (k1, k2, k3) = ({}, {}, {}) costs {:.4}, {:+.1} %",
+                "grid optimum (k1, k2, k3) = ({}, {}, {}) costs {:.4}, {:+.2} %",
                 o.gains[0],
                 o.gains[1],
                 o.gains[2],
@@ -351,7 +351,9 @@ pub fn write_training_figures(
             show_landscape(ui, f, l);
         }
     };
-    let mut figures: Vec<(&str, &dyn Fn(&mut egui::Ui))> = vec![("learning-curve", &curve)];
+    /// A figure's file stem and its drawing.
+    type Drawn<'a> = (&'a str, &'a dyn Fn(&mut egui::Ui));
+    let mut figures: Vec<Drawn> = vec![("learning-curve", &curve)];
     if let Some(l) = l {
         write("landscape.csv", &landscape_csv(l)?)?;
         figures.push(("landscape", &map));
