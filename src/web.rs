@@ -81,6 +81,11 @@ fn backend(app: &App) -> &'static str {
         .map_or("starting", |i| crate::render::gpu::graphics_api(i.backend))
 }
 
+/// A rectangle as [x0, y0, x1, y1] (points), for the status line.
+fn corners(r: egui::Rect) -> [f32; 4] {
+    [r.min.x, r.min.y, r.max.x, r.max.y]
+}
+
 /// After each frame: the status line, the first-frame report, downloads, the link.
 fn after_frame(app: &mut App, frames: u64) {
     if frames == 1 {
@@ -111,6 +116,14 @@ fn after_frame(app: &mut App, frames: u64) {
         "lesson_title": app.view.lesson.current.as_ref().map(|(l, _)| l.title.clone()),
         "lesson_fired": app.view.lesson.fired.as_ref().map(|f| f.text.clone()),
         "plot_layout": app.view.plot_layout,
+        "plot_frames": app.view.plot_frames.iter().map(|r| corners(*r)).collect::<Vec<_>>(),
+        "scene_rect": app.view.scene_rect.map(corners),
+        "overlay_boxes": app
+            .view
+            .overlay_boxes
+            .iter()
+            .map(|(name, r)| (name, corners(*r)))
+            .collect::<Vec<_>>(),
     });
     set_text("status", &status.to_string());
     for request in std::mem::take(&mut app.view.requests) {

@@ -109,6 +109,8 @@ fn full_hud_golden_and_its_geometry_in_pixels() {
         .render(gpu, &scene, Some(&hud), HudLevel::Full, None)
         .expect("render");
     common::golden::check_golden("hud-full", W, H, &rgba);
+    let placement = fr.placement().expect("the overlay was placed").clone();
+    assert_apart(&placement, "hud-full");
     let none = fr
         .render(gpu, &scene, Some(&hud), HudLevel::None, None)
         .expect("render");
@@ -137,8 +139,8 @@ fn full_hud_golden_and_its_geometry_in_pixels() {
     // The (e1, e2) inset: the disk √(κ1² − e3²) = 0.4 m drawn in the margin colour around the
     // plane's origin at the plane's scale (its outline's outer edges on the row 20 px above).
     assert!((hud.disk_radius() - 0.4).abs() < 1e-12);
-    let rect = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(W as f32, H as f32));
-    let (centre, k) = overlay::step1_plane(rect, &hud);
+    let [step1, _] = placement.insets.expect("the insets were placed");
+    let (centre, k) = overlay::step1_plane(step1, &hud);
     let r = hud.disk_radius() * k;
     let dy = 20.0;
     let y = (centre.y - dy as f32).round() as u32;
@@ -189,6 +191,10 @@ fn hud_none_is_the_scene_alone_and_minimal_leaves_out_the_insets() {
     let full = fr
         .render(gpu, &scene, Some(&hud), HudLevel::Full, None)
         .expect("render");
+    let [i1, i2] = fr
+        .placement()
+        .and_then(|p| p.insets)
+        .expect("insets placed");
     let differs = |a: &[u8], b: &[u8], r: egui::Rect| {
         let mut n = 0;
         for y in r.min.y as u32..r.max.y as u32 {
@@ -199,12 +205,91 @@ fn hud_none_is_the_scene_alone_and_minimal_leaves_out_the_insets() {
         n
     };
     let top_left = egui::Rect::from_min_max(egui::pos2(8.0, 8.0), egui::pos2(250.0, 60.0));
-    let rect = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(W as f32, H as f32));
-    let [i1, i2] = overlay::inset_rects(rect, hud.magnifier_rect(rect));
     let insets = i1.union(i2);
     assert!(differs(&minimal, &none, top_left) > 500, "minimal: no time");
     assert_eq!(differs(&minimal, &none, insets), 0, "minimal draws insets");
     assert!(differs(&full, &none, insets) > 5000, "full: no insets");
+}
+
+/// Every box of `placement` inside its view and none touching another (the scene's own parts
+/// included).
+fn assert_apart(placement: &overlay::Placement, what: &str) {
+    let boxes = placement.boxes();
+    for (name, r) in &boxes {
+        assert!(
+            placement.view.contains_rect(*r),
+            "{what}: {name} {r:?} outside the view {:?}",
+            placement.view
+        );
+    }
+    for (i, (a, ra)) in boxes.iter().enumerate() {
+        for (b, rb) in &boxes[i + 1..] {
+            assert!(!ra.intersects(*rb), "{what}: {a} {ra:?} covers {b} {rb:?}");
+        }
+    }
+}
+
+/// The overlay laid out with the window's fonts over a scene with a magnifier, a scale bar and
+/// a ghost, at window sizes (one pixel per point, with and without the window's τ-arrows
+/// legend) and at `render`'s frame sizes (at their pixels per point), every level: the boxes
+/// read back are inside the view and none covers another, and at 1280×720 and larger every
+/// box is shown.
+#[test]
+fn no_overlay_box_covers_another_at_any_size() {
+    let ctx = egui::Context::default();
+    safe_lirl::ui::fonts::install(&ctx);
+    let mut scene = grid_scene(Camera::new(Vec2::ZERO, 2.5));
+    scene.magnifier = Some(safe_lirl::render::Magnifier {
+        centre: Vec2::new(0.5, 0.0),
+        half_height: 0.3,
+    });
+    let sizes = [
+        (1280, 720),
+        (960, 540),
+        (800, 900),
+        (1920, 1080),
+        (800, 365),
+        (640, 360),
+        (480, 360),
+        (320, 240),
+        (200, 150),
+        (90, 60),
+    ];
+    let arrows = egui::vec2(190.0, 170.0);
+    for (w, h) in sizes {
+        for (ppp, extra) in [
+            (1.0, None),
+            (1.0, Some(arrows)),
+            (safe_lirl::render::hud_frames::hud_pixels_per_point(h), None),
+        ] {
+            let mut hud = example_hud(&scene);
+            hud.geometry = FrameGeometry::of(&scene, w, h);
+            let rect = egui::Rect::from_min_size(
+                egui::pos2(465.0, 40.0),
+                egui::vec2(w as f32 / ppp, h as f32 / ppp),
+            );
+            for level in [HudLevel::Minimal, HudLevel::Full] {
+                let mut placement = None;
+                for _ in 0..2 {
+                    let _ = ctx.run_ui(egui::RawInput::default(), |ui| {
+                        placement = Some(overlay::paint(ui.painter(), rect, &hud, level, extra));
+                    });
+                }
+                let p = placement.expect("placed");
+                let what = format!("{w}×{h} at {ppp} px/pt, {level:?}, extra {extra:?}");
+                assert_apart(&p, &what);
+                if w >= 1280 && level == HudLevel::Full {
+                    assert!(
+                        p.info.is_some_and(|(_, short)| !short)
+                            && p.insets.is_some()
+                            && p.legend.is_some()
+                            && p.extra.is_some() == extra.is_some(),
+                        "{what}: a box left out: {p:?}"
+                    );
+                }
+            }
+        }
+    }
 }
 
 /// Every glyph the overlay writes is in the window's fonts, which the headless frames use too
@@ -224,8 +309,8 @@ fn every_overlay_glyph_renders() {
                 ..Default::default()
             },
             |ui| {
-                overlay::paint(ui.painter(), rect, &hud, HudLevel::Full);
-                overlay::paint(ui.painter(), rect.shrink(300.0), &hud, HudLevel::Full);
+                overlay::paint(ui.painter(), rect, &hud, HudLevel::Full, None);
+                overlay::paint(ui.painter(), rect.shrink(300.0), &hud, HudLevel::Full, None);
             },
         );
     }

@@ -455,13 +455,17 @@ fn every_first_screen_shows_the_robot_and_the_constraint_before_play() {
 
 /// At 1280×720 (a lab PC, a projector), 800×900 and 1920×1080, with every plot ticked: each plot
 /// panel shown has a data area at least 160 px high (fewer plots at a time, not smaller ones),
-/// no two panels overlap, and the scene keeps at least half the window's width and height.
+/// no two panels overlap, the scene keeps at least half the window's width and height, and no
+/// overlay box over the scene (read back as drawn) covers another or leaves the scene.
 #[test]
 fn every_plot_shown_is_at_least_160_px_high_and_the_scene_keeps_half_the_window() {
     for (w, hgt) in [(1280.0, 720.0), (800.0, 900.0), (1920.0, 1080.0)] {
         let mut app = App::new(Scenario::paper(), ControllerKind::Proposed);
         app.run.step_n(3000);
-        let (mut h, _rs) = harness_sized(app, egui::vec2(w, hgt));
+        let (mut h, rs) = harness_sized(app, egui::vec2(w, hgt));
+        let mut view = SceneView::new(&rs.device);
+        h.run();
+        draw_scene(&mut h, &rs, &mut view);
         h.run();
         let frames = h.state().view.plot_frames.clone();
         assert!(!frames.is_empty(), "{w}×{hgt}: plots shown");
@@ -488,5 +492,7 @@ fn every_plot_shown_is_at_least_160_px_high_and_the_scene_keeps_half_the_window(
             scene.width(),
             scene.height()
         );
+        let what = format!("{w}×{hgt}");
+        common::kittest::assert_overlay_apart(&h.state().view.overlay_boxes, scene, &what);
     }
 }

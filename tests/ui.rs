@@ -221,6 +221,22 @@ fn whole_ui_snapshot_at_t12_seed1() {
     let image = h.render().expect("the UI renders on the software adapter");
     let (w, ht) = image.dimensions();
     common::golden::check_golden("ui-paper-t12-seed1", w, ht, image.as_raw());
+    // The overlay's boxes as drawn, read back: the info box, the insets, the magnifier, the
+    // scale bar and the arrows' legend all shown, inside the scene view, none over another.
+    let view = &h.state().view;
+    let scene = view.scene_rect.expect("the scene view was laid out");
+    common::kittest::assert_overlay_apart(&view.overlay_boxes, scene, "1280×720");
+    let names: Vec<&str> = view.overlay_boxes.iter().map(|(n, _)| *n).collect();
+    for want in [
+        "magnifier",
+        "scale bar",
+        "info box",
+        "(e1, e2) inset",
+        "ζ2 inset",
+        "arrows legend",
+    ] {
+        assert!(names.contains(&want), "{want} not shown: {names:?}");
+    }
 }
 
 #[test]

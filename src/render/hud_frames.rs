@@ -25,6 +25,7 @@ pub struct HudFrameRenderer {
     egui: egui_wgpu::Renderer,
     ctx: egui::Context,
     target: Offscreen,
+    placement: Option<overlay::Placement>,
 }
 
 impl HudFrameRenderer {
@@ -42,12 +43,18 @@ impl HudFrameRenderer {
             ),
             ctx,
             target,
+            placement: None,
         })
     }
 
     /// Frame size in pixels.
     pub fn size(&self) -> (u32, u32) {
         self.target.size()
+    }
+
+    /// Where the last frame's overlay boxes went (points; None before a frame with an overlay).
+    pub fn placement(&self) -> Option<&overlay::Placement> {
+        self.placement.as_ref()
     }
 
     /// The egui context the overlay is laid out in (e.g. to add fonts to it).
@@ -85,6 +92,7 @@ impl HudFrameRenderer {
         if let Some(t) = times.as_deref_mut() {
             clock.lap(t, Part::Scene);
         }
+        self.placement = None;
         let Some(hud) = hud.filter(|_| level != HudLevel::None) else {
             let rgba = self
                 .target
@@ -107,14 +115,16 @@ impl HudFrameRenderer {
         if let Some(vp) = input.viewports.get_mut(&egui::ViewportId::ROOT) {
             vp.native_pixels_per_point = Some(ppp);
         }
+        let mut placement = None;
         let mut output = self.ctx.run_ui(input, |ui| {
             let painter = egui::Painter::new(
                 ui.ctx().clone(),
                 egui::LayerId::new(egui::Order::Foreground, egui::Id::unique("hud")),
                 rect,
             );
-            overlay::paint(&painter, rect, hud, level);
+            placement = Some(overlay::paint(&painter, rect, hud, level, None));
         });
+        self.placement = placement;
         let deltas = [std::mem::take(&mut output.textures_delta)];
         if let Some(t) = times.as_deref_mut() {
             clock.lap(t, Part::Layout);

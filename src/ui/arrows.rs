@@ -92,11 +92,20 @@ fn draw_parts(
     factors
 }
 
-/// Paint the arrows and their legend over the scene view `rect` (`px` its size in pixels).
-pub fn paint(app: &mut App, ui: &egui::Ui, rect: Rect, px: [u32; 2]) {
-    if !app.view.control_arrows || app.run.sim().step_index == 0 {
+/// The size of the arrows' legend, the τ inset (points).
+pub const LEGEND_SIZE: egui::Vec2 = vec2(190.0, 170.0);
+
+/// The arrows are drawn: asked for, and the run has made a step.
+pub fn shown(app: &App) -> bool {
+    app.view.control_arrows && app.run.sim().step_index > 0
+}
+
+/// Paint the arrows over the scene view `rect`, and their legend (the τ inset) at `legend`.
+pub fn paint(app: &mut App, ui: &egui::Ui, rect: Rect, legend: Rect) {
+    if !shown(app) {
         return;
     }
+    let px = app.view.scene_size_px;
     let ppp = ui.ctx().pixels_per_point();
     let camera = app.camera(px[0] as f32 / px[1].max(1) as f32);
     let q = app.run.sim().robot.q;
@@ -108,7 +117,7 @@ pub fn paint(app: &mut App, ui: &egui::Ui, rect: Rect, px: [u32; 2]) {
     let painter = ui.painter_at(rect);
     let fa = draw_parts(&painter, robot, fwd, &alpha);
     // The τ inset: forward up.
-    let inset = Rect::from_min_size(rect.min + vec2(8.0, 8.0), vec2(190.0, 170.0));
+    let inset = legend;
     painter.rect_filled(inset, 4.0, Color32::from_black_alpha(170));
     let centre = pos2(inset.center().x, inset.min.y + 78.0);
     let ft = draw_parts(&painter, centre, vec2(0.0, -1.0), &tau);

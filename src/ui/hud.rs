@@ -18,11 +18,27 @@ pub fn hud(app: &App) -> Option<Hud> {
     )
 }
 
-/// Paint the overlay over the scene view's `rect` at the view's level.
-pub fn paint(app: &App, ui: &egui::Ui, rect: egui::Rect) {
-    if let Some(h) = hud(app) {
-        overlay::paint(&ui.painter_at(rect), rect, &h, app.view.hud);
-    }
+/// Paint the overlay over the scene view's `rect` at the view's level, with room kept for a
+/// box of size `extra` the caller draws; where its boxes went (kept in the view's
+/// `overlay_boxes` for the tests and the page's status).
+pub fn paint(
+    app: &mut App,
+    ui: &egui::Ui,
+    rect: egui::Rect,
+    extra: Option<egui::Vec2>,
+) -> overlay::Placement {
+    let placement = match hud(app) {
+        Some(h) => overlay::paint(&ui.painter_at(rect), rect, &h, app.view.hud, extra),
+        None => overlay::place(
+            rect,
+            &overlay::Wants {
+                extra,
+                ..Default::default()
+            },
+        ),
+    };
+    app.view.overlay_boxes = placement.boxes();
+    placement
 }
 
 /// How much of the overlay the scene view shows: none, minimal (time and gauges) or full.

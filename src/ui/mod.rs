@@ -111,6 +111,8 @@ pub struct ViewState {
     pub plot_layout: Vec<(f32, f32)>,
     /// The data area of every live plot panel shown, as last drawn (screen points).
     pub plot_frames: Vec<egui::Rect>,
+    /// Every overlay box over the scene view, by name, as last drawn (screen points).
+    pub overlay_boxes: Vec<(&'static str, egui::Rect)>,
     /// How much of the overlay the scene view shows (`render`'s `--hud`).
     pub hud: crate::render::overlay::HudLevel,
     /// Where the parts of the scene the view last drew are (the overlay's labels read it).
@@ -161,6 +163,7 @@ impl App {
                 picker: state::picker::PickerState::default(),
                 plot_layout: Vec::new(),
                 plot_frames: Vec::new(),
+                overlay_boxes: Vec::new(),
                 hud: crate::render::overlay::HudLevel::Full,
                 scene_geometry: None,
                 run_scene: None,

@@ -196,11 +196,16 @@ fn status_bar(app: &mut App, ui: &mut egui::Ui) {
     });
 }
 
-/// The central panel: the scene and its overlay.
+/// The central panel: the scene, its overlay and the control arrows (their legend placed
+/// with the overlay's boxes).
 fn scene_panel(app: &mut App, ui: &mut egui::Ui) {
     super::scene_view::show(app, ui);
     if let Some(rect) = app.view.scene_rect {
-        super::hud::paint(app, ui, rect);
+        let arrows = super::arrows::shown(app).then_some(super::arrows::LEGEND_SIZE);
+        let placement = super::hud::paint(app, ui, rect, arrows);
+        if let Some(legend) = placement.extra {
+            super::arrows::paint(app, ui, rect, legend);
+        }
     }
 }
 

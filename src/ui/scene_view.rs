@@ -59,7 +59,6 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
         app.view.robot_drag = origin.is_some_and(|o| app.hit_robot(to_px(o), px));
     }
     super::push::scene_input(app, ui, &response, rect, px);
-    super::arrows::paint(app, ui, rect, px);
     if response.dragged() && !app.view.robot_drag {
         let d = response.drag_delta() * ppp;
         let camera = app.camera(aspect);

@@ -72,3 +72,20 @@ pub fn draw_scene(
     );
     rs.queue.submit([encoder.finish()]);
 }
+
+/// Every overlay box (by name, as the scene view last drew them) inside the scene view
+/// `scene`, and none touching another.
+pub fn assert_overlay_apart(boxes: &[(&'static str, egui::Rect)], scene: egui::Rect, what: &str) {
+    assert!(!boxes.is_empty(), "{what}: no overlay box drawn");
+    for (name, r) in boxes {
+        assert!(
+            scene.contains_rect(*r),
+            "{what}: {name} {r:?} outside the scene view {scene:?}"
+        );
+    }
+    for (i, (a, ra)) in boxes.iter().enumerate() {
+        for (b, rb) in &boxes[i + 1..] {
+            assert!(!ra.intersects(*rb), "{what}: {a} {ra:?} covers {b} {rb:?}");
+        }
+    }
+}

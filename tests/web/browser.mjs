@@ -3,7 +3,9 @@
 // a screenshot), switches task on a key press, restores a shared link, and shows a readable
 // message for a bad one. Then, once on WebGL2 and once on WebGPU (SwiftShader's Vulkan), the
 // page a teacher sends: `#lesson=2` opens lesson 2, a bad link's "Open the default" button
-// works, and at 800×900 no plot title is wider than its cell (the app's layout readout). The
+// works, at 800×900 no plot title is wider than its cell (the app's layout readout), and at
+// 800×900 and 1920×1080 every plot is at least 160 px high and no overlay box covers another
+// (the rectangles the app drew, read from its status line). The
 // page's core (`run_headless`, built with WebAssembly SIMD) gives every controller's default
 // `paper` run the native trace digest (tests/golden/digests.tsv and the native binary's), and
 // its speed is printed against the native binary's, timed in the same minute; a browser without
@@ -111,6 +113,29 @@ function colourStats(png) {
   return { tube, robot, amber, distinct: distinct.size, pixels: width * height };
 }
 
+/// Two [x0, y0, x1, y1] rectangles overlap or touch (egui's `Rect::intersects`).
+const meets = (a, b) => a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3];
+
+/// The layout rule in a page's status: every plot shown has a data area at least 160 points
+/// high, the scene keeps half the window, and every overlay box over the scene (the info box,
+/// the insets, the magnifier, the scale bar, the legends) is inside the scene, none over another.
+function layoutChecks(s, [vw, vh], what) {
+  const low = s.plot_frames.filter((f) => f[3] - f[1] < 160);
+  check(s.plot_frames.length > 0 && low.length === 0,
+    `${what} every plot's data area is at least 160 px high (${JSON.stringify(s.plot_frames)})`);
+  const [x0, y0, x1, y1] = s.scene_rect;
+  check(x1 - x0 >= 0.5 * vw && y1 - y0 >= 0.5 * vh,
+    `${what} the scene keeps half the window (${(x1 - x0).toFixed(0)}×${(y1 - y0).toFixed(0)} of ${vw}×${vh})`);
+  const boxes = s.overlay_boxes;
+  const outside = boxes.filter(([, r]) => r[0] < x0 || r[1] < y0 || r[2] > x1 || r[3] > y1);
+  const over = [];
+  boxes.forEach(([a, ra], i) => boxes.slice(i + 1).forEach(([b, rb]) => { if (meets(ra, rb)) over.push(`${a} × ${b}`); }));
+  check(boxes.length >= 4 && outside.length === 0 && over.length === 0,
+    `${what} the overlay's ${boxes.length} boxes are inside the scene and none covers another ` +
+    `(${boxes.map(([n]) => n).join(", ")}; outside: ${outside.map(([n]) => n).join(", ") || "none"}; ` +
+    `overlapping: ${over.join(", ") || "none"})`);
+}
+
 /// The checks of the page a teacher sends, on one graphics API: the first frame reports `api`,
 /// `#lesson=2` opens lesson 2, a bad link's "Open the default" button opens the default, and
 /// at 800×900 every plot title fits its cell. No request of the page fails (no 404s).
@@ -174,6 +199,12 @@ async function teacherChecks(context, base, api) {
   s = await waitStatus(narrow, (s) => s.frame >= 3 && s.plot_layout.length > 0, `${api}: plots at 800×900`);
   const wraps = s.plot_layout.filter(([cell, title]) => title > cell);
   check(wraps.length === 0, `${api}: at 800×900 no plot title wider than its cell (${JSON.stringify(s.plot_layout)})`);
+  layoutChecks(s, [800, 900], `${api}: at 800×900`);
+  await narrow.setViewportSize({ width: 1920, height: 1080 });
+  s = await waitStatus(narrow, (s) => s.scene_rect && s.scene_rect[2] > 1000 && s.overlay_boxes.length > 0,
+    `${api}: the layout at 1920×1080`);
+  s = await waitStatus(narrow, (s2) => s2.frame >= s.frame + 2, `${api}: frames at 1920×1080`);
+  layoutChecks(s, [1920, 1080], `${api}: at 1920×1080`);
   await narrow.close();
   check(failed.length === 0, `${api}: no failed requests (${failed.join(", ") || "none"})`);
 }

@@ -1,61 +1,83 @@
 //! The info box (time, task, controller, κ) and the margin gauges ‖ζ1‖/κ1, ‖ζ2‖/κ2 in the
-//! scene's margin colours, top left.
+//! scene's margin colours.
 
-use super::data::{Hud, HudLevel};
+use super::data::Hud;
 use super::ink::{INK, MUTED, PAD, PANEL, PANEL_EDGE, font, margin32};
 use crate::render::scene::MARGIN_AMBER_AT;
-use egui::{Align2, Color32, Pos2, Rect, Stroke, StrokeKind, pos2, vec2};
+use egui::{Align2, Color32, Pos2, Rect, Stroke, StrokeKind, Vec2, pos2, vec2};
 
-/// Time, task, controller, κ and the gauges, top left; returns the box.
-pub(super) fn info_box(painter: &egui::Painter, rect: Rect, hud: &Hud, level: HudLevel) -> Rect {
-    let mut lines: Vec<(String, Color32, f32)> = vec![(format!("t = {:.2} s", hud.t), INK, 17.0)];
-    if level == HudLevel::Full {
-        lines.push((
-            format!(
-                "task {}/{}: {}",
-                hud.task + 1,
-                hud.task_names.len(),
-                hud.task_name()
-            ),
-            INK,
-            13.0,
-        ));
-        let ghost = hud
-            .ghost
-            .as_ref()
-            .map_or(String::new(), |g| format!("   ghost: {}", g.name));
-        lines.push((format!("controller: {}{ghost}", hud.controller), INK, 13.0));
-        lines.push((
-            format!("κ1 = {:.3} m   κ2 = {:.3}", hud.kappa1, hud.kappa2),
-            MUTED,
-            13.0,
-        ));
+/// The info box's content: its lines (text, colour, size) and its gauges (label, ρ).
+pub(super) struct InfoBox {
+    lines: Vec<(String, Color32, f32)>,
+    gauges: Vec<(&'static str, f64)>,
+}
+
+/// The info box's width (points).
+const WIDTH: f32 = 250.0;
+/// A gauge's row height (points).
+const GAUGE_H: f32 = 20.0;
+
+/// A text line's height at font `size` (points).
+fn line_h(size: f32) -> f32 {
+    size + 4.0
+}
+
+impl InfoBox {
+    /// Time and the gauges; with `long`, also task, controller and κ.
+    pub(super) fn new(hud: &Hud, long: bool) -> InfoBox {
+        let mut lines: Vec<(String, Color32, f32)> =
+            vec![(format!("t = {:.2} s", hud.t), INK, 17.0)];
+        if long {
+            lines.push((
+                format!(
+                    "task {}/{}: {}",
+                    hud.task + 1,
+                    hud.task_names.len(),
+                    hud.task_name()
+                ),
+                INK,
+                13.0,
+            ));
+            let ghost = hud
+                .ghost
+                .as_ref()
+                .map_or(String::new(), |g| format!("   ghost: {}", g.name));
+            lines.push((format!("controller: {}{ghost}", hud.controller), INK, 13.0));
+            lines.push((
+                format!("κ1 = {:.3} m   κ2 = {:.3}", hud.kappa1, hud.kappa2),
+                MUTED,
+                13.0,
+            ));
+        }
+        let mut gauges = vec![("‖ζ1‖/κ1", hud.rho1), ("‖ζ2‖/κ2", hud.rho2)];
+        if let Some(g) = &hud.ghost {
+            gauges.push(("ghost ‖ζ1‖/κ1", g.rho1));
+            gauges.push(("ghost ‖ζ2‖/κ2", g.rho2));
+        }
+        InfoBox { lines, gauges }
     }
-    let mut gauges = vec![("‖ζ1‖/κ1", hud.rho1), ("‖ζ2‖/κ2", hud.rho2)];
-    let ghost_gauges = hud.ghost.as_ref().map(|g| [g.rho1, g.rho2]);
-    if let Some([g1, g2]) = ghost_gauges {
-        gauges.push(("ghost ‖ζ1‖/κ1", g1));
-        gauges.push(("ghost ‖ζ2‖/κ2", g2));
+
+    /// The box's size (points).
+    pub(super) fn size(&self) -> Vec2 {
+        let text: f32 = self.lines.iter().map(|l| line_h(l.2)).sum();
+        vec2(WIDTH, text + self.gauges.len() as f32 * GAUGE_H + 2.0 * PAD)
     }
-    let width = 250.0;
-    let line_h = |s: f32| s + 4.0;
-    let gauge_h = 20.0;
-    let height =
-        lines.iter().map(|l| line_h(l.2)).sum::<f32>() + gauges.len() as f32 * gauge_h + 2.0 * PAD;
-    let panel = Rect::from_min_size(rect.min + vec2(PAD, PAD), vec2(width, height));
-    painter.rect_filled(panel, 4.0, PANEL);
-    painter.rect_stroke(panel, 4.0, Stroke::new(1.0, PANEL_EDGE), StrokeKind::Inside);
-    let mut y = panel.min.y + PAD;
-    let x = panel.min.x + PAD;
-    for (text, colour, size) in &lines {
-        painter.text(pos2(x, y), Align2::LEFT_TOP, text, font(*size), *colour);
-        y += line_h(*size);
+
+    /// Paint the box at `panel` (of [`InfoBox::size`]).
+    pub(super) fn paint(&self, painter: &egui::Painter, panel: Rect) {
+        painter.rect_filled(panel, 4.0, PANEL);
+        painter.rect_stroke(panel, 4.0, Stroke::new(1.0, PANEL_EDGE), StrokeKind::Inside);
+        let mut y = panel.min.y + PAD;
+        let x = panel.min.x + PAD;
+        for (text, colour, size) in &self.lines {
+            painter.text(pos2(x, y), Align2::LEFT_TOP, text, font(*size), *colour);
+            y += line_h(*size);
+        }
+        for (label, rho) in &self.gauges {
+            gauge(painter, pos2(x, y), WIDTH - 2.0 * PAD, label, *rho);
+            y += GAUGE_H;
+        }
     }
-    for (label, rho) in gauges {
-        gauge(painter, pos2(x, y), width - 2.0 * PAD, label, rho);
-        y += gauge_h;
-    }
-    panel
 }
 
 /// Full scale of the gauges (ρ).

@@ -1,17 +1,14 @@
-//! The two error-space insets, bottom right: the (e1, e2) plane with the κ1 circle and the
+//! The two error-space insets: the (e1, e2) plane with the κ1 circle and the
 //! disk √(κ1² − e3²) the constraint leaves at the current heading error, and the
 //! (ζ2,v, ζ2,ω) plane with κ2; each with its recent trail.
 
 use super::data::Hud;
-use super::ink::{INK, MUTED, PAD, PANEL, PANEL_EDGE, egui_colour, font, margin32, rgba};
+use super::ink::{INK, MUTED, PANEL, PANEL_EDGE, egui_colour, font, margin32, rgba};
 use egui::{Align2, Color32, Pos2, Rect, Stroke, StrokeKind, pos2, vec2};
 
-/// Largest side of each error-space inset (points); smaller in a small view.
-const INSET: f32 = 168.0;
-
-/// The two error-space insets, bottom right; returns the box around both.
-pub(super) fn insets(painter: &egui::Painter, rect: Rect, hud: &Hud) -> Rect {
-    let [step1, step2] = inset_rects(rect, hud.magnifier_rect(rect));
+/// Draw the two error-space insets at `rects` ((e1, e2), then ζ2).
+pub(super) fn insets(painter: &egui::Painter, rects: [Rect; 2], hud: &Hud) {
+    let [step1, step2] = rects;
     let disk = hud.z1_is_e.then(|| hud.disk_radius());
     error_plane(
         painter,
@@ -41,25 +38,11 @@ pub(super) fn insets(painter: &egui::Painter, rect: Rect, hud: &Hud) -> Rect {
             trail_colour: egui_colour(hud.geometry.style.trail),
         },
     );
-    step1.union(step2)
 }
 
-/// Where the two error-space insets go in a view `rect`: (e1, e2), then ζ2; bottom right, or
-/// left of the scene's `magnifier` inset when it has one.
-pub fn inset_rects(rect: Rect, magnifier: Option<Rect>) -> [Rect; 2] {
-    let side = INSET
-        .min(rect.height() * 0.3)
-        .min((rect.width() - 3.0 * PAD) * 0.25)
-        .max(90.0);
-    let right = magnifier.map_or(rect.max.x, |m| m.min.x);
-    let y0 = rect.max.y - PAD - side;
-    let step2 = Rect::from_min_size(pos2(right - PAD - side, y0), vec2(side, side));
-    [step2.translate(vec2(-(side + PAD), 0.0)), step2]
-}
-
-/// The (e1, e2) inset's plane in a view `rect`: its origin (points) and points per metre.
-pub fn step1_plane(rect: Rect, hud: &Hud) -> (Pos2, f64) {
-    let plot = plane_plot(inset_rects(rect, hud.magnifier_rect(rect))[0]);
+/// The (e1, e2) plane of the inset drawn at `inset`: its origin (points) and points per metre.
+pub fn step1_plane(inset: Rect, hud: &Hud) -> (Pos2, f64) {
+    let plot = plane_plot(inset);
     let extent = plane_extent(
         hud.kappa1,
         hud.kappa_then[0],

@@ -5,7 +5,8 @@ use super::data::Hud;
 use super::ink::{INK, PAD, PANEL, PANEL_EDGE, egui_colour, font, margin32, rgba};
 use crate::render::layout::ScaleBar;
 use crate::render::scene::{Colour, MARGIN_AMBER_AT, MARGIN_SAFE, Style};
-use egui::{Color32, Rect, Stroke, StrokeKind, pos2, vec2};
+use egui::{Color32, Galley, Rect, Stroke, StrokeKind, Vec2, pos2, vec2};
+use std::sync::Arc;
 
 /// How a legend entry's sample is drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -103,96 +104,119 @@ fn trim(x: f64) -> String {
     }
 }
 
-/// The most of a view the legend may cover (a small frame shows the scene, not the key).
-const LEGEND_MAX_SHARE: f32 = 0.12;
+/// The legend laid out: its entries, their text and its size.
+pub(super) struct Legend {
+    entries: Vec<LegendEntry>,
+    galleys: Vec<Arc<Galley>>,
+    /// The box's size (points).
+    pub(super) size: Vec2,
+}
 
-/// The legend: top right, else below the info box, wherever it covers none of `taken`; left
-/// out when the view has no room for it.
-pub(super) fn legend(painter: &egui::Painter, rect: Rect, hud: &Hud, taken: &[Rect]) {
-    let entries = legend_entries(&hud.geometry.style, hud.ghost.is_some());
-    let row = 17.0;
-    let sample_w = 26.0;
-    let galleys: Vec<_> = entries
-        .iter()
-        .map(|e| painter.layout_no_wrap(e.label.clone(), font(12.0), INK))
-        .collect();
-    let text_w = galleys.iter().map(|g| g.size().x).fold(0.0, f32::max);
-    let size = vec2(
-        sample_w + 6.0 + text_w + 2.0 * PAD,
-        entries.len() as f32 * row + 2.0 * PAD,
-    );
-    if size.x * size.y > LEGEND_MAX_SHARE * rect.area() {
-        return;
-    }
-    let below_info = taken.first().map_or(rect.min.y, |r| r.max.y);
-    let candidates = [
-        pos2(rect.max.x - PAD - size.x, rect.min.y + PAD),
-        pos2(rect.min.x + PAD, below_info + PAD),
-    ];
-    let free = |r: &Rect| {
-        rect.contains_rect(*r) && taken.iter().all(|t| !t.expand(PAD * 0.5).intersects(*r))
-    };
-    let Some(panel) = candidates
-        .iter()
-        .map(|min| Rect::from_min_size(*min, size))
-        .find(free)
-    else {
-        return;
-    };
-    painter.rect_filled(panel, 4.0, PANEL);
-    painter.rect_stroke(panel, 4.0, Stroke::new(1.0, PANEL_EDGE), StrokeKind::Inside);
-    for (i, (e, g)) in entries.iter().zip(galleys).enumerate() {
-        let y = panel.min.y + PAD + i as f32 * row + row * 0.5;
-        let x0 = panel.min.x + PAD;
-        let sample = Rect::from_min_max(pos2(x0, y - 5.0), pos2(x0 + sample_w, y + 5.0));
-        match e.swatch {
-            Swatch::Line => {
-                painter.line_segment(
-                    [pos2(sample.min.x, y), pos2(sample.max.x, y)],
-                    Stroke::new(2.0, e.colour),
-                );
-            }
-            Swatch::Dot => {
-                painter.circle_filled(sample.center(), 4.0, e.colour);
-            }
-            Swatch::Arrow => {
-                painter.arrow(
-                    pos2(sample.min.x, y),
-                    vec2(sample_w, 0.0),
-                    Stroke::new(2.0, e.colour),
-                );
-            }
-            Swatch::Band => {
-                let third = sample.width() / 3.0;
-                for (k, rho) in [0.0, f64::from(MARGIN_AMBER_AT), 1.0].iter().enumerate() {
-                    let r = Rect::from_min_size(
-                        sample.min + vec2(k as f32 * third, 0.0),
-                        vec2(third, sample.height()),
-                    );
-                    painter.rect_filled(r, 0.0, rgba(margin32(*rho), 150));
-                }
-            }
-            Swatch::Body => {
-                let body = Rect::from_center_size(sample.center(), vec2(14.0, 10.0));
-                painter.rect_filled(body, 2.0, e.colour);
-                painter.circle_filled(
-                    pos2(body.max.x, y),
-                    2.5,
-                    egui_colour(hud.geometry.style.robot_heading),
-                );
-            }
-            Swatch::Outline => {
-                let body = Rect::from_center_size(sample.center(), vec2(14.0, 10.0));
-                painter.rect_stroke(body, 2.0, Stroke::new(1.75, e.colour), StrokeKind::Middle);
-            }
+/// A legend row's height and its sample's width (points).
+const ROW: f32 = 17.0;
+const SAMPLE_W: f32 = 26.0;
+
+impl Legend {
+    /// The legend of `hud`'s scene, its text laid out by `painter`.
+    pub(super) fn new(painter: &egui::Painter, hud: &Hud) -> Legend {
+        let entries = legend_entries(&hud.geometry.style, hud.ghost.is_some());
+        let galleys: Vec<_> = entries
+            .iter()
+            .map(|e| painter.layout_no_wrap(e.label.clone(), font(12.0), INK))
+            .collect();
+        let text_w = galleys.iter().map(|g| g.size().x).fold(0.0, f32::max);
+        let size = vec2(
+            SAMPLE_W + 6.0 + text_w + 2.0 * PAD,
+            entries.len() as f32 * ROW + 2.0 * PAD,
+        );
+        Legend {
+            entries,
+            galleys,
+            size,
         }
-        painter.galley(pos2(x0 + sample_w + 6.0, y - g.size().y * 0.5), g, INK);
+    }
+
+    /// Paint the legend at `panel` (of its size) in `hud`'s colours.
+    pub(super) fn paint(&self, painter: &egui::Painter, panel: Rect, hud: &Hud) {
+        painter.rect_filled(panel, 4.0, PANEL);
+        painter.rect_stroke(panel, 4.0, Stroke::new(1.0, PANEL_EDGE), StrokeKind::Inside);
+        for (i, (e, g)) in self.entries.iter().zip(&self.galleys).enumerate() {
+            let y = panel.min.y + PAD + i as f32 * ROW + ROW * 0.5;
+            let x0 = panel.min.x + PAD;
+            let sample = Rect::from_min_max(pos2(x0, y - 5.0), pos2(x0 + SAMPLE_W, y + 5.0));
+            swatch(painter, sample, e, hud);
+            painter.galley(
+                pos2(x0 + SAMPLE_W + 6.0, y - g.size().y * 0.5),
+                g.clone(),
+                INK,
+            );
+        }
     }
 }
 
+/// One entry's sample drawn in `sample`.
+fn swatch(painter: &egui::Painter, sample: Rect, e: &LegendEntry, hud: &Hud) {
+    let y = sample.center().y;
+    match e.swatch {
+        Swatch::Line => {
+            painter.line_segment(
+                [pos2(sample.min.x, y), pos2(sample.max.x, y)],
+                Stroke::new(2.0, e.colour),
+            );
+        }
+        Swatch::Dot => {
+            painter.circle_filled(sample.center(), 4.0, e.colour);
+        }
+        Swatch::Arrow => {
+            painter.arrow(
+                pos2(sample.min.x, y),
+                vec2(sample.width(), 0.0),
+                Stroke::new(2.0, e.colour),
+            );
+        }
+        Swatch::Band => {
+            let third = sample.width() / 3.0;
+            for (k, rho) in [0.0, f64::from(MARGIN_AMBER_AT), 1.0].iter().enumerate() {
+                let r = Rect::from_min_size(
+                    sample.min + vec2(k as f32 * third, 0.0),
+                    vec2(third, sample.height()),
+                );
+                painter.rect_filled(r, 0.0, rgba(margin32(*rho), 150));
+            }
+        }
+        Swatch::Body => {
+            let body = Rect::from_center_size(sample.center(), vec2(14.0, 10.0));
+            painter.rect_filled(body, 2.0, e.colour);
+            painter.circle_filled(
+                pos2(body.max.x, y),
+                2.5,
+                egui_colour(hud.geometry.style.robot_heading),
+            );
+        }
+        Swatch::Outline => {
+            let body = Rect::from_center_size(sample.center(), vec2(14.0, 10.0));
+            painter.rect_stroke(body, 2.0, Stroke::new(1.75, e.colour), StrokeKind::Middle);
+        }
+    }
+}
+
+/// The main view's scale bar in a view `rect` with a margin around it (points), if the scene
+/// drew it.
+pub(super) fn scale_bar_rect(rect: Rect, hud: &Hud) -> Option<Rect> {
+    let bar = &hud.geometry.layout.scale_bar;
+    hud.geometry.scale_bar.then(|| {
+        Rect::from_two_pos(
+            hud.to_points(rect, bar.from_px),
+            hud.to_points(rect, bar.to_px),
+        )
+        .expand(6.0)
+    })
+}
+
 /// The lengths of the scene's scale bars, written above them: the main view's centred on its
-/// bar (returns the box), the magnifier's from its bar's left end with the zoom.
-pub(super) fn scale_bar_labels(painter: &egui::Painter, rect: Rect, hud: &Hud) -> Rect {
+/// bar (returns the box of bar and label), the magnifier's from its bar's left end with the
+/// zoom.
+pub(super) fn scale_bar_labels(painter: &egui::Painter, rect: Rect, hud: &Hud) -> Option<Rect> {
     let layout = &hud.geometry.layout;
     let label = |bar: &ScaleBar, extra: &str, centred: bool| {
         let from = hud.to_points(rect, bar.from_px);
@@ -210,11 +234,10 @@ pub(super) fn scale_bar_labels(painter: &egui::Painter, rect: Rect, hud: &Hud) -
         painter.galley(at, g, INK);
         back.union(Rect::from_two_pos(from, to).expand(6.0))
     };
-    let main = if hud.geometry.scale_bar {
-        label(&layout.scale_bar, "", true)
-    } else {
-        Rect::NOTHING
-    };
+    let main = hud
+        .geometry
+        .scale_bar
+        .then(|| label(&layout.scale_bar, "", true));
     if let Some(m) = &layout.magnifier {
         let zoom = m.camera.pixels_per_metre(m.side_px) / layout.pixels_per_metre.max(1e-9);
         label(&m.scale_bar, &format!("  (magnifier ×{zoom:.0})"), false);

@@ -13,8 +13,8 @@
 //! and gauges; [`HudLevel::None`] draws nothing.
 //!
 //! Rooms: [`data`] ([`Hud`], [`FrameGeometry`], [`HudLevel`]), [`gauges`] (the info box),
-//! [`legend`] (legend, scale-bar and switch labels), [`insets`] (the error planes), [`ink`]
-//! (colours and font).
+//! [`legend`] (legend, scale-bar and switch labels), [`insets`] (the error planes), [`place`]
+//! (where the boxes go, none over another), [`ink`] (colours and font).
 //!
 //! [`Hud`] is plain data built from a recorded trace up to one sample ([`Hud::from_trace`]),
 //! so a frame depends only on the run up to its instant. Where the scene's parts landed comes
@@ -26,27 +26,59 @@ pub mod gauges;
 pub mod ink;
 pub mod insets;
 pub mod legend;
+pub mod place;
 
 pub use data::{FrameGeometry, GhostHud, Hud, HudLevel, INSET_TRAIL_S};
 pub use ink::egui_colour;
-pub use insets::{inset_rects, step1_plane};
+pub use insets::step1_plane;
 pub use legend::{LegendEntry, Swatch, legend_entries, length_label};
+pub use place::{Placement, Wants, place};
 
-use egui::Rect;
+use egui::{Rect, Vec2};
 
-/// Paint the overlay for `hud` at `level` over the scene that fills `rect` (points).
-pub fn paint(painter: &egui::Painter, rect: Rect, hud: &Hud, level: HudLevel) {
-    if level == HudLevel::None {
-        return;
-    }
+/// Paint the overlay for `hud` at `level` over the scene that fills `rect` (points), its boxes
+/// placed by [`place`] around what the scene drew; `extra` is the size of a box the caller
+/// draws itself, placed with them. Returns where every box went.
+pub fn paint(
+    painter: &egui::Painter,
+    rect: Rect,
+    hud: &Hud,
+    level: HudLevel,
+    extra: Option<Vec2>,
+) -> Placement {
     let painter = painter.with_clip_rect(rect);
-    let info = gauges::info_box(&painter, rect, hud, level);
-    if level == HudLevel::Full {
-        let scale = legend::scale_bar_labels(&painter, rect, hud);
-        let magnifier = hud.magnifier_rect(rect).unwrap_or(Rect::NOTHING);
-        let insets = insets::insets(&painter, rect, hud);
-        legend::legend(&painter, rect, hud, &[info, scale, insets, magnifier]);
+    let full = level == HudLevel::Full;
+    let mut fixed = Vec::new();
+    fixed.extend(hud.magnifier_rect(rect).map(|m| ("magnifier", m)));
+    let scale = if full {
+        legend::scale_bar_labels(&painter, rect, hud)
+    } else {
+        legend::scale_bar_rect(rect, hud)
+    };
+    fixed.extend(scale.map(|r| ("scale bar", r)));
+    let long = gauges::InfoBox::new(hud, full);
+    let short = gauges::InfoBox::new(hud, false);
+    let key = full.then(|| legend::Legend::new(&painter, hud));
+    let wants = Wants {
+        fixed,
+        info: (level != HudLevel::None).then(|| [long.size(), short.size()]),
+        insets: full,
+        extra,
+        legend: key.as_ref().map(|k| k.size),
+    };
+    let placement = place(rect, &wants);
+    if let Some((r, is_short)) = placement.info {
+        if is_short { &short } else { &long }.paint(&painter, r);
+    }
+    if let Some(rects) = placement.insets {
+        insets::insets(&painter, rects, hud);
+    }
+    if let (Some(k), Some(r)) = (&key, placement.legend) {
+        k.paint(&painter, r, hud);
+    }
+    if full {
         // Last, so no box hides which switch a mark is.
         legend::switch_labels(&painter, rect, hud);
     }
+    placement
 }
