@@ -113,6 +113,9 @@ struct GuiArgs {
     /// the scenario's duration).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=100_000))]
     profile_frames: Option<u64>,
+    /// Window size, WIDTHxHEIGHT in points (as `render --size`).
+    #[arg(long, default_value = "1280x720", allow_hyphen_values = true, value_parser = parse_size)]
+    size: (u32, u32),
 }
 
 #[derive(Args, Clone)]
@@ -475,8 +478,8 @@ fn gui(args: &GuiArgs) -> Result<u8, Failure> {
     }
     app.run.set_playing(args.play);
     let profile = args.profile_frames.map(|n| n as usize);
-    let report =
-        safe_lirl::native::run(app, args.exit_after, profile).map_err(Failure::NoWindow)?;
+    let report = safe_lirl::native::run(app, args.size, args.exit_after, profile)
+        .map_err(Failure::NoWindow)?;
     if let Some(r) = report {
         println!("{r}");
     }

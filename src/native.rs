@@ -1,4 +1,5 @@
-//! The native host of [`crate::app::Runner`]: a 1280×720 window, the GPU created at once,
+//! The native host of [`crate::app::Runner`]: a window of the asked size (`gui --size`,
+//! 1280×720 by default), the GPU created at once,
 //! screenshots written where the app asks, errors returned to the command line.
 
 use crate::app::{Gfx, GfxError, Host, Runner, UserEvent};
@@ -9,12 +10,14 @@ use std::sync::Arc;
 use winit::event_loop::{ActiveEventLoop, EventLoop, EventLoopProxy};
 use winit::window::{Window, WindowAttributes};
 
-/// The desktop window.
-pub struct Native;
+/// The desktop window, of `size` (width, height) in points.
+pub struct Native {
+    size: (u32, u32),
+}
 
 impl Host for Native {
     fn window_attributes(&self, attrs: WindowAttributes) -> WindowAttributes {
-        attrs.with_inner_size(winit::dpi::LogicalSize::new(1280.0, 720.0))
+        attrs.with_inner_size(winit::dpi::LogicalSize::new(self.size.0, self.size.1))
     }
 
     fn create_gfx(
@@ -64,7 +67,7 @@ impl Host for Native {
     }
 }
 
-/// Open the window and run until it is closed. A machine without a display or a graphics
+/// Open a window of `size` (points) and run until it is closed. A machine without a display or a graphics
 /// adapter gets a one-line error (pointing to `run` and `render`).
 ///
 /// With `exit_after` (wall seconds) it closes by itself then and returns a frame-time report;
@@ -72,6 +75,7 @@ impl Host for Native {
 /// where their time went ([`crate::profile::Profile::table`]).
 pub fn run(
     app: App,
+    size: (u32, u32),
     exit_after: Option<f64>,
     profile_frames: Option<usize>,
 ) -> Result<Option<String>, String> {
@@ -79,7 +83,7 @@ pub fn run(
     let event_loop = EventLoop::<UserEvent>::with_user_event()
         .build()
         .map_err(|e| format!("no display ({e}); {hint}"))?;
-    let mut runner = Runner::new(Native, app, event_loop.create_proxy());
+    let mut runner = Runner::new(Native { size }, app, event_loop.create_proxy());
     runner.exit_after = exit_after;
     runner.profile_frames = profile_frames;
     event_loop

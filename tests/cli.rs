@@ -251,6 +251,11 @@ fn the_window_without_a_display_says_what_to_use_instead() {
         assert!(!err.contains("panicked"), "{err}");
     }
     refused(&["gui", "--controller", "magic"], &["magic", "proposed"]);
+    refused(&["gui", "--size", "huge"], &["--size", "huge"]);
+    refused(
+        &["gui", "--size", "9000x720"],
+        &["--size", "9000x720", "16..8192"],
+    );
     refused(&["gui", "--set", "step1.q=nan"], &["step1.q", "NaN"]);
 }
 
@@ -444,6 +449,7 @@ fn negative_values_name_their_option() {
         (&["gui", "--start-at", "-1"], "--start-at `-1`"),
         (&["gui", "--exit-after", "-1"], "--exit-after `-1`"),
         (&["render", "--size", "-1x2"], "--size `-1x2`"),
+        (&["gui", "--size", "-1x2"], "--size `-1x2`"),
         (
             &["render", "--figure-size", "-6x4in"],
             "--figure-size `-6x4in`",

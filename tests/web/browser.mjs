@@ -113,11 +113,17 @@ function colourStats(png) {
   return { tube, robot, amber, distinct: distinct.size, pixels: width * height };
 }
 
+/// The app canvas's size (CSS pixels, the app's points at a device pixel ratio of 1).
+async function canvasSize(page) {
+  const b = await page.locator("#safe-lirl").boundingBox();
+  return [b.width, b.height];
+}
+
 /// Two [x0, y0, x1, y1] rectangles overlap or touch (egui's `Rect::intersects`).
 const meets = (a, b) => a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3];
 
 /// The layout rule in a page's status: every plot shown has a data area at least 160 points
-/// high, the scene keeps half the window, and every overlay box over the scene (the info box,
+/// high, the scene keeps half the app's canvas (`[vw, vh]`, the page less its header), and every overlay box over the scene (the info box,
 /// the insets, the magnifier, the scale bar, the legends) is inside the scene, none over another.
 function layoutChecks(s, [vw, vh], what) {
   const low = s.plot_frames.filter((f) => f[3] - f[1] < 160);
@@ -125,7 +131,7 @@ function layoutChecks(s, [vw, vh], what) {
     `${what} every plot's data area is at least 160 px high (${JSON.stringify(s.plot_frames)})`);
   const [x0, y0, x1, y1] = s.scene_rect;
   check(x1 - x0 >= 0.5 * vw && y1 - y0 >= 0.5 * vh,
-    `${what} the scene keeps half the window (${(x1 - x0).toFixed(0)}×${(y1 - y0).toFixed(0)} of ${vw}×${vh})`);
+    `${what} the scene keeps half the canvas (${(x1 - x0).toFixed(0)}×${(y1 - y0).toFixed(0)} of ${vw.toFixed(0)}×${vh.toFixed(0)})`);
   const boxes = s.overlay_boxes;
   const outside = boxes.filter(([, r]) => r[0] < x0 || r[1] < y0 || r[2] > x1 || r[3] > y1);
   const over = [];
@@ -199,12 +205,12 @@ async function teacherChecks(context, base, api) {
   s = await waitStatus(narrow, (s) => s.frame >= 3 && s.plot_layout.length > 0, `${api}: plots at 800×900`);
   const wraps = s.plot_layout.filter(([cell, title]) => title > cell);
   check(wraps.length === 0, `${api}: at 800×900 no plot title wider than its cell (${JSON.stringify(s.plot_layout)})`);
-  layoutChecks(s, [800, 900], `${api}: at 800×900`);
+  layoutChecks(s, await canvasSize(narrow), `${api}: at 800×900`);
   await narrow.setViewportSize({ width: 1920, height: 1080 });
   s = await waitStatus(narrow, (s) => s.scene_rect && s.scene_rect[2] > 1000 && s.overlay_boxes.length > 0,
     `${api}: the layout at 1920×1080`);
   s = await waitStatus(narrow, (s2) => s2.frame >= s.frame + 2, `${api}: frames at 1920×1080`);
-  layoutChecks(s, [1920, 1080], `${api}: at 1920×1080`);
+  layoutChecks(s, await canvasSize(narrow), `${api}: at 1920×1080`);
   await narrow.close();
   check(failed.length === 0, `${api}: no failed requests (${failed.join(", ") || "none"})`);
 }
