@@ -124,7 +124,8 @@ const meets = (a, b) => a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= 
 
 /// The layout rule in a page's status: every plot shown has a data area at least 160 points
 /// high, the scene keeps half the app's canvas (`[vw, vh]`, the page less its header), and every overlay box over the scene (the info box,
-/// the insets, the magnifier, the scale bar, the legends) is inside the scene, none over another.
+/// the insets, the magnifier, the scale bar, the legends; the magnifier among them) is inside the
+/// scene, none over another.
 function layoutChecks(s, [vw, vh], what) {
   const low = s.plot_frames.filter((f) => f[3] - f[1] < 160);
   check(s.plot_frames.length > 0 && low.length === 0,
@@ -136,7 +137,7 @@ function layoutChecks(s, [vw, vh], what) {
   const outside = boxes.filter(([, r]) => r[0] < x0 || r[1] < y0 || r[2] > x1 || r[3] > y1);
   const over = [];
   boxes.forEach(([a, ra], i) => boxes.slice(i + 1).forEach(([b, rb]) => { if (meets(ra, rb)) over.push(`${a} × ${b}`); }));
-  check(boxes.length >= 4 && outside.length === 0 && over.length === 0,
+  check(boxes.length >= 4 && boxes.some(([n]) => n === "magnifier") && outside.length === 0 && over.length === 0,
     `${what} the overlay's ${boxes.length} boxes are inside the scene and none covers another ` +
     `(${boxes.map(([n]) => n).join(", ")}; outside: ${outside.map(([n]) => n).join(", ") || "none"}; ` +
     `overlapping: ${over.join(", ") || "none"})`);
@@ -200,9 +201,11 @@ async function teacherChecks(context, base, api) {
     predicate: (m) => m.text().startsWith("safe-lirl: first frame"),
     timeout: TIMEOUT,
   });
-  await narrow.goto(base);
+  // The tube shrinks ten times faster than the paper's, so that by t = 4 s it is thinner than
+  // the robot and the scene shows its magnifier, the box the insets once hid.
+  await narrow.goto(`${base}#constraints.tube1.rate=1&constraints.tube2.rate=1`);
   await first3;
-  s = await waitStatus(narrow, (s) => s.frame >= 3 && s.plot_layout.length > 0, `${api}: plots at 800×900`);
+  s = await waitStatus(narrow, (s) => s.frame >= 3 && s.t > 4 && s.plot_layout.length > 0, `${api}: plots at 800×900`);
   const wraps = s.plot_layout.filter(([cell, title]) => title > cell);
   check(wraps.length === 0, `${api}: at 800×900 no plot title wider than its cell (${JSON.stringify(s.plot_layout)})`);
   layoutChecks(s, await canvasSize(narrow), `${api}: at 800×900`);
