@@ -201,11 +201,14 @@ async function teacherChecks(context, base, api) {
     predicate: (m) => m.text().startsWith("safe-lirl: first frame"),
     timeout: TIMEOUT,
   });
-  // The tube shrinks ten times faster than the paper's, so that by t = 4 s it is thinner than
-  // the robot and the scene shows its magnifier, the box the insets once hid.
-  await narrow.goto(`${base}#constraints.tube1.rate=1&constraints.tube2.rate=1`);
+  // The tube κ1 shrinks five times faster than the paper's, so that within seconds it is
+  // thinner than the robot and the scene shows its magnifier, the box the insets once hid.
+  await narrow.goto(`${base}#constraints.tube1.rate=0.5`);
   await first3;
-  s = await waitStatus(narrow, (s) => s.frame >= 3 && s.t > 4 && s.plot_layout.length > 0, `${api}: plots at 800×900`);
+  const magnified = (s) => s.overlay_boxes.some(([n]) => n === "magnifier");
+  s = await waitStatus(narrow, (s) => s.frame >= 3 && magnified(s) && s.plot_layout.length > 0,
+    `${api}: plots and the magnifier at 800×900`);
+  check(!s.diverged, `${api}: the faster-shrinking tube's run is going (t = ${s.t}, not diverged)`);
   const wraps = s.plot_layout.filter(([cell, title]) => title > cell);
   check(wraps.length === 0, `${api}: at 800×900 no plot title wider than its cell (${JSON.stringify(s.plot_layout)})`);
   layoutChecks(s, await canvasSize(narrow), `${api}: at 800×900`);
