@@ -307,14 +307,15 @@ pub fn show_legend(ui: &mut egui::Ui, entries: &[LegendEntry]) {
             ui.horizontal(|ui| {
                 let (rect, _) = ui.allocate_exact_size(Vec2::new(26.0, 10.0), Sense::hover());
                 let y = rect.center().y;
+                let colour = visible(e.colour, ui.visuals().dark_mode);
                 if let Some(shape) = e.marker {
                     let r = if shape == MarkerShape::Dot { 3.5 } else { 4.5 };
                     ui.painter()
-                        .add(marker_shape(shape, rect.center(), r, e.colour));
+                        .add(marker_shape(shape, rect.center(), r, colour));
                 } else {
                     ui.painter().add(styled_line(
                         vec![Pos2::new(rect.left(), y), Pos2::new(rect.right(), y)],
-                        Stroke::new(2.0, e.colour),
+                        Stroke::new(2.0, colour),
                         e.dash,
                     ));
                 }
@@ -423,7 +424,7 @@ fn show_panel(ui: &mut egui::Ui, id: &str, panel: &Panel, compact: bool) -> Rect
         let sy = t.position_from_point_y(v);
         painter.add(styled_line(
             vec![Pos2::new(frame.left(), sy), Pos2::new(frame.right(), sy)],
-            Stroke::new(1.2, colour),
+            Stroke::new(1.2, visible(colour, dark)),
             dash,
         ));
     }

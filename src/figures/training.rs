@@ -180,7 +180,8 @@ fn gains_text(g: &[f64; 3]) -> String {
 }
 
 const START_COLOUR: Color32 = Color32::from_rgb(230, 159, 0);
-const TUNED_COLOUR: Color32 = Color32::from_rgb(20, 20, 20);
+/// Black (light grey on the live UI's dark background, as every black line).
+const TUNED_COLOUR: Color32 = Color32::BLACK;
 const LQR_COLOUR: Color32 = Color32::from_rgb(0, 158, 115);
 const PATH_COLOUR: Color32 = Color32::from_rgb(204, 121, 167);
 const OPTIMUM_COLOUR: Color32 = Color32::WHITE;
@@ -281,11 +282,25 @@ pub fn landscape_title(l: &Landscape) -> String {
 pub fn landscape_layout(f: &TrainingFigures, l: &Landscape) -> Layout {
     let range = colour_range(l);
     let (e2, e3) = (edges(&l.k2), edges(&l.k3));
+    // The grid, widened to every law's point (half a cell beyond), so that none is clipped.
+    let mut points: Vec<[f64; 3]> = vec![f.start.gains, f.tuned.gains, f.lqr.gains];
+    points.extend(f.path.iter().map(|p| p.gains));
+    points.extend(f.search_optimum.iter().map(|p| p.gains));
+    let span = |e: &[f64], k: usize| {
+        let pad = 0.5 * (e[1] - e[0]);
+        points
+            .iter()
+            .map(|p| p[k])
+            .filter(|v| v.is_finite())
+            .fold((e[0], e[e.len() - 1]), |(lo, hi), v| {
+                (lo.min(v - pad), hi.max(v + pad))
+            })
+    };
     let mut map = Panel {
         x_label: "k2 (ω_c = ω_r + k2 v_r e2 + k3 v_r sin e3)".into(),
         y_label: "k3".into(),
-        x_range: Some((e2[0], e2[e2.len() - 1])),
-        y_range: Some((e3[0], e3[e3.len() - 1])),
+        x_range: Some(span(&e2, 1)),
+        y_range: Some(span(&e3, 2)),
         note: Some(format!(
             "points: each law's step-1 gain projected onto (k1, k2, k3) by least squares (its k1 may differ), with its own cost; k_velocity {}",
             short(l.k_velocity)
