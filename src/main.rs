@@ -55,7 +55,7 @@ enum Command {
     Lessons,
     /// Print a built-in scenario as TOML (copy it, edit it, pass it to --scenario).
     Scenario {
-        /// Which built-in scenario: paper, paper-literal or forgetting.
+        /// Which built-in scenario: paper, paper-literal, forgetting or reverse-turn.
         #[arg(default_value = "paper")]
         name: String,
     },
@@ -212,7 +212,8 @@ struct FigureArgs {
 /// Which scenario, with which seed and overrides.
 #[derive(Args, Clone)]
 struct ScenarioArgs {
-    /// Scenario file, or a built-in name: paper (default), paper-literal, forgetting.
+    /// Scenario file, or a built-in name: paper (default), paper-literal, forgetting,
+    /// reverse-turn.
     #[arg(long, default_value = "paper")]
     scenario: String,
     /// Seed of the run's one RNG, 0 to 18446744073709551615 (overrides the scenario's `seed`).

@@ -232,7 +232,7 @@ fn a_lesson_file_with_a_bad_field_is_refused_in_one_line() {
         .output()
         .expect("run the binary");
     let text = String::from_utf8_lossy(&out.stdout);
-    assert_eq!(text.lines().count(), 6, "{text}");
+    assert_eq!(text.lines().count(), lesson::BUILTINS.len(), "{text}");
     assert!(
         text.lines()
             .next()

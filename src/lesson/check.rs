@@ -1,7 +1,9 @@
 //! A lesson's check, evaluated against the running simulations (the main run and its ghost):
 //! when its moment comes it fires once with the time and its message, the placeholders filled
-//! from the runs' state.
+//! from the runs' state and, for the lessons where learning changes behaviour, from the
+//! lesson's training and the LQR at the live γ1 ([`super::learning`]).
 
+use super::learning::{LqrNow, Trained};
 use crate::scenario::{EditAction, ScenarioError};
 use crate::sim::Simulation;
 use serde::Deserialize;
@@ -38,6 +40,16 @@ pub enum Check {
     Edit { key: String, message: String },
     /// Simulated time reached `at` (s).
     Time { at: f64, message: String },
+    /// The preset's training (`[preset.train]`) finished and its policy runs.
+    TrainingDone { message: String },
+}
+
+/// What learning adds to a check's inputs: the lesson's training once done (and its policy
+/// running), and the LQR at the live γ1 when the message shows it.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Learned<'a> {
+    pub trained: Option<&'a Trained>,
+    pub lqr: Option<&'a LqrNow>,
 }
 
 /// A check that fired: when, and its message with the placeholders filled.
@@ -48,7 +60,7 @@ pub struct Fired {
 }
 
 /// The placeholders a message may use and what each is.
-pub const PLACEHOLDERS: [(&str, &str); 12] = [
+pub const PLACEHOLDERS: [(&str, &str); 21] = [
     ("t", "the time the check fired (s)"),
     ("value", "the edited value (edit checks)"),
     ("ratio", "‖ζ1‖/κ1 of the watched run now"),
@@ -67,7 +79,46 @@ pub const PLACEHOLDERS: [(&str, &str); 12] = [
         "ghost_anchor",
         "the ghost's critic distance to the task-1 anchor",
     ),
+    (
+        "relative_cost",
+        "the trained law's evaluation cost over the tuned law's (preset.train)",
+    ),
+    (
+        "start_relative",
+        "the start law's evaluation cost over the tuned law's (preset.train)",
+    ),
+    (
+        "iterations",
+        "the training's iterations per task (preset.train)",
+    ),
+    (
+        "forgetting_with",
+        "task 1's forgetting with the prior (preset.train.ghost_without_prior)",
+    ),
+    (
+        "forgetting_without",
+        "task 1's forgetting without it (preset.train.ghost_without_prior)",
+    ),
+    (
+        "lqr_relative",
+        "the discounted step-1 LQR's evaluation cost at the live γ1 over the tuned law's",
+    ),
+    ("lqr_k", "the LQR's gain K at the live γ1"),
+    ("tuned_k", "the tuned law's gain K"),
+    ("gamma", "the live γ1 (1/s)"),
 ];
+
+/// Placeholders that need `[preset.train]`.
+const TRAINING_PLACEHOLDERS: [&str; 5] = [
+    "relative_cost",
+    "start_relative",
+    "iterations",
+    "forgetting_with",
+    "forgetting_without",
+];
+
+/// Placeholders filled from the LQR at the live γ1 (computed only for a message that has one).
+pub const LQR_PLACEHOLDERS: [&str; 4] = ["lqr_relative", "lqr_k", "tuned_k", "gamma"];
 
 impl Check {
     /// The feedback text (with placeholders).
@@ -77,7 +128,8 @@ impl Check {
             | Check::Margin { message, .. }
             | Check::TaskSwitch { message }
             | Check::Edit { message, .. }
-            | Check::Time { message, .. } => message,
+            | Check::Time { message, .. }
+            | Check::TrainingDone { message } => message,
         }
     }
 
@@ -95,11 +147,17 @@ impl Check {
             Check::TaskSwitch { .. } => "waiting for a task switch".into(),
             Check::Edit { key, .. } => format!("waiting for you to change {key}"),
             Check::Time { at, .. } => format!("waiting for t = {at} s"),
+            Check::TrainingDone { .. } => "waiting for the training (press Train)".into(),
         }
     }
 
     /// Whether the moment has come, and the feedback if so.
-    pub fn evaluate(&self, main: &Simulation, ghost: Option<&Simulation>) -> Option<Fired> {
+    pub fn evaluate(
+        &self,
+        main: &Simulation,
+        ghost: Option<&Simulation>,
+        learned: Learned,
+    ) -> Option<Fired> {
         let pick = |r: &RunChoice| match r {
             RunChoice::Main => Some(main),
             RunChoice::Ghost => ghost,
@@ -138,10 +196,14 @@ impl Check {
                 }
                 (t, None, main)
             }
+            Check::TrainingDone { .. } => {
+                learned.trained?;
+                (main.time(), None, main)
+            }
         };
         Some(Fired {
             t,
-            text: fill(self.message(), t, value, watched, main, ghost),
+            text: fill(self.message(), t, value, watched, main, ghost, learned),
         })
     }
 }
@@ -163,6 +225,7 @@ fn fill(
     watched: &Simulation,
     main: &Simulation,
     ghost: Option<&Simulation>,
+    learned: Learned,
 ) -> String {
     let anchor = |s: &Simulation| {
         s.controller
@@ -192,11 +255,42 @@ fn fill(
         put("ghost_violations", gm.totals.violations.to_string());
         put("ghost_anchor", anchor(g));
     }
+    let percent = |x: Option<f64>| x.map_or("—".into(), |x| format!("{:+.1} %", 100.0 * x));
+    let gains = |k: &[[f64; 3]; 2]| {
+        let row = |r: &[f64; 3]| format!("[{:.2}, {:.2}, {:.2}]", r[0], r[1], r[2]);
+        format!("[{}, {}]", row(&k[0]), row(&k[1]))
+    };
+    if let Some(tr) = learned.trained {
+        put("relative_cost", percent(Some(tr.relative_cost)));
+        put("start_relative", percent(Some(tr.start_relative)));
+        put("iterations", tr.iterations.to_string());
+        put("forgetting_with", percent(tr.forgetting_with));
+        put("forgetting_without", percent(tr.forgetting_without));
+    }
+    if let Some(l) = learned.lqr {
+        put("lqr_relative", percent(Some(l.relative())));
+        put("lqr_k", gains(&l.k));
+        put("tuned_k", gains(&l.tuned_k));
+        put("gamma", format!("{:.3}", l.gamma));
+    }
     out
 }
 
-/// Every `{name}` in `message` is a known placeholder (the ghost's only with a ghost).
-pub fn validate_message(message: &str, has_ghost: bool) -> Result<(), ScenarioError> {
+/// Whether `message` shows the LQR at the live γ1 (so it must be computed before filling).
+pub fn shows_lqr(message: &str) -> bool {
+    LQR_PLACEHOLDERS
+        .iter()
+        .any(|p| message.contains(&format!("{{{p}}}")))
+}
+
+/// Every `{name}` in `message` is a known placeholder (the ghost's only with a ghost, the
+/// training's only with `[preset.train]`, the forgetting ones only with its
+/// `ghost_without_prior`).
+pub fn validate_message(
+    message: &str,
+    has_ghost: bool,
+    train: Option<&super::TrainPreset>,
+) -> Result<(), ScenarioError> {
     if message.trim().is_empty() {
         return Err(ScenarioError(
             "lesson field `check.message` = \"\": must not be empty".into(),
@@ -225,6 +319,18 @@ pub fn validate_message(message: &str, has_ghost: bool) -> Result<(), ScenarioEr
                 } else {
                     ""
                 }
+            )));
+        }
+        let needs = if TRAINING_PLACEHOLDERS.contains(&name) && train.is_none() {
+            Some("preset.train")
+        } else if name.starts_with("forgetting_") && !train.is_some_and(|t| t.ghost_without_prior) {
+            Some("preset.train.ghost_without_prior = true")
+        } else {
+            None
+        };
+        if let Some(needs) = needs {
+            return Err(ScenarioError(format!(
+                "lesson field `check.message`: placeholder `{{{name}}}` needs {needs}"
             )));
         }
         rest = &after[close + 1..];

@@ -5,17 +5,19 @@
 //! scenario: an unknown or bad field is one line naming it.
 //!
 //! Rooms: this file (the format, its validation, the built-ins), [`check`] (evaluating a check
-//! against the running simulations).
+//! against the running simulations), [`learning`] (a preset's training and the LQR at the live
+//! γ1, for the lessons where learning changes behaviour).
 
 pub mod check;
+pub mod learning;
 
 use crate::scenario::{self, ControllerKind, LIVE_TUNABLES, Scenario, ScenarioError};
 use serde::Deserialize;
 
-pub use check::{Check, Fired, RunChoice};
+pub use check::{Check, Fired, Learned, RunChoice};
 
 /// The built-in lessons, in teaching order: file name and TOML text.
-pub const BUILTINS: [(&str, &str); 6] = [
+pub const BUILTINS: [(&str, &str); 9] = [
     ("1-tube", include_str!("../../assets/lessons/1-tube.toml")),
     (
         "2-no-barrier",
@@ -34,6 +36,18 @@ pub const BUILTINS: [(&str, &str); 6] = [
         include_str!("../../assets/lessons/5-forgetting.toml"),
     ),
     ("6-lit", include_str!("../../assets/lessons/6-lit.toml")),
+    (
+        "7-hand-tuning",
+        include_str!("../../assets/lessons/7-hand-tuning.toml"),
+    ),
+    (
+        "8-forgetting-seen",
+        include_str!("../../assets/lessons/8-forgetting-seen.toml"),
+    ),
+    (
+        "9-optimal",
+        include_str!("../../assets/lessons/9-optimal.toml"),
+    ),
 ];
 
 /// A panel of the window a lesson may open (the others are folded).
@@ -54,11 +68,13 @@ pub enum Panel {
     Value,
     /// Each critic's distance to its stored task anchors over time.
     Anchors,
+    /// Training (irl-pi, gain-search), the LQR at the live γ1 and the lesson's training.
+    Learning,
 }
 
 impl Panel {
     /// Every panel, in the order the window stacks them.
-    pub const ALL: [Panel; 7] = [
+    pub const ALL: [Panel; 8] = [
         Panel::Run,
         Panel::Readouts,
         Panel::Safety,
@@ -66,6 +82,7 @@ impl Panel {
         Panel::Tasks,
         Panel::Value,
         Panel::Anchors,
+        Panel::Learning,
     ];
 }
 
@@ -89,7 +106,39 @@ pub struct Preset {
     /// The panels shown open (the rest folded).
     #[serde(default)]
     pub panels: Vec<Panel>,
+    /// What the main run's `irl-pi` runs from t = 0 instead of policy 0 (the nominal law).
+    #[serde(default)]
+    pub policy: Option<StartPolicy>,
+    /// A training the lesson runs (the Lesson panel's Train), whose policy then runs.
+    #[serde(default)]
+    pub train: Option<TrainPreset>,
 }
+
+/// A policy the main run starts with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StartPolicy {
+    /// The discounted step-1 LQR at the scenario's γ1 (what `irl-pi` converges to, METHOD.md 1.11).
+    Lqr,
+}
+
+/// `[preset.train]`: `safe-lirl train --controller C --iterations N` on the preset scenario and
+/// seed (TRAINING.md); the trained policy then runs as the main run from t = 0.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainPreset {
+    /// `irl-pi` or `gain-search` (the main run's controller).
+    pub controller: ControllerKind,
+    /// Iterations per trained task (1 to [`MAX_LESSON_ITERATIONS`]).
+    pub iterations: usize,
+    /// Train again with `training.ewc_lambda = 0` (no Fisher prior) and run that policy as the
+    /// ghost (preset.ghost the same controller).
+    #[serde(default)]
+    pub ghost_without_prior: bool,
+}
+
+/// At most this many iterations per task in a lesson's training (it runs while the window waits).
+pub const MAX_LESSON_ITERATIONS: usize = 60;
 
 fn one() -> f64 {
     1.0
@@ -192,6 +241,7 @@ impl Lesson {
             ));
         }
         let s = self.scenario()?;
+        self.validate_learning(&s)?;
         let has_ghost = self.preset.ghost.is_some();
         match &self.check {
             Check::Violation { run, .. } | Check::Margin { run, .. }
@@ -220,9 +270,91 @@ impl Lesson {
                     &format!("must be in (0, {}] (the preset's duration)", s.duration),
                 ));
             }
+            Check::TrainingDone { .. } if self.preset.train.is_none() => {
+                return Err(field(
+                    "check.kind",
+                    "\"training_done\"",
+                    "the preset trains nothing (add [preset.train])",
+                ));
+            }
             _ => {}
         }
-        check::validate_message(self.check.message(), has_ghost)
+        check::validate_message(self.check.message(), has_ghost, self.preset.train.as_ref())
+    }
+
+    /// `preset.policy` and `[preset.train]` beyond their types.
+    fn validate_learning(&self, s: &Scenario) -> Result<(), ScenarioError> {
+        let p = &self.preset;
+        if p.policy == Some(StartPolicy::Lqr) && p.controller != ControllerKind::IrlPi {
+            return Err(field(
+                "preset.policy",
+                "\"lqr\"",
+                &format!(
+                    "runs on irl-pi (preset.controller is {})",
+                    p.controller.name()
+                ),
+            ));
+        }
+        let Some(t) = &p.train else {
+            return Ok(());
+        };
+        if !matches!(
+            t.controller,
+            ControllerKind::IrlPi | ControllerKind::GainSearch
+        ) {
+            return Err(field(
+                "preset.train.controller",
+                format!("\"{}\"", t.controller.name()),
+                "must be irl-pi or gain-search",
+            ));
+        }
+        if !(1..=MAX_LESSON_ITERATIONS).contains(&t.iterations) {
+            return Err(field(
+                "preset.train.iterations",
+                t.iterations,
+                &format!("must be 1 to {MAX_LESSON_ITERATIONS}"),
+            ));
+        }
+        if p.controller != t.controller {
+            return Err(field(
+                "preset.controller",
+                format!("\"{}\"", p.controller.name()),
+                &format!(
+                    "must be the trained controller, preset.train.controller = \"{}\"",
+                    t.controller.name()
+                ),
+            ));
+        }
+        if p.policy.is_some() {
+            return Err(field(
+                "preset.policy",
+                "\"lqr\"",
+                "a trained preset runs its trained policy (drop preset.policy)",
+            ));
+        }
+        if t.ghost_without_prior && p.ghost != Some(t.controller) {
+            return Err(field(
+                "preset.train.ghost_without_prior",
+                "true",
+                &format!(
+                    "the ghost runs the policy trained without the prior: set preset.ghost = \"{}\"",
+                    t.controller.name()
+                ),
+            ));
+        }
+        crate::sim::config::check_controller(s, t.controller)
+            .map_err(|e| ScenarioError(format!("lesson field `preset.train`: {e}")))?;
+        let budget = match t.controller {
+            ControllerKind::GainSearch => crate::sim::training::gain_search::check_budget,
+            _ => crate::sim::training::check_budget,
+        };
+        let starts = match t.controller {
+            ControllerKind::GainSearch => crate::sim::training::check_eval_starts,
+            _ => crate::sim::training::check_starts,
+        };
+        budget(s, t.iterations)
+            .and_then(|()| starts(s))
+            .map_err(|e| ScenarioError(format!("lesson field `preset.train`: {e}")))
     }
 }
 
@@ -305,8 +437,8 @@ mod tests {
             let l = Lesson::from_toml_str(text).unwrap_or_else(|e| panic!("{name}: {e}"));
             l.scenario().unwrap_or_else(|e| panic!("{name}: {e}"));
         }
-        assert_eq!(builtins().len(), 6);
-        assert_eq!(listing().lines().count(), 6);
+        assert_eq!(builtins().len(), 9);
+        assert_eq!(listing().lines().count(), 9);
         assert!(listing().starts_with("1. "));
     }
 
@@ -338,7 +470,7 @@ mod tests {
         let no_ghost = good.replacen("ghost = \"no-barrier\"\n", "", 1);
         let e = Lesson::from_toml_str(&no_ghost).unwrap_err().to_string();
         assert!(e.contains("check.run"), "{e}");
-        assert!(load("9").unwrap_err().to_string().contains("1 to 6"));
+        assert!(load("10").unwrap_err().to_string().contains("1 to 9"));
         // A lesson file's relative preset scenario is found beside it.
         let dir = std::env::temp_dir().join(format!("safe-lirl-lesson-dir-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
@@ -355,7 +487,12 @@ mod tests {
             Some(5)
         );
         assert!(from_fragment("#scenario=paper&seed=3").is_none());
-        for bad in ["#lesson=0", "#lesson=7", "#lesson=nope", "#lesson=2&seed=3"] {
+        for bad in [
+            "#lesson=0",
+            "#lesson=10",
+            "#lesson=nope",
+            "#lesson=2&seed=3",
+        ] {
             let e = from_fragment(bad).unwrap().unwrap_err().0;
             assert!(
                 e.starts_with("link: ") && e.lines().count() == 1,

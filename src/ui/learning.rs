@@ -1,5 +1,6 @@
-//! The Learning panel: train `irl-pi` in episodes, its learning curve, P1 against the LQR's,
-//! loading and saving a policy, and its lifelong anchors.
+//! The Learning panel: what optimal means (the discounted step-1 LQR at the live γ1 against the
+//! tuned law), train `irl-pi` in episodes, its learning curve, P1 against the LQR's, loading and
+//! saving a policy, and its lifelong anchors.
 
 use super::App;
 use crate::scenario::ControllerKind;
@@ -68,9 +69,77 @@ fn run_policy(app: &mut App, policy: Policy) {
         Some("irl-pi runs the trained policy from t = 0 (a reset returns to policy 0)".into());
 }
 
-/// The Learning panel: train `irl-pi` in episodes (played headless, fast), see the learning
-/// curve with the LQR limit, P1 against the LQR's, and load, save or run the policy.
+fn gain_rows(ui: &mut egui::Ui, name: &str, k: &[[f64; 3]; 2], cost: f64) {
+    ui.label(name);
+    for (i, row) in k.iter().enumerate() {
+        ui.monospace(format!(
+            "{}[{:5.2} {:5.2} {:5.2}]",
+            if i == 0 { "" } else { " " },
+            row[0],
+            row[1],
+            row[2]
+        ));
+    }
+    ui.monospace(format!("{cost:.4}"));
+    ui.end_row();
+}
+
+/// What optimal means: γ1 live, the discounted step-1 LQR's gain at it (eq. 5 without λ·ḃ,
+/// what `irl-pi` converges to) and its evaluation cost against the tuned law's, and a button
+/// that runs it.
+fn optimal_section(app: &mut App, ui: &mut egui::Ui) {
+    ui.label(
+        RichText::new(
+            "The LQR minimises ∫e^(−γ1 t)h1 dt on step 1 (ideal inner loop); the cost below is the \
+             undiscounted feedback cost of both steps from the evaluation starts.",
+        )
+        .small(),
+    );
+    if let Some(t) = crate::scenario::LIVE_TUNABLES
+        .iter()
+        .find(|t| t.key == "step1.gamma")
+    {
+        super::tuning::tunable_slider(app, ui, t);
+    }
+    match app.lqr_now().cloned() {
+        Ok(l) => {
+            egui::Grid::new("lqr-now")
+                .num_columns(4)
+                .striped(true)
+                .show(ui, |ui| {
+                    for h in ["law", "K (speed)", "K (turn rate)", "cost"] {
+                        ui.label(RichText::new(h).small());
+                    }
+                    ui.end_row();
+                    gain_rows(ui, &format!("LQR γ1={:.3}", l.gamma), &l.k, l.cost);
+                    gain_rows(ui, "tuned law", &l.tuned_k, l.tuned_cost);
+                });
+            ui.label(format!(
+                "LQR {:+.1} % against the tuned law",
+                100.0 * l.relative()
+            ));
+            if ui
+                .button("Run the LQR at this γ1")
+                .on_hover_text("irl-pi runs this LQR's P1 from t = 0")
+                .clicked()
+                && let Err(e) = app.run_lqr()
+            {
+                app.view.notice = Some(format!("LQR not run: {e}"));
+            }
+        }
+        Err(e) => {
+            ui.label(format!("no LQR: {e}"));
+        }
+    }
+}
+
+/// The Learning panel: what optimal means (the LQR at γ1), train `irl-pi` in episodes (played
+/// headless, fast), see the learning curve with the LQR limit, P1 against the LQR's, and load,
+/// save or run the policy.
 pub fn panel(app: &mut App, ui: &mut egui::Ui) {
+    egui::CollapsingHeader::new("What optimal means: the LQR at γ1")
+        .default_open(true)
+        .show(ui, |ui| optimal_section(app, ui));
     let st = &mut app.view.learning;
     if st.iterations == 0 {
         st.iterations = 5;

@@ -1,11 +1,13 @@
 //! The lesson panel: a picker of the built-in lessons (or a lesson file), previous / next,
-//! "reset lesson", the lesson's text and its check's live feedback. A lesson loads its preset
-//! into the app ([`App::open_lesson`]); its check is evaluated after every frame's steps.
+//! "reset lesson", the lesson's text, its training (Train) and its check's live feedback. A
+//! lesson loads its preset into the app ([`App::open_lesson`]); its check is evaluated after
+//! every frame's steps.
 
 use super::App;
 use super::state::lesson::LessonState;
-use crate::lesson::{self, Lesson, Panel};
-use crate::scenario::ScenarioError;
+use crate::lesson::learning::{self, LqrNow};
+use crate::lesson::{self, Learned, Lesson, Panel, StartPolicy};
+use crate::scenario::{LIVE_TUNABLES, ScenarioError};
 use egui::{Color32, RichText};
 
 impl App {
@@ -18,10 +20,21 @@ impl App {
     ) -> Result<(), ScenarioError> {
         let scenario = lesson.scenario()?;
         let p = &lesson.preset;
+        let lqr = match p.policy {
+            Some(StartPolicy::Lqr) => Some(learning::lqr_now(
+                &learning::tuned_base(&lesson)?,
+                &scenario,
+            )?),
+            None => None,
+        };
         let mut run = super::RunState::new(scenario, p.controller);
         run.set_ghost(p.ghost);
         run.set_speed(p.speed);
         run.set_max_speed(false);
+        if let Some(l) = &lqr {
+            let s = run.scenario().clone();
+            run.replace_controller(learning::controller(&s, &l.policy(&s)));
+        }
         self.replace_run(run);
         self.view.open_panels = Some(p.panels.clone());
         self.view.notice = Some(match number {
@@ -32,6 +45,8 @@ impl App {
             current: Some((lesson, number)),
             fired: None,
             generation: self.run.generation(),
+            trained: None,
+            lqr: None,
             #[cfg(not(target_arch = "wasm32"))]
             file: std::mem::take(&mut self.view.lesson.file),
         };
@@ -46,6 +61,77 @@ impl App {
         }
     }
 
+    /// Run the lesson's `[preset.train]` (as `safe-lirl train`, while the window waits), then
+    /// restart at t = 0 with the trained policy as the main run's controller (and the one
+    /// trained without the prior as the ghost's, with `ghost_without_prior`).
+    pub fn train_lesson(&mut self) -> Result<(), ScenarioError> {
+        let Some((l, _)) = &self.view.lesson.current else {
+            return Err(ScenarioError("no lesson is open".into()));
+        };
+        let s = self.run.scenario().clone();
+        let Some(trained) = learning::train(l, &s)? else {
+            return Err(ScenarioError(format!(
+                "lesson `{}` trains nothing (no [preset.train])",
+                l.title
+            )));
+        };
+        self.run.reset()?;
+        let s = self.run.scenario().clone();
+        self.run
+            .replace_controller(learning::controller(&s, &trained.policy));
+        if let Some(p) = &trained.policy_without_prior {
+            self.run
+                .replace_ghost_controller(learning::controller(&s, p));
+        }
+        self.view.notice = Some(format!(
+            "trained {} ({} iterations): the trained policy runs from t = 0 (a reset returns to the untrained law)",
+            trained.kind.name(),
+            trained.iterations
+        ));
+        self.view.lesson.trained = Some((trained, self.run.generation()));
+        Ok(())
+    }
+
+    /// The discounted step-1 LQR at the live γ1 against the tuned law (the lesson's, else the
+    /// run's scenario's nominal law), recomputed when a live value changed.
+    pub fn lqr_now(&mut self) -> Result<&LqrNow, ScenarioError> {
+        let live = self.run.live();
+        let key: Vec<f64> = LIVE_TUNABLES
+            .iter()
+            .filter_map(|t| live.live_value(t.key))
+            .chain([live.seed as f64])
+            .collect();
+        let state = &mut self.view.lesson;
+        if state.lqr.as_ref().is_none_or(|(k, _)| *k != key) {
+            let base = match &state.current {
+                Some((l, _)) => learning::tuned_base(l)?,
+                None => self.run.scenario().clone(),
+            };
+            state.lqr = Some((key, learning::lqr_now(&base, live)?));
+        }
+        state
+            .lqr
+            .as_ref()
+            .map(|(_, l)| l)
+            .ok_or_else(|| ScenarioError("the LQR was not computed".into()))
+    }
+
+    /// Restart at t = 0 with `irl-pi` running the LQR at the live γ1 as the main run.
+    pub fn run_lqr(&mut self) -> Result<(), ScenarioError> {
+        let lqr = self.lqr_now()?.clone();
+        self.run
+            .set_controller(crate::scenario::ControllerKind::IrlPi)?;
+        self.run.reset()?;
+        let s = self.run.scenario().clone();
+        self.run
+            .replace_controller(learning::controller(&s, &lqr.policy(&s)));
+        self.view.notice = Some(format!(
+            "irl-pi runs the LQR at γ1 = {:.3} from t = 0 (a reset returns to policy 0)",
+            lqr.gamma
+        ));
+        Ok(())
+    }
+
     /// Evaluate the lesson's check against the runs (after the frame's steps): it fires once
     /// per run; a restart clears it.
     pub fn update_lesson(&mut self) {
@@ -58,9 +144,34 @@ impl App {
         if state.fired.is_some() {
             return;
         }
-        if let Some((l, _)) = &state.current {
-            state.fired = l.check.evaluate(self.run.sim(), self.run.ghost());
+        let Some((l, _)) = &state.current else {
+            return;
+        };
+        let check = l.check.clone();
+        let trained = state
+            .trained
+            .as_ref()
+            .filter(|(_, g)| *g == generation)
+            .map(|(t, _)| t.clone());
+        let learned = Learned {
+            trained: trained.as_ref(),
+            lqr: None,
+        };
+        let Some(mut fired) = check.evaluate(self.run.sim(), self.run.ghost(), learned) else {
+            return;
+        };
+        // The LQR at the live γ1 only for a message that shows it, when it fires.
+        if lesson::check::shows_lqr(check.message()) {
+            let lqr = self.lqr_now().ok().cloned();
+            let learned = Learned {
+                trained: trained.as_ref(),
+                lqr: lqr.as_ref(),
+            };
+            if let Some(f) = check.evaluate(self.run.sim(), self.run.ghost(), learned) {
+                fired = f;
+            }
         }
+        self.view.lesson.fired = Some(fired);
     }
 }
 
@@ -137,7 +248,7 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
     });
     let Some((l, _)) = &app.view.lesson.current else {
         ui.label(
-            RichText::new("Six short lessons: the tube, the barrier, λ, the critic, forgetting and the comparison.")
+            RichText::new("Nine short lessons: the tube, the barrier, λ, the critic, forgetting, the comparison, learning against hand-tuning, forgetting you can see, and what optimal means.")
                 .small(),
         );
         return;
@@ -147,6 +258,34 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
     ui.label(&l.todo);
     ui.label(RichText::new("Watch").underline());
     ui.label(&l.watch);
+    if let Some(t) = &l.preset.train {
+        let (kind, iterations) = (t.controller.name(), t.iterations);
+        let done = app
+            .view
+            .lesson
+            .trained
+            .as_ref()
+            .is_some_and(|(_, g)| *g == app.run.generation());
+        let label = if done { "Train again" } else { "Train" };
+        if ui
+            .button(label)
+            .on_hover_text(format!(
+                "safe-lirl train --controller {kind} --iterations {iterations} on this scenario and seed{}; then its policy runs from t = 0",
+                if t.ghost_without_prior {
+                    ", and again without the prior (training.ewc_lambda = 0) for the ghost"
+                } else {
+                    ""
+                }
+            ))
+            .clicked()
+            && let Err(e) = app.train_lesson()
+        {
+            app.view.notice = Some(format!("not trained: {e}"));
+        }
+    }
+    let Some((l, _)) = &app.view.lesson.current else {
+        return;
+    };
     match &app.view.lesson.fired {
         Some(f) => {
             ui.label(

@@ -61,7 +61,7 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
     egui::Panel::top("status").show(ui, |ui| status_bar(app, ui));
     // A lesson just opened: its panels open, the others fold (this frame only).
     let open = |app: &App, p: Panel| forced_open(app, p);
-    let (o_run, o_read, o_safe, o_value, o_anchor, o_tune, o_tasks) = (
+    let (o_run, o_read, o_safe, o_value, o_anchor, o_tune, o_tasks, o_learn) = (
         open(app, Panel::Run),
         open(app, Panel::Readouts),
         open(app, Panel::Safety),
@@ -69,6 +69,7 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
         open(app, Panel::Anchors),
         open(app, Panel::Tuning),
         open(app, Panel::Tasks),
+        open(app, Panel::Learning),
     );
     let fold = app.view.open_panels.as_ref().map(|_| false);
     app.view.open_panels = None;
@@ -113,7 +114,7 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
                     .show(ui, |ui| super::tasks::tasks_panel(app, ui));
                 egui::CollapsingHeader::new("Learning (irl-pi)")
                     .default_open(false)
-                    .open(fold)
+                    .open(o_learn)
                     .show(ui, |ui| super::learning::panel(app, ui));
                 egui::CollapsingHeader::new("Export")
                     .default_open(false)

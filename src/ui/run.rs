@@ -265,6 +265,14 @@ impl RunState {
         self.refresh_preview();
     }
 
+    /// Put `controller` in place of the ghost run's, if one runs (a policy to compare, at t = 0).
+    pub fn replace_ghost_controller(&mut self, controller: crate::sim::controller::Controller) {
+        if let Some(g) = &mut self.ghost {
+            g.replace_controller(controller);
+            self.refresh_preview();
+        }
+    }
+
     /// Run a ghost of `kind` beside the main run (restarts both so they stay in step).
     pub fn set_ghost(&mut self, kind: Option<ControllerKind>) {
         if kind != self.ghost_kind {

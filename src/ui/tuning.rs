@@ -6,7 +6,7 @@ use crate::scenario::{LIVE_TUNABLES, LiveEdit, Tunable};
 use egui::RichText;
 
 /// One tunable's slider; a change is a live edit at the current step.
-fn tunable_slider(app: &mut App, ui: &mut egui::Ui, t: &Tunable) {
+pub(super) fn tunable_slider(app: &mut App, ui: &mut egui::Ui, t: &Tunable) {
     let Some(mut v) = app.run.live().live_value(t.key) else {
         return;
     };

@@ -142,12 +142,26 @@ async function teacherChecks(context, base, api) {
     await lp.close();
   }
 
+  // The lessons where learning changes behaviour open from their links too (their training
+  // waits for the Lesson panel's Train; lesson 9 starts on the LQR).
+  for (const [n, title, controller] of [
+    [7, "Learning replaces hand-tuning", "gain-search"],
+    [8, "Forgetting you can see", "irl-pi"],
+    [9, "What optimal means", "irl-pi"],
+  ]) {
+    const { page: lp } = await open(context, `${base}#lesson=${n}`, listen);
+    const ls = await waitStatus(lp, (s) => s.frame >= 2 && s.lesson === n, `${api}: frames of #lesson=${n}`);
+    check(ls.lesson_title === title && ls.controller === controller && ls.t === 0,
+      `${api}: #lesson=${n} opens lesson ${n} (${ls.lesson_title}, ${ls.controller})`);
+    await lp.close();
+  }
+
   const bad = await context.newPage();
   listen(bad);
-  await bad.goto(`${base}#lesson=9`);
+  await bad.goto(`${base}#lesson=10`);
   await bad.waitForFunction(() => document.getElementById("message-text").textContent.length > 0, null, { timeout: TIMEOUT });
   const msg = await bad.locator("#message-text").textContent();
-  check(msg.includes("lesson") && msg.includes("9"), `${api}: bad link explained: ${msg}`);
+  check(msg.includes("lesson") && msg.includes("10"), `${api}: bad link explained: ${msg}`);
   const button = bad.locator("#open-default");
   check(await button.isVisible(), `${api}: the bad link offers "Open the default"`);
   const first2 = bad.waitForEvent("console", {

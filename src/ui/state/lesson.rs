@@ -1,5 +1,6 @@
-//! The lesson being taught and its check's state.
+//! The lesson being taught, its check's state, its training and the LQR at the live γ1.
 
+use crate::lesson::learning::{LqrNow, Trained};
 use crate::lesson::{Fired, Lesson};
 
 /// The lesson being taught, if any, and its check's state.
@@ -11,6 +12,11 @@ pub struct LessonState {
     pub fired: Option<Fired>,
     /// The run generation the feedback belongs to.
     pub(crate) generation: u64,
+    /// The lesson's training once done, and the run generation its policies run in (a reset
+    /// returns to the untrained law).
+    pub trained: Option<(Trained, u64)>,
+    /// The LQR at the live values it was computed for (the Learning panel's, a message's).
+    pub lqr: Option<(Vec<f64>, LqrNow)>,
     /// A lesson file to open (native).
     #[cfg(not(target_arch = "wasm32"))]
     pub file: String,

@@ -22,11 +22,15 @@ pub const PAPER_LITERAL_TOML: &str =
 /// Tasks that differ in what must be learned (`assets/scenarios/forgetting.toml`).
 pub const FORGETTING_TOML: &str = include_str!("../../../../assets/scenarios/forgetting.toml");
 
+/// Two tasks whose step-1 optimum differs (`assets/scenarios/reverse-turn.toml`, TRAINING.md).
+pub const REVERSE_TURN_TOML: &str = include_str!("../../../../assets/scenarios/reverse-turn.toml");
+
 /// Every built-in scenario: its name and its TOML text (the one list).
-pub const BUILTINS: [(&str, &str); 3] = [
+pub const BUILTINS: [(&str, &str); 4] = [
     ("paper", PAPER_TOML),
     ("paper-literal", PAPER_LITERAL_TOML),
     ("forgetting", FORGETTING_TOML),
+    ("reverse-turn", REVERSE_TURN_TOML),
 ];
 
 /// The names of the built-in scenarios, from [`BUILTINS`].

@@ -61,7 +61,9 @@ pub struct TrainingSummary {
 }
 
 impl TrainingResult {
-    fn forgetting(&self) -> Vec<(usize, f64)> {
+    /// Forgetting of each task trained before the last one (task, value), as
+    /// [`TrainingSummary::forgetting_by_task`].
+    pub fn forgetting(&self) -> Vec<(usize, f64)> {
         let last = self.records.last().expect("iteration 0 is always recorded");
         let rel = |r: &IterationRecord, k: usize| {
             r.relative_by_task
