@@ -93,13 +93,13 @@ impl App {
     }
 
     /// The discounted step-1 LQR at the live γ1 against the tuned law (the lesson's, else the
-    /// run's scenario's nominal law), recomputed when a live value changed.
+    /// run's scenario's nominal law), recomputed when a live value changed or the run restarted.
     pub fn lqr_now(&mut self) -> Result<&LqrNow, ScenarioError> {
         let live = self.run.live();
         let key: Vec<f64> = LIVE_TUNABLES
             .iter()
             .filter_map(|t| live.live_value(t.key))
-            .chain([live.seed as f64])
+            .chain([live.seed as f64, self.run.generation() as f64])
             .collect();
         let state = &mut self.view.lesson;
         if state.lqr.as_ref().is_none_or(|(k, _)| *k != key) {
@@ -248,8 +248,10 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
     });
     let Some((l, _)) = &app.view.lesson.current else {
         ui.label(
-            RichText::new("Nine short lessons: the tube, the barrier, λ, the critic, forgetting, the comparison, learning against hand-tuning, forgetting you can see, and what optimal means.")
-                .small(),
+            RichText::new(
+                "Nine short lessons, from the tube and the barrier to what optimal means.",
+            )
+            .small(),
         );
         return;
     };

@@ -15,7 +15,8 @@ pub struct LessonState {
     /// The lesson's training once done, and the run generation its policies run in (a reset
     /// returns to the untrained law).
     pub trained: Option<(Trained, u64)>,
-    /// The LQR at the live values it was computed for (the Learning panel's, a message's).
+    /// The LQR and what it was computed for: the live values, the seed and the run generation
+    /// (the Learning panel's, a message's).
     pub lqr: Option<(Vec<f64>, LqrNow)>,
     /// A lesson file to open (native).
     #[cfg(not(target_arch = "wasm32"))]
