@@ -112,6 +112,13 @@ fn forgetting(r: &TrainingResult) -> Option<f64> {
     r.forgetting().first().map(|x| x.1)
 }
 
+/// The scenario of the training without the prior: `s` with `training.ewc_lambda = 0`.
+pub fn without_prior(s: &Scenario) -> Scenario {
+    let mut s0 = s.clone();
+    s0.training.ewc_lambda = 0.0;
+    s0
+}
+
 /// Run the preset's training on the preset scenario (its seed), and without the prior when
 /// asked; None when the preset has no `[preset.train]`.
 pub fn train(lesson: &Lesson, s: &Scenario) -> Result<Option<Trained>, ScenarioError> {
@@ -120,10 +127,8 @@ pub fn train(lesson: &Lesson, s: &Scenario) -> Result<Option<Trained>, ScenarioE
     };
     let result = training::train(s, t.controller, t.iterations, &mut |_, _| {})?;
     let without = if t.ghost_without_prior {
-        let mut s0 = s.clone();
-        s0.training.ewc_lambda = 0.0;
         Some(training::train(
-            &s0,
+            &without_prior(s),
             t.controller,
             t.iterations,
             &mut |_, _| {},
@@ -131,6 +136,17 @@ pub fn train(lesson: &Lesson, s: &Scenario) -> Result<Option<Trained>, ScenarioE
     } else {
         None
     };
+    trained(lesson, s, &result, without.as_ref()).map(Some)
+}
+
+/// What the preset's training `result` (and `without`, the same without the prior) on `s`
+/// give the lesson: the policies and their numbers against the tuned law.
+pub fn trained(
+    lesson: &Lesson,
+    s: &Scenario,
+    result: &TrainingResult,
+    without: Option<&TrainingResult>,
+) -> Result<Trained, ScenarioError> {
     let last = result
         .records
         .last()
@@ -146,14 +162,14 @@ pub fn train(lesson: &Lesson, s: &Scenario) -> Result<Option<Trained>, ScenarioE
         .policy()
         .cloned()
         .ok_or_else(|| ScenarioError("lesson training: the trainer left no policy".into()))?;
-    Ok(Some(Trained {
-        kind: t.controller,
-        iterations: t.iterations,
+    Ok(Trained {
+        kind: result.kind,
+        iterations: lesson.preset.train.as_ref().map_or(0, |t| t.iterations),
         policy,
-        policy_without_prior: without.as_ref().and_then(|r| r.policy().cloned()),
+        policy_without_prior: without.and_then(|r| r.policy().cloned()),
         relative_cost: last.eval.cost_feedback / tuned_cost - 1.0,
         start_relative: start_cost / tuned_cost - 1.0,
-        forgetting_with: forgetting(&result),
-        forgetting_without: without.as_ref().and_then(forgetting),
-    }))
+        forgetting_with: forgetting(result),
+        forgetting_without: without.and_then(forgetting),
+    })
 }
