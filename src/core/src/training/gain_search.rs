@@ -9,13 +9,15 @@
 //! ([`LinearGains::is_hurwitz`]); a candidate one of whose episodes touches a tube (‖ζ‖/κ ≥ 1)
 //! or diverges is rejected and counted, never kept; the incumbent is kept unless a candidate
 //! costs strictly less. The optimiser is argmin's Nelder–Mead (deterministic; the initial
-//! simplex is drawn from the run's one seeded RNG), stepped one iteration per generation.
+//! simplex is drawn from the run's one seeded RNG), stepped one iteration per generation
+//! ([`Search::step`]: the references, the start's evaluation, a task's start, one generation).
 
-use super::evaluation::{Evaluation, episode_scenario, evaluate, evaluate_from};
+use super::evaluation::{Evaluation, TaskReference, episode_scenario, evaluate, evaluate_from};
 use super::shared::{
-    Generation, IterationRecord, Progress, TrainingResult, base_record, gain_search_controller,
+    Generation, IterationRecord, TrainingResult, base_record, gain_search_controller,
     references_of, start_offset,
 };
+use super::trainer::{EpisodePlayed, Step};
 use crate::config::{ControllerKind, MAX_TRAINING_STEPS, Scenario, ScenarioError};
 use crate::controller::Controller;
 use crate::controller::irl_pi::PolicyScenario;
@@ -103,16 +105,16 @@ struct Tally {
 
 /// The cost of one candidate on the training starts of one task; `+∞` for a candidate not run
 /// or rejected (Nelder–Mead only compares costs, so it moves away from them).
-struct Objective<'a> {
-    s: &'a Scenario,
+struct Objective {
+    s: Scenario,
     task: usize,
     v_r: f64,
     omega_r: f64,
-    starts: &'a [[f64; 3]],
-    tally: &'a RefCell<Tally>,
+    starts: Vec<[f64; 3]>,
+    tally: RefCell<Tally>,
 }
 
-impl CostFunction for Objective<'_> {
+impl CostFunction for Objective {
     type Param = Vec<f64>;
     type Output = f64;
 
@@ -124,13 +126,13 @@ impl CostFunction for Objective<'_> {
             tally.not_hurwitz += 1;
             return Ok(f64::INFINITY);
         }
-        let c = gain_search_controller(self.s, gains);
+        let c = gain_search_controller(&self.s, gains);
         let e = evaluate_from(
-            self.s,
+            &self.s,
             self.task,
             ControllerKind::GainSearch,
             &c,
-            self.starts,
+            &self.starts,
         );
         if e.violations > 0 || e.diverged || !e.cost_feedback.is_finite() {
             tally.touched_tube += 1;
@@ -165,110 +167,304 @@ fn simplex(start: &LinearGains, rng: &mut ChaCha8Rng) -> Vec<Vec<f64>> {
     out
 }
 
-/// Run the search: `iterations` generations per task of `training.tasks`, each task's search
-/// started from the incumbent of the one before (the first from the nominal law).
-pub(super) fn search(
+/// One task's Nelder–Mead: the problem (its training starts and tally), the solver and its state.
+struct TaskSearch {
+    task: usize,
+    problem: Problem<Objective>,
+    solver: NelderMead<Vec<f64>, f64>,
+    state: IterState<Vec<f64>, (), (), (), (), f64>,
+}
+
+/// What the next step does.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Stage {
+    /// The task references (nominal law and LQR of each trained task).
+    References,
+    /// The start law's evaluation (the learning curve's first row).
+    Start,
+    /// Draw the next task's training starts and score its initial simplex.
+    BeginTask,
+    /// One generation of the current task's search.
+    Generation,
+    Finished,
+}
+
+/// The search, resumable in steps: `iterations` generations per task of `training.tasks`,
+/// each task's search started from the incumbent of the one before (the first from the
+/// nominal law).
+pub(super) struct Search {
+    s: Scenario,
+    iterations: usize,
+    optimum: Option<LinearGains>,
+    distinct: Vec<usize>,
+    references: Vec<TaskReference>,
+    rng: ChaCha8Rng,
+    gains: LinearGains,
+    evals: Vec<(usize, Evaluation)>,
+    records: Vec<IterationRecord>,
+    /// Generations done (over all tasks).
+    iteration: usize,
+    task_index: usize,
+    in_task: usize,
+    current: Option<TaskSearch>,
+    start: Option<Controller>,
+    total: usize,
+    next: Stage,
+}
+
+fn bad(e: Error) -> ScenarioError {
+    ScenarioError(format!("gain-search: Nelder–Mead failed: {e}"))
+}
+
+impl Search {
+    /// The checks `train` makes (the step budget, the evaluation starts), nothing run yet.
+    pub(super) fn new(
+        s: &Scenario,
+        iterations: usize,
+        optimum: Option<LinearGains>,
+    ) -> Result<Search, ScenarioError> {
+        check_budget(s, iterations)?;
+        super::check_eval_starts(s)?;
+        Ok(Search {
+            s: s.clone(),
+            iterations,
+            optimum,
+            distinct: super::shared::distinct_tasks(s),
+            references: Vec::new(),
+            rng: ChaCha8Rng::seed_from_u64(s.seed),
+            gains: LinearGains::nominal(&s.nominal, 0.0),
+            evals: Vec::new(),
+            records: Vec::new(),
+            iteration: 0,
+            task_index: 0,
+            in_task: 0,
+            current: None,
+            start: None,
+            total: s.training.tasks.len() * iterations,
+            next: Stage::References,
+        })
+    }
+
+    pub(super) fn done(&self) -> bool {
+        self.next == Stage::Finished
+    }
+
+    pub(super) fn progress(&self) -> (usize, usize) {
+        (self.iteration, self.total)
+    }
+
+    pub(super) fn iteration(&self) -> (usize, usize) {
+        (self.iteration, self.total)
+    }
+
+    pub(super) fn start_controller(&self) -> Option<&Controller> {
+        self.start.as_ref()
+    }
+
+    pub(super) fn records(&self) -> &[IterationRecord] {
+        &self.records
+    }
+
+    fn reference(&self, task: usize) -> Result<&TaskReference, ScenarioError> {
+        self.references
+            .iter()
+            .find(|r| r.task == task)
+            .ok_or_else(|| ScenarioError(format!("gain-search: no reference of task {task}")))
+    }
+
+    fn evaluate_all(&self) -> Vec<(usize, Evaluation)> {
+        let c = gain_search_controller(&self.s, self.gains);
+        self.distinct
+            .iter()
+            .map(|&k| (k, evaluate(&self.s, k, ControllerKind::GainSearch, &c)))
+            .collect()
+    }
+
+    fn record(&self, iteration: usize, task: usize) -> IterationRecord {
+        base_record(
+            &self.s,
+            &self.references,
+            self.optimum.as_ref(),
+            iteration,
+            task,
+            &gain_search_controller(&self.s, self.gains),
+            &self.evals,
+        )
+    }
+
+    /// The incumbent scored on the current task's training starts (as the objective ran it),
+    /// as episodes to replay.
+    fn incumbent_episodes(&self, task: usize, starts: &[[f64; 3]]) -> Vec<EpisodePlayed> {
+        let mut c = gain_search_controller(&self.s, self.gains);
+        c.freeze(true);
+        starts
+            .iter()
+            .enumerate()
+            .map(|(index, &offset)| EpisodePlayed {
+                iteration: self.iteration,
+                index,
+                of: starts.len(),
+                policy: self.iteration,
+                task,
+                offset,
+                length: self.s.training.eval_length,
+                seed: self.s.seed,
+                kind: ControllerKind::GainSearch,
+                controller: c.clone(),
+            })
+            .collect()
+    }
+
+    pub(super) fn step(&mut self) -> Result<Step, ScenarioError> {
+        let mut out = Step::default();
+        let tasks = &self.s.training.tasks;
+        match self.next {
+            Stage::References => {
+                self.references = references_of(&self.s, &self.distinct, self.optimum.as_ref())?;
+                self.next = Stage::Start;
+            }
+            Stage::Start => {
+                let first = self
+                    .references
+                    .iter()
+                    .find(|r| r.task == tasks[0])
+                    .ok_or_else(|| {
+                        ScenarioError("gain-search: no reference of the first task".into())
+                    })?;
+                self.gains = LinearGains::nominal(&self.s.nominal, first.v_r);
+                self.evals = self.evaluate_all();
+                let r = self.record(0, tasks[0]);
+                out.record = Some(r.clone());
+                self.records.push(r);
+                let mut start = gain_search_controller(&self.s, self.gains);
+                start.freeze(true);
+                self.start = Some(start);
+                self.next = Stage::BeginTask;
+            }
+            Stage::BeginTask => {
+                let task = tasks[self.task_index];
+                let refr = self.reference(task)?;
+                let (v_r, omega_r) = (refr.v_r, refr.omega_r);
+                let starts = draw_starts(&self.s, task, &mut self.rng)?;
+                if self.task_index == 0 {
+                    out.episodes = self.incumbent_episodes(task, &starts);
+                }
+                let tally = RefCell::new(Tally {
+                    best: (self.gains, f64::INFINITY),
+                    improved: false,
+                    candidates: 0,
+                    not_hurwitz: 0,
+                    touched_tube: 0,
+                    violations: 0,
+                });
+                let mut problem = Problem::new(Objective {
+                    s: self.s.clone(),
+                    task,
+                    v_r,
+                    omega_r,
+                    starts,
+                    tally,
+                });
+                let mut solver: NelderMead<Vec<f64>, f64> =
+                    NelderMead::new(simplex(&self.gains, &mut self.rng));
+                // `init` scores the simplex, the start law first: its tally goes to generation 1.
+                let start: IterState<Vec<f64>, (), (), (), (), f64> = IterState::new();
+                let (state, _) = solver.init(&mut problem, start).map_err(bad)?;
+                self.current = Some(TaskSearch {
+                    task,
+                    problem,
+                    solver,
+                    state,
+                });
+                self.in_task = 0;
+                self.next_of_task();
+            }
+            Stage::Generation => {
+                let Some(mut ts) = self.current.take() else {
+                    return Err(ScenarioError("gain-search: no search under way".into()));
+                };
+                self.iteration += 1;
+                ts.state = ts
+                    .solver
+                    .next_iter(&mut ts.problem, ts.state)
+                    .map_err(bad)?
+                    .0;
+                let Some(objective) = ts.problem.problem.as_ref() else {
+                    return Err(ScenarioError("gain-search: the problem was taken".into()));
+                };
+                let mut tl = objective.tally.borrow_mut();
+                if tl.improved {
+                    self.gains = tl.best.0;
+                    self.evals = self.evaluate_all();
+                    out.episodes = self.incumbent_episodes(ts.task, &objective.starts);
+                }
+                let mut r = self.record(self.iteration, ts.task);
+                r.accepted = Some(tl.improved);
+                r.training_violations = tl.violations;
+                r.search = Some(Generation {
+                    gains: self.gains,
+                    train_cost: tl.best.1,
+                    candidates: tl.candidates,
+                    not_hurwitz: tl.not_hurwitz,
+                    touched_tube: tl.touched_tube,
+                });
+                out.record = Some(r.clone());
+                self.records.push(r);
+                (tl.improved, tl.candidates, tl.not_hurwitz, tl.touched_tube) = (false, 0, 0, 0);
+                tl.violations = 0;
+                drop(tl);
+                out.progress = Some((self.iteration, self.total));
+                self.current = Some(ts);
+                self.in_task += 1;
+                self.next_of_task();
+            }
+            Stage::Finished => {}
+        }
+        Ok(out)
+    }
+
+    /// After a generation (or a task's start): the next generation, the next task, or the end.
+    fn next_of_task(&mut self) {
+        if self.in_task < self.iterations {
+            self.next = Stage::Generation;
+            return;
+        }
+        self.current = None;
+        self.task_index += 1;
+        self.next = if self.task_index < self.s.training.tasks.len() {
+            Stage::BeginTask
+        } else {
+            Stage::Finished
+        };
+    }
+
+    /// The result: the incumbent, whose policy names its scenario.
+    pub(super) fn finish(self) -> TrainingResult {
+        let mut c = gain_search_controller(&self.s, self.gains);
+        if let Controller::IrlPi(c) = &mut c {
+            c.policy.scenario = Some(PolicyScenario::of(&self.s));
+        }
+        TrainingResult {
+            kind: ControllerKind::GainSearch,
+            records: self.records,
+            references: self.references,
+            controller: c,
+        }
+    }
+}
+
+/// Run the whole search ([`Search`] stepped to its end).
+#[cfg(test)]
+fn search(
     s: &Scenario,
     iterations: usize,
     optimum: Option<&LinearGains>,
-    progress: Progress,
 ) -> Result<TrainingResult, ScenarioError> {
-    let t = &s.training;
-    check_budget(s, iterations)?;
-    super::check_eval_starts(s)?;
-    let mut distinct = t.tasks.clone();
-    distinct.sort_unstable();
-    distinct.dedup();
-    let references = references_of(s, &distinct, optimum)?;
-    let total = t.tasks.len() * iterations;
-    let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
-    let first = references
-        .iter()
-        .find(|r| r.task == t.tasks[0])
-        .ok_or_else(|| ScenarioError("gain-search: no reference of the first task".into()))?;
-    let mut gains = LinearGains::nominal(&s.nominal, first.v_r);
-    let evaluate_all = |g: LinearGains| -> Vec<(usize, Evaluation)> {
-        let c = gain_search_controller(s, g);
-        distinct
-            .iter()
-            .map(|&k| (k, evaluate(s, k, ControllerKind::GainSearch, &c)))
-            .collect()
-    };
-    let record = |iteration: usize, task: usize, g: LinearGains, evals: &[(usize, Evaluation)]| {
-        base_record(
-            s,
-            &references,
-            optimum,
-            iteration,
-            task,
-            &gain_search_controller(s, g),
-            evals,
-        )
-    };
-    let mut evals = evaluate_all(gains);
-    let mut records: Vec<IterationRecord> = vec![record(0, t.tasks[0], gains, &evals)];
-    let mut iteration = 0;
-    for &task in &t.tasks {
-        let refr = references
-            .iter()
-            .find(|r| r.task == task)
-            .ok_or_else(|| ScenarioError(format!("gain-search: no reference of task {task}")))?;
-        let starts = draw_starts(s, task, &mut rng)?;
-        let tally = RefCell::new(Tally {
-            best: (gains, f64::INFINITY),
-            improved: false,
-            candidates: 0,
-            not_hurwitz: 0,
-            touched_tube: 0,
-            violations: 0,
-        });
-        let mut problem = Problem::new(Objective {
-            s,
-            task,
-            v_r: refr.v_r,
-            omega_r: refr.omega_r,
-            starts: &starts,
-            tally: &tally,
-        });
-        let bad = |e: Error| ScenarioError(format!("gain-search: Nelder–Mead failed: {e}"));
-        let mut solver: NelderMead<Vec<f64>, f64> = NelderMead::new(simplex(&gains, &mut rng));
-        // `init` scores the simplex, the start law first: its tally goes to generation 1.
-        let start: IterState<Vec<f64>, (), (), (), (), f64> = IterState::new();
-        let (mut state, _) = solver.init(&mut problem, start).map_err(bad)?;
-        for _ in 0..iterations {
-            iteration += 1;
-            state = solver.next_iter(&mut problem, state).map_err(bad)?.0;
-            let mut tl = tally.borrow_mut();
-            if tl.improved {
-                gains = tl.best.0;
-                evals = evaluate_all(gains);
-            }
-            let mut r = record(iteration, task, gains, &evals);
-            r.accepted = Some(tl.improved);
-            r.training_violations = tl.violations;
-            r.search = Some(Generation {
-                gains,
-                train_cost: tl.best.1,
-                candidates: tl.candidates,
-                not_hurwitz: tl.not_hurwitz,
-                touched_tube: tl.touched_tube,
-            });
-            records.push(r);
-            (tl.improved, tl.candidates, tl.not_hurwitz, tl.touched_tube) = (false, 0, 0, 0);
-            tl.violations = 0;
-            progress(iteration, total);
-        }
+    let mut run = Search::new(s, iterations, optimum.copied())?;
+    while !run.done() {
+        run.step()?;
     }
-    let mut c = gain_search_controller(s, gains);
-    if let Controller::IrlPi(c) = &mut c {
-        c.policy.scenario = Some(PolicyScenario::of(s));
-    }
-    Ok(TrainingResult {
-        kind: ControllerKind::GainSearch,
-        records,
-        references,
-        controller: c,
-    })
+    Ok(run.finish())
 }
 
 #[cfg(test)]
@@ -288,7 +484,7 @@ mod tests {
         let mut s = small();
         // The study's gains: +42 % over the tuned law on the evaluation starts.
         (s.nominal.k1, s.nominal.k2, s.nominal.k3) = (1.0, 10.0, 4.0);
-        let r = search(&s, 4, None, &mut |_, _| {}).expect("searches");
+        let r = search(&s, 4, None).expect("searches");
         let first = &r.records[0];
         let last = r.records.last().expect("records");
         assert_eq!(r.records.len(), 5);
@@ -309,7 +505,7 @@ mod tests {
         let gains = r.gains().expect("a gain-search policy");
         assert_eq!(gains, &last.search.expect("a generation").gains);
         // Deterministic from the seed.
-        let again = search(&s, 4, None, &mut |_, _| {}).expect("searches");
+        let again = search(&s, 4, None).expect("searches");
         assert_eq!(again.gains(), r.gains());
     }
 
@@ -320,7 +516,7 @@ mod tests {
         // ends at its first violation).
         s.constraints.tube1.rate = 20.0;
         s.on_violation = crate::config::OnViolation::Stop;
-        let r = search(&s, 3, None, &mut |_, _| {}).expect("searches");
+        let r = search(&s, 3, None).expect("searches");
         let start = LinearGains::nominal(&s.nominal, 0.5);
         let gens: Vec<Generation> = r.records[1..]
             .iter()

@@ -1,217 +1,360 @@
 //! `irl-pi`'s episodic training (METHOD.md 1.11): per task, iterations of policy evaluation
 //! on short episodes from random starts and policy improvement by least squares (with the
 //! Fisher prior of earlier tasks), each policy evaluated frozen; `proposed` and its ablations
-//! learn online through the same episodes.
+//! learn online through the same episodes. Run in steps ([`PolicyIteration::step`]: the
+//! references, the start's evaluation, one episode, one improvement and its evaluation).
 
-use super::evaluation::{Evaluation, episode_scenario, evaluate, run_episode};
-use super::gain_search;
+use super::evaluation::{Evaluation, TaskReference, episode_scenario, evaluate, run_episode};
 use super::shared::{
-    IterationRecord, Progress, TrainingResult, base_record, check_budget, check_starts,
-    references_of, start_offset,
+    IterationRecord, TrainingResult, base_record, check_budget, check_starts, references_of,
+    start_offset,
 };
+use super::trainer::{EpisodePlayed, Step};
 use crate::Simulation;
 use crate::config::{ControllerKind, Scenario, ScenarioError};
 use crate::controller::Controller;
+use crate::controller::irl_pi;
 use crate::controller::irl_pi::linear::LinearGains;
 use crate::controller::irl_pi::quadratic::{
     NormalEquations, TaskAnchor, p_to_weights, weights_to_p,
 };
-use crate::controller::irl_pi::{self, IrlPi};
 use nalgebra::DMatrix;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// [`train`], with each policy measured against `optimum`, the best law `gain-search` found
-/// (`train --optimum`): `relative_to_optimum` and `k_distance_to_optimum` of every record.
-pub fn train_against(
-    s: &Scenario,
+/// What the next step does.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Stage {
+    /// The task references (nominal law and LQR of each trained task).
+    References,
+    /// Policy 0's evaluation (the learning curve's first row).
+    Start,
+    /// One training episode of the current iteration.
+    Episode,
+    /// The iteration's policy improvement and the new policy's evaluation.
+    Improve,
+    Finished,
+}
+
+/// `irl-pi`'s (or `proposed`'s) training run, resumable in steps.
+pub(super) struct PolicyIteration {
+    s: Scenario,
     kind: ControllerKind,
     iterations: usize,
-    optimum: Option<&LinearGains>,
-    progress: Progress,
-) -> Result<TrainingResult, ScenarioError> {
-    let t = &s.training;
-    if kind == ControllerKind::Lit {
-        return Err(ScenarioError(
-            "--controller lit: `train` trains irl-pi, gain-search, proposed or its ablations"
-                .into(),
-        ));
+    optimum: Option<LinearGains>,
+    tasks: Vec<usize>,
+    distinct: Vec<usize>,
+    references: Vec<TaskReference>,
+    rng: ChaCha8Rng,
+    controller: Controller,
+    /// Policy 0, frozen (after [`Stage::Start`]).
+    start: Option<Controller>,
+    records: Vec<IterationRecord>,
+    anchors: Vec<TaskAnchor>,
+    last_data: Option<NormalEquations>,
+    /// Iterations begun (over all tasks).
+    iteration: usize,
+    /// The task trained now (its index in `training.tasks`), its iterations done, and the
+    /// current iteration's episodes played and violations.
+    task_index: usize,
+    in_task: usize,
+    episode: usize,
+    training_violations: usize,
+    done: usize,
+    total: usize,
+    next: Stage,
+}
+
+impl PolicyIteration {
+    /// The checks `train` makes (starts inside the tubes, the step budget), nothing run yet.
+    pub(super) fn new(
+        s: &Scenario,
+        kind: ControllerKind,
+        iterations: usize,
+        optimum: Option<LinearGains>,
+    ) -> Result<PolicyIteration, ScenarioError> {
+        let t = &s.training;
+        check_starts(s)?;
+        check_budget(s, iterations)?;
+        let tasks: Vec<usize> = t.tasks.clone();
+        let mut distinct = tasks.clone();
+        distinct.sort_unstable();
+        distinct.dedup();
+        let total = tasks.len() * iterations * (t.episodes + distinct.len()) + 3 * distinct.len();
+        let mut controller = Simulation::new(s, kind).controller;
+        if let Controller::IrlPi(c) = &mut controller {
+            c.learn_step2 = t.learn_step2;
+            // Policy 0 is the nominal law; the improved ones carry the option.
+            let mut policy = c.policy.clone();
+            policy.safety_in_improvement = t.safety_in_improvement;
+            c.set_policy(policy);
+        }
+        Ok(PolicyIteration {
+            s: s.clone(),
+            kind,
+            iterations,
+            optimum,
+            tasks,
+            distinct,
+            references: Vec::new(),
+            rng: ChaCha8Rng::seed_from_u64(s.seed),
+            controller,
+            start: None,
+            records: Vec::new(),
+            anchors: Vec::new(),
+            last_data: None,
+            iteration: 0,
+            task_index: 0,
+            in_task: 0,
+            episode: 0,
+            training_violations: 0,
+            done: 0,
+            total,
+            next: Stage::References,
+        })
     }
-    crate::config::check_controller(s, kind)?;
-    if matches!(kind, ControllerKind::IrlPi | ControllerKind::GainSearch) && !IrlPi::supports(s) {
-        return Err(ScenarioError(format!(
-            "field `method.error_model` = look_ahead: {kind} needs robot_frame"
-        )));
+
+    pub(super) fn done(&self) -> bool {
+        self.next == Stage::Finished
     }
-    if kind == ControllerKind::GainSearch {
-        return gain_search::search(s, iterations, optimum, progress);
+
+    pub(super) fn progress(&self) -> (usize, usize) {
+        (self.done, self.total)
     }
-    check_starts(s)?;
-    check_budget(s, iterations)?;
-    let tasks: Vec<usize> = t.tasks.clone();
-    let mut distinct = tasks.clone();
-    distinct.sort_unstable();
-    distinct.dedup();
-    let total = tasks.len() * iterations * (t.episodes + distinct.len()) + 3 * distinct.len();
-    let mut done = 0;
-    let mut tick = |n: usize, progress: &mut dyn FnMut(usize, usize)| {
-        done += n;
-        progress(done, total);
-    };
-    let references = references_of(s, &distinct, optimum)?;
-    tick(3 * distinct.len(), progress);
-    let reference = |task: usize| {
-        references
+
+    pub(super) fn iteration(&self) -> (usize, usize) {
+        let finished = self.records.len().saturating_sub(1);
+        (finished, self.tasks.len() * self.iterations)
+    }
+
+    pub(super) fn kind(&self) -> ControllerKind {
+        self.kind
+    }
+
+    pub(super) fn start_controller(&self) -> Option<&Controller> {
+        self.start.as_ref()
+    }
+
+    pub(super) fn records(&self) -> &[IterationRecord] {
+        &self.records
+    }
+
+    fn tick(&mut self, n: usize) -> Option<(usize, usize)> {
+        self.done += n;
+        Some((self.done, self.total))
+    }
+
+    /// Every trained task's frozen evaluation of the controller now.
+    fn evaluate_all(&self) -> Vec<(usize, Evaluation)> {
+        self.distinct
             .iter()
-            .find(|r| r.task == task)
-            .expect("a reference per trained task")
-    };
-    let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
-    let mut controller = Simulation::new(s, kind).controller;
-    if let Controller::IrlPi(c) = &mut controller {
-        c.learn_step2 = t.learn_step2;
-        // Policy 0 is the nominal law; the improved ones carry the option.
-        let mut policy = c.policy.clone();
-        policy.safety_in_improvement = t.safety_in_improvement;
-        c.set_policy(policy);
-    }
-    let record = |iteration: usize,
-                  task: usize,
-                  c: &Controller,
-                  accepted: Option<bool>,
-                  rejection: Option<String>,
-                  training_violations: usize,
-                  step2_accepted: Option<bool>,
-                  evals: &[(usize, Evaluation)]| IterationRecord {
-        accepted,
-        rejection,
-        training_violations,
-        step2_accepted,
-        ..base_record(s, &references, optimum, iteration, task, c, evals)
-    };
-    let evaluate_all = |c: &Controller| -> Vec<(usize, Evaluation)> {
-        distinct
-            .iter()
-            .map(|&k| (k, evaluate(s, k, kind, c)))
+            .map(|&k| (k, evaluate(&self.s, k, self.kind, &self.controller)))
             .collect()
-    };
-    let mut records = vec![record(
-        0,
-        tasks[0],
-        &controller,
-        None,
-        None,
-        0,
-        None,
-        &evaluate_all(&controller),
-    )];
-    let mut anchors: Vec<TaskAnchor> = Vec::new();
-    let mut last_data: Option<NormalEquations> = None;
-    let mut iteration = 0;
-    for (ti, &task) in tasks.iter().enumerate() {
-        if ti > 0
-            && let (Some(data), Controller::IrlPi(c)) = (&last_data, &controller)
+    }
+
+    /// Begin the next iteration of the current task (at a new task, first store the finished
+    /// task's Fisher information, its normal matrix, and weights).
+    fn begin_iteration(&mut self) {
+        let ti = self.task_index;
+        if self.in_task == 0
+            && ti > 0
+            && let (Some(data), Controller::IrlPi(c)) = (&self.last_data, &self.controller)
             && let Some(p) = c.policy.p1_matrix()
         {
-            // The finished task's Fisher information (its normal matrix) and weights.
             let w = p_to_weights(&DMatrix::from_column_slice(3, 3, p.as_slice()));
-            anchors.retain(|a| a.task != tasks[ti - 1]);
-            anchors.push(data.anchor(tasks[ti - 1], &w));
+            self.anchors.retain(|a| a.task != self.tasks[ti - 1]);
+            self.anchors.push(data.anchor(self.tasks[ti - 1], &w));
         }
-        let refr = reference(task);
-        let (v_r, omega_r) = (refr.v_r, refr.omega_r);
-        for _ in 0..iterations {
-            iteration += 1;
-            if let Controller::IrlPi(c) = &mut controller {
-                c.data1 = NormalEquations::new(3);
-                c.data2 = NormalEquations::new(5);
-                c.collect = true;
+        self.iteration += 1;
+        if let Controller::IrlPi(c) = &mut self.controller {
+            c.data1 = NormalEquations::new(3);
+            c.data2 = NormalEquations::new(5);
+            c.collect = true;
+        }
+        self.training_violations = 0;
+        self.episode = 0;
+        self.next = Stage::Episode;
+    }
+
+    pub(super) fn step(&mut self) -> Result<Step, ScenarioError> {
+        let mut out = Step::default();
+        match self.next {
+            Stage::References => {
+                self.references = references_of(&self.s, &self.distinct, self.optimum.as_ref())?;
+                out.progress = self.tick(3 * self.distinct.len());
+                self.next = Stage::Start;
             }
-            let mut training_violations = 0;
-            for _ in 0..t.episodes {
-                let rho = rng.random_range(t.start_offset[0]..=t.start_offset[1]);
-                let theta = rng.random_range(0.0..std::f64::consts::TAU);
-                let dpsi = rng.random_range(-t.start_heading..=t.start_heading);
-                let seed: u64 = rng.random();
-                let es = episode_scenario(
-                    s,
-                    task,
-                    start_offset(rho, theta, dpsi),
-                    t.episode_length,
-                    seed,
-                );
-                let sim = run_episode(&es, kind, controller);
-                training_violations += sim.metrics.whole.totals.violations;
-                controller = sim.controller;
-                tick(1, progress);
-            }
-            let (mut accepted, mut rejection, mut step2_accepted) = (None, None, None);
-            if let Controller::IrlPi(c) = &mut controller {
-                c.collect = false;
-                let mut policy = c.policy.clone();
-                let verdict = match c.data1.solve(t.ridge, &anchors, t.ewc_lambda) {
-                    Some(w) => {
-                        let p = weights_to_p(3, &w);
-                        irl_pi::accept_step1(&p, s.step1.r, v_r, omega_r).map(|()| p)
-                    }
-                    None => Err(irl_pi::Rejection::NotPositiveDefinite),
-                };
-                match verdict {
-                    Ok(p) => {
-                        policy.set_p1(&p);
-                        accepted = Some(true);
-                    }
-                    Err(why) => {
-                        accepted = Some(false);
-                        rejection = Some(why.to_string());
-                    }
+            Stage::Start => {
+                let evals = self.evaluate_all();
+                let r = self.record(0, self.tasks[0], &evals);
+                out.record = Some(r.clone());
+                self.records.push(r);
+                let mut start = self.controller.clone();
+                start.freeze(true);
+                self.start = Some(start);
+                if self.iterations == 0 {
+                    self.next = Stage::Finished;
+                } else {
+                    self.begin_iteration();
                 }
-                if t.learn_step2 {
-                    let ok = c
-                        .data2
-                        .solve(t.ridge, &[], 0.0)
-                        .map(|w| weights_to_p(5, &w))
-                        .filter(|p| irl_pi::min_eigenvalue(p) > 0.0);
-                    step2_accepted = Some(ok.is_some());
-                    if let Some(p) = ok {
-                        policy.set_p2(&p);
-                    }
-                }
-                policy.anchors = anchors.clone();
-                c.set_policy(policy);
-                last_data = Some(c.data1.clone());
             }
-            let evals = evaluate_all(&controller);
-            tick(distinct.len(), progress);
-            records.push(record(
-                iteration,
-                task,
-                &controller,
-                accepted,
-                rejection,
-                training_violations,
-                step2_accepted,
-                &evals,
-            ));
+            Stage::Episode => out.episodes.push(self.episode_step()),
+            Stage::Improve => {
+                let r = self.improve();
+                out.progress = self.tick(self.distinct.len());
+                out.record = Some(r);
+                self.in_task += 1;
+                if self.in_task == self.iterations {
+                    self.in_task = 0;
+                    self.task_index += 1;
+                }
+                if self.task_index == self.tasks.len() {
+                    self.next = Stage::Finished;
+                } else {
+                    self.begin_iteration();
+                }
+            }
+            Stage::Finished => {}
+        }
+        if out.progress.is_none() && !out.episodes.is_empty() {
+            out.progress = self.tick(1);
+        }
+        Ok(out)
+    }
+
+    /// One training episode from a random start (drawn from the run's RNG).
+    fn episode_step(&mut self) -> EpisodePlayed {
+        let t = &self.s.training;
+        let task = self.tasks[self.task_index];
+        let rho = self.rng.random_range(t.start_offset[0]..=t.start_offset[1]);
+        let theta = self.rng.random_range(0.0..std::f64::consts::TAU);
+        let dpsi = self.rng.random_range(-t.start_heading..=t.start_heading);
+        let seed: u64 = self.rng.random();
+        let offset = start_offset(rho, theta, dpsi);
+        let es = episode_scenario(&self.s, task, offset, t.episode_length, seed);
+        let sim = run_episode(&es, self.kind, self.controller.clone());
+        self.training_violations += sim.metrics.whole.totals.violations;
+        let played = EpisodePlayed {
+            iteration: self.iteration,
+            index: self.episode,
+            of: t.episodes,
+            policy: self.iteration - 1,
+            task,
+            offset,
+            length: t.episode_length,
+            seed,
+            kind: self.kind,
+            controller: std::mem::replace(&mut self.controller, sim.controller),
+        };
+        self.episode += 1;
+        if self.episode == t.episodes {
+            self.next = Stage::Improve;
+        }
+        played
+    }
+
+    /// The iteration's policy improvement (step 1's critic by least squares with the prior of
+    /// the finished tasks; step 2's with `learn_step2`), and the new policy's evaluation.
+    fn improve(&mut self) -> IterationRecord {
+        let t = &self.s.training;
+        let task = self.tasks[self.task_index];
+        let (mut accepted, mut rejection, mut step2_accepted) = (None, None, None);
+        if let Controller::IrlPi(c) = &mut self.controller {
+            let refr = self.references.iter().find(|r| r.task == task);
+            let (v_r, omega_r) = refr.map_or((f64::NAN, f64::NAN), |r| (r.v_r, r.omega_r));
+            c.collect = false;
+            let mut policy = c.policy.clone();
+            let verdict = match c.data1.solve(t.ridge, &self.anchors, t.ewc_lambda) {
+                Some(w) => {
+                    let p = weights_to_p(3, &w);
+                    irl_pi::accept_step1(&p, self.s.step1.r, v_r, omega_r).map(|()| p)
+                }
+                None => Err(irl_pi::Rejection::NotPositiveDefinite),
+            };
+            match verdict {
+                Ok(p) => {
+                    policy.set_p1(&p);
+                    accepted = Some(true);
+                }
+                Err(why) => {
+                    accepted = Some(false);
+                    rejection = Some(why.to_string());
+                }
+            }
+            if t.learn_step2 {
+                let ok = c
+                    .data2
+                    .solve(t.ridge, &[], 0.0)
+                    .map(|w| weights_to_p(5, &w))
+                    .filter(|p| irl_pi::min_eigenvalue(p) > 0.0);
+                step2_accepted = Some(ok.is_some());
+                if let Some(p) = ok {
+                    policy.set_p2(&p);
+                }
+            }
+            policy.anchors = self.anchors.clone();
+            c.set_policy(policy);
+            self.last_data = Some(c.data1.clone());
+        }
+        let evals = self.evaluate_all();
+        let r = IterationRecord {
+            accepted,
+            rejection,
+            training_violations: self.training_violations,
+            step2_accepted,
+            ..self.record(self.iteration, task, &evals)
+        };
+        self.records.push(r.clone());
+        r
+    }
+
+    fn record(
+        &self,
+        iteration: usize,
+        task: usize,
+        evals: &[(usize, Evaluation)],
+    ) -> IterationRecord {
+        base_record(
+            &self.s,
+            &self.references,
+            self.optimum.as_ref(),
+            iteration,
+            task,
+            &self.controller,
+            evals,
+        )
+    }
+
+    /// The result: the last task's anchor stored in the policy, which names its scenario.
+    pub(super) fn finish(self) -> TrainingResult {
+        let PolicyIteration {
+            s,
+            kind,
+            tasks,
+            mut controller,
+            last_data,
+            records,
+            references,
+            ..
+        } = self;
+        if let (Some(data), Controller::IrlPi(c)) = (&last_data, &mut controller)
+            && let Some(p) = c.policy.p1_matrix()
+            && let Some(&last) = tasks.last()
+        {
+            let w = p_to_weights(&DMatrix::from_column_slice(3, 3, p.as_slice()));
+            let mut policy = c.policy.clone();
+            policy.anchors.retain(|a| a.task != last);
+            policy.anchors.push(data.anchor(last, &w));
+            c.set_policy(policy);
+        }
+        if let Controller::IrlPi(c) = &mut controller {
+            c.policy.scenario = Some(irl_pi::PolicyScenario::of(&s));
+        }
+        TrainingResult {
+            kind,
+            records,
+            references,
+            controller,
         }
     }
-    if let (Some(data), Controller::IrlPi(c)) = (&last_data, &mut controller)
-        && let Some(p) = c.policy.p1_matrix()
-    {
-        let last = *tasks.last().expect("at least one task");
-        let w = p_to_weights(&DMatrix::from_column_slice(3, 3, p.as_slice()));
-        let mut policy = c.policy.clone();
-        policy.anchors.retain(|a| a.task != last);
-        policy.anchors.push(data.anchor(last, &w));
-        c.set_policy(policy);
-    }
-    if let Controller::IrlPi(c) = &mut controller {
-        c.policy.scenario = Some(irl_pi::PolicyScenario::of(s));
-    }
-    Ok(TrainingResult {
-        kind,
-        records,
-        references,
-        controller,
-    })
 }

@@ -2,19 +2,21 @@
 //! from small random starts, and after each iteration it is evaluated frozen from fixed starts
 //! against the nominal law and the step-1 LQR of the linearised error dynamics. Plant, clock,
 //! tubes, identifier and windows reset each episode; the policy (or the learned weights) carry
-//! over. Every episode start is drawn from the run's one seeded RNG.
+//! over. Every episode start is drawn from the run's one seeded RNG. [`Trainer`] runs it in
+//! steps (a window trains beside its frames); [`train`] is a loop over it.
 
 mod evaluation;
 pub mod gain_search;
 mod irl_pi;
 mod shared;
 mod summary;
+mod trainer;
 
 pub use crate::config::training::Training;
 pub use evaluation::*;
-pub use irl_pi::train_against;
 pub use shared::*;
 pub use summary::TrainingSummary;
+pub use trainer::{EpisodePlayed, Step, Trainer, train_against};
 
 use crate::config::{ControllerKind, Scenario, ScenarioError};
 
