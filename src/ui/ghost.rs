@@ -45,8 +45,13 @@ pub fn readouts(app: &App, ui: &mut egui::Ui) {
         return;
     };
     let c = ghost_colour(kind).0;
+    let name = if app.ghost_runs_start_law() {
+        format!("ghost: {}, the start law (before training)", kind.name())
+    } else {
+        format!("ghost: {}", kind.name())
+    };
     ui.label(
-        RichText::new(format!("ghost: {}", kind.name()))
+        RichText::new(name)
             .strong()
             .color(Color32::from_rgb(c[0], c[1], c[2])),
     )

@@ -1,13 +1,11 @@
-//! The Learning panel: train `irl-pi` in episodes, its learning curve, P1 against the LQR's,
-//! loading and saving a policy, and its lifelong anchors.
+//! The Learning panel: train `irl-pi` or `gain-search` beside the frame ([`super::training`]),
+//! replay its episodes, its learning curve, P1 against the LQR's, run the policy beside a ghost
+//! of the start law, loading and saving a policy, and `irl-pi`'s lifelong anchors.
 
 use super::App;
 use crate::scenario::ControllerKind;
-use crate::sim::controller::Controller;
 use crate::sim::controller::irl_pi::IrlPi;
-use crate::sim::controller::irl_pi::Policy;
 use crate::sim::controller::irl_pi::quadratic::p_to_weights;
-use crate::sim::training;
 use egui::RichText;
 
 /// The anchors `irl-pi` stores per finished task: the normal matrix N_A (its Fisher
@@ -47,7 +45,7 @@ pub fn irl_pi_anchors(ui: &mut egui::Ui, c: &IrlPi) {
         });
 }
 
-fn matrix_grid(ui: &mut egui::Ui, id: &str, p: &[[f64; 3]; 3]) {
+fn matrix_grid(ui: &mut egui::Ui, id: &str, p: &[[f64; 3]]) {
     egui::Grid::new(id).num_columns(3).show(ui, |ui| {
         for row in p {
             for x in row {
@@ -59,69 +57,175 @@ fn matrix_grid(ui: &mut egui::Ui, id: &str, p: &[[f64; 3]; 3]) {
 }
 
 /// Run `policy` as the main controller (`irl-pi`), restarting at t = 0.
-fn run_policy(app: &mut App, policy: Policy) {
+#[cfg(not(target_arch = "wasm32"))]
+fn run_policy(app: &mut App, policy: crate::sim::controller::irl_pi::Policy) {
     app.set_controller(ControllerKind::IrlPi);
     let mut c = IrlPi::new(&app.run.sim().scenario);
     c.set_policy(policy);
-    app.run.replace_controller(Controller::IrlPi(Box::new(c)));
+    app.run
+        .replace_controller(crate::sim::controller::Controller::IrlPi(Box::new(c)));
     app.view.notice =
         Some("irl-pi runs the trained policy from t = 0 (a reset returns to policy 0)".into());
 }
 
-/// The Learning panel: train `irl-pi` in episodes (played headless, fast), see the learning
-/// curve with the LQR limit, P1 against the LQR's, and load, save or run the policy.
-pub fn panel(app: &mut App, ui: &mut egui::Ui) {
+/// "Train" for `irl-pi` or `gain-search` with its iterations (generations), the progress bar
+/// and Cancel while it runs, the replay, and "Run policy" beside a ghost of the start law.
+fn train_controls(app: &mut App, ui: &mut egui::Ui) {
     let st = &mut app.view.learning;
-    if st.iterations == 0 {
-        st.iterations = 5;
-    }
+    ui.horizontal(|ui| {
+        ui.label("learner");
+        for kind in [ControllerKind::IrlPi, ControllerKind::GainSearch] {
+            ui.selectable_value(&mut st.learner, kind, kind.name());
+        }
+    });
+    let gain_search = st.learner == ControllerKind::GainSearch;
     ui.label(
-        RichText::new(
+        RichText::new(if gain_search {
+            "Gain search: each generation is one Nelder–Mead step over the nominal law's \
+             gains K and k_velocity, every candidate scored on `training.search_starts` \
+             training starts and rejected if it leaves a tube."
+        } else {
             "IRL policy iteration: each iteration plays `training.episodes` short episodes from \
-             small random starts, fits the quadratic critic V1(ζ1) by least squares and evaluates the new \
-             policy frozen from the evaluation starts.",
-        )
+             small random starts, fits the quadratic critic V1(ζ1) by least squares and \
+             evaluates the new policy frozen from the evaluation starts."
+        })
         .small(),
     );
     ui.horizontal(|ui| {
-        ui.add(egui::DragValue::new(&mut st.iterations).range(1..=50))
-            .on_hover_text("Policy-iteration steps per trained task");
-        ui.label("iterations");
-    });
-    let mut run: Option<Policy> = None;
-    ui.horizontal(|ui| {
-        if ui
-            .button("Train")
-            .on_hover_text("Train irl-pi on this scenario and seed (as `safe-lirl train`)")
-            .clicked()
-        {
-            match training::train(
-                app.run.scenario(),
-                ControllerKind::IrlPi,
-                st.iterations,
-                &mut |_, _| {},
-            ) {
-                Ok(r) => {
-                    app.view.notice = Some(format!(
-                        "trained {} iterations: {:+.1} % vs nominal",
-                        st.iterations,
-                        100.0 * r.records.last().map_or(0.0, |x| x.relative_to_nominal)
-                    ));
-                    st.result = Some(r);
-                }
-                Err(e) => app.view.notice = Some(format!("not trained: {e}")),
-            }
+        if gain_search {
+            ui.add(egui::DragValue::new(&mut st.generations).range(1..=1000))
+                .on_hover_text("Nelder–Mead generations per trained task");
+            ui.label("generations");
+        } else {
+            ui.add(egui::DragValue::new(&mut st.iterations).range(1..=50))
+                .on_hover_text("Policy-iteration steps per trained task");
+            ui.label("iterations");
         }
-        if let Some(p) = st.result.as_ref().and_then(|r| r.policy())
+    });
+    ui.checkbox(
+        &mut st.replay_while_training,
+        "replay episodes while training",
+    )
+    .on_hover_text(
+        "The scene plays the training episodes again as they come: the robot restarts from \
+             each training start with the policy of its iteration",
+    );
+    let (kind, n) = if gain_search {
+        (ControllerKind::GainSearch, st.generations)
+    } else {
+        (ControllerKind::IrlPi, st.iterations)
+    };
+    if let Some(job) = &st.job {
+        let (k, of) = job.iteration;
+        let unit = if job.kind == ControllerKind::GainSearch {
+            "generation"
+        } else {
+            "iteration"
+        };
+        ui.add(egui::ProgressBar::new(job.fraction as f32).show_percentage());
+        ui.label(format!(
+            "training: {unit} {k} of {of}, {} episodes played",
+            job.episodes_played
+        ));
+        if ui.button("Cancel").clicked() {
+            app.cancel_training();
+        }
+    } else if ui
+        .button("Train")
+        .on_hover_text("Train on this scenario and seed (as `safe-lirl train`), beside the frame")
+        .clicked()
+    {
+        let _ = app.start_training(kind, n);
+    }
+    ui.horizontal(|ui| {
+        let st = &app.view.learning;
+        let (replaying, can_replay) = (
+            st.replay.is_some(),
+            !st.episodes.is_empty() && st.job.is_none(),
+        );
+        let trained = st.result.is_some();
+        if replaying {
+            if ui.button("Stop replay").clicked() {
+                app.stop_replay();
+            }
+        } else if can_replay
             && ui
-                .button("Run policy")
-                .on_hover_text("Run the trained policy as the main controller")
+                .button("Replay")
+                .on_hover_text("Play the training episodes again in the scene")
                 .clicked()
         {
-            run = Some(p.clone());
+            let _ = app.start_replay();
+        }
+        if trained
+            && ui
+                .button("Run policy")
+                .on_hover_text(
+                    "Run the trained policy as the main controller from t = 0, a ghost beside it \
+                     running the law training started from",
+                )
+                .clicked()
+        {
+            let _ = app.run_trained_policy_with_ghost();
         }
     });
+    if let Some(label) = app.replaying() {
+        ui.label(RichText::new(label.text()).small());
+    }
+}
+
+/// The Learning panel: train `irl-pi` or `gain-search` in episodes (beside the frame, the
+/// episodes replayed in the scene), see the learning curve with the LQR limit, P1 against the
+/// LQR's, and load, save or run the policy.
+pub fn panel(app: &mut App, ui: &mut egui::Ui) {
+    train_controls(app, ui);
     #[cfg(not(target_arch = "wasm32"))]
+    policy_file(app, ui);
+    let Some(r) = &app.view.learning.result else {
+        return;
+    };
+    if let Some(reference) = r.references.first() {
+        ui.horizontal_top(|ui| {
+            ui.vertical(|ui| match (r.policy().and_then(|p| p.p1), r.gains()) {
+                (Some(p), _) => {
+                    ui.label(RichText::new("P1 (trained)").small());
+                    matrix_grid(ui, "p1-trained", &p);
+                }
+                (None, Some(g)) => {
+                    ui.label(RichText::new("K (found)").small());
+                    matrix_grid(ui, "k-found", &g.k);
+                }
+                (None, None) => {
+                    ui.label(RichText::new("P1 (trained)").small());
+                    ui.label("— (nominal)");
+                }
+            });
+            ui.vertical(|ui| {
+                ui.label(RichText::new("P_LQR").small());
+                matrix_grid(ui, "p1-lqr", &reference.lqr_p);
+            });
+        });
+        ui.label(format!(
+            "LQR {:+.1} % vs nominal at v_r = {:.2}, ω_r = {:.2}",
+            100.0 * reference.lqr_relative(),
+            reference.v_r,
+            reference.omega_r
+        ));
+    }
+    let lqr: Vec<(usize, f64)> = r
+        .references
+        .iter()
+        .map(|t| (t.task, t.lqr_relative()))
+        .collect();
+    ui.allocate_ui(egui::vec2(ui.available_width(), 220.0), |ui| {
+        crate::train::show_learning_curve(ui, &r.records, &lqr);
+    });
+}
+
+/// Load a policy file and run it, or save the trained policy (native).
+#[cfg(not(target_arch = "wasm32"))]
+fn policy_file(app: &mut App, ui: &mut egui::Ui) {
+    let mut run: Option<crate::sim::controller::irl_pi::Policy> = None;
+    let st = &mut app.view.learning;
     ui.horizontal(|ui| {
         let l = ui.label("policy file");
         ui.text_edit_singleline(&mut st.policy_path)
@@ -149,39 +253,6 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
             });
         }
     });
-    if let Some(r) = &st.result {
-        if let Some(reference) = r.references.first() {
-            ui.horizontal_top(|ui| {
-                ui.vertical(|ui| {
-                    ui.label(RichText::new("P1 (trained)").small());
-                    match r.policy().and_then(|p| p.p1) {
-                        Some(p) => matrix_grid(ui, "p1-trained", &p),
-                        None => {
-                            ui.label("— (nominal)");
-                        }
-                    }
-                });
-                ui.vertical(|ui| {
-                    ui.label(RichText::new("P_LQR").small());
-                    matrix_grid(ui, "p1-lqr", &reference.lqr_p);
-                });
-            });
-            ui.label(format!(
-                "LQR {:+.1} % vs nominal at v_r = {:.2}, ω_r = {:.2}",
-                100.0 * reference.lqr_relative(),
-                reference.v_r,
-                reference.omega_r
-            ));
-        }
-        let lqr: Vec<(usize, f64)> = r
-            .references
-            .iter()
-            .map(|t| (t.task, t.lqr_relative()))
-            .collect();
-        ui.allocate_ui(egui::vec2(ui.available_width(), 220.0), |ui| {
-            crate::train::show_learning_curve(ui, &r.records, &lqr);
-        });
-    }
     if let Some(p) = run {
         run_policy(app, p);
     }

@@ -12,7 +12,7 @@
 //!
 //! Rooms: [`run`] (the run state), [`panels`] (the window's layout and shortcuts), one file
 //! per panel ([`run_panel`], [`readouts`], [`tuning`], [`tasks`], [`export`], [`plots`],
-//! [`lessons`], [`learning`], [`safety_view`], [`value_view`], [`anchors`]), [`scene_view`]
+//! [`lessons`], [`learning`] (and [`training`] beside the frame), [`safety_view`], [`value_view`], [`anchors`]), [`scene_view`]
 //! (the wgpu scene as an egui texture) and [`hud`] (its overlay).
 
 pub mod anchors;
@@ -34,6 +34,7 @@ pub mod safety_view;
 pub mod scene_view;
 pub mod state;
 pub mod tasks;
+pub mod training;
 pub mod tuning;
 pub mod value_view;
 
@@ -171,11 +172,17 @@ impl App {
     /// Put a new run in place of the current one (a lesson, a picked scenario): the views'
     /// caches of the old run are dropped.
     pub fn replace_run(&mut self, run: RunState) {
-        self.run = run;
+        self.swap_run(run);
+    }
+
+    /// Put `run` in place of the current one, the views' caches of it dropped; the old run.
+    pub fn swap_run(&mut self, run: RunState) -> RunState {
+        let old = std::mem::replace(&mut self.run, run);
         self.view.run_scene = None;
         self.view.value = state::value::ValueState::default();
         self.view.anchors = state::anchors::AnchorHistory::default();
         self.view.push = state::push::PushState::default();
+        old
     }
 
     /// Reset the run with the draft ([`RunState::reset`]); the notice says how it went.

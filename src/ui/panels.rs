@@ -111,7 +111,7 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
                     .default_open(true)
                     .open(o_tasks)
                     .show(ui, |ui| super::tasks::tasks_panel(app, ui));
-                egui::CollapsingHeader::new("Learning (irl-pi)")
+                egui::CollapsingHeader::new("Learning (irl-pi, gain-search)")
                     .default_open(false)
                     .open(fold)
                     .show(ui, |ui| super::learning::panel(app, ui));
@@ -201,6 +201,16 @@ fn scene_panel(app: &mut App, ui: &mut egui::Ui) {
     super::scene_view::show(app, ui);
     if let Some(rect) = app.view.scene_rect {
         super::hud::paint(app, ui, rect);
+        // A replay says which training episode the scene shows.
+        if let Some(label) = app.replaying() {
+            ui.painter_at(rect).text(
+                rect.center_bottom() - egui::vec2(0.0, 12.0),
+                egui::Align2::CENTER_BOTTOM,
+                label.text(),
+                egui::FontId::proportional(15.0),
+                Color32::from_rgb(250, 200, 60),
+            );
+        }
     }
 }
 
@@ -209,6 +219,7 @@ impl App {
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         super::fonts::install(ui.ctx());
         shortcuts(self, ui.ctx());
+        self.pump_training(ui.ctx());
         self.update_lesson();
         self.view.anchors.record(&self.run);
         show(self, ui);

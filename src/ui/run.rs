@@ -265,6 +265,28 @@ impl RunState {
         self.refresh_preview();
     }
 
+    /// Restart from t = 0 with `main` as the main run's controller (of `kind`) and `ghost`
+    /// beside it as a ghost of `ghost_kind`: a trained policy beside the law its training
+    /// started from. A controller the scenario does not suit is refused and nothing changes.
+    pub fn run_pair(
+        &mut self,
+        kind: ControllerKind,
+        main: crate::sim::controller::Controller,
+        ghost_kind: ControllerKind,
+        ghost: crate::sim::controller::Controller,
+    ) -> Result<(), ScenarioError> {
+        crate::sim::config::check_controllers(&self.scenario, [kind, ghost_kind])?;
+        self.kind = kind;
+        self.ghost_kind = Some(ghost_kind);
+        self.restart();
+        self.sim.replace_controller(main);
+        if let Some(g) = &mut self.ghost {
+            g.replace_controller(ghost);
+        }
+        self.refresh_preview();
+        Ok(())
+    }
+
     /// Run a ghost of `kind` beside the main run (restarts both so they stay in step).
     pub fn set_ghost(&mut self, kind: Option<ControllerKind>) {
         if kind != self.ghost_kind {

@@ -336,9 +336,7 @@ impl Search {
                 let r = self.record(0, tasks[0]);
                 out.record = Some(r.clone());
                 self.records.push(r);
-                let mut start = gain_search_controller(&self.s, self.gains);
-                start.freeze(true);
-                self.start = Some(start);
+                self.start = Some(gain_search_controller(&self.s, self.gains));
                 self.next = Stage::BeginTask;
             }
             Stage::BeginTask => {

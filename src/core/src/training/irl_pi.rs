@@ -47,7 +47,7 @@ pub(super) struct PolicyIteration {
     references: Vec<TaskReference>,
     rng: ChaCha8Rng,
     controller: Controller,
-    /// Policy 0, frozen (after [`Stage::Start`]).
+    /// Policy 0, as training started from it (after [`Stage::Start`]).
     start: Option<Controller>,
     records: Vec<IterationRecord>,
     anchors: Vec<TaskAnchor>,
@@ -189,9 +189,7 @@ impl PolicyIteration {
                 let r = self.record(0, self.tasks[0], &evals);
                 out.record = Some(r.clone());
                 self.records.push(r);
-                let mut start = self.controller.clone();
-                start.freeze(true);
-                self.start = Some(start);
+                self.start = Some(self.controller.clone());
                 if self.iterations == 0 {
                     self.next = Stage::Finished;
                 } else {

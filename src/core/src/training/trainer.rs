@@ -149,7 +149,8 @@ impl Trainer {
     }
 
     /// The law training started from (policy 0: the nominal law as `irl-pi` runs it, or
-    /// `gain-search`'s start gains), frozen, once the first step is done.
+    /// `gain-search`'s start gains, `proposed`'s untrained networks), as it ran before training,
+    /// once the start's evaluation is done.
     pub fn start_controller(&self) -> Option<&Controller> {
         match &self.run {
             Run::PolicyIteration(r) => r.start_controller(),
