@@ -24,6 +24,9 @@ thread_local! {
     static BASE: RefCell<Option<share::Base>> = const { RefCell::new(None) };
     /// The fragment last written to the address bar.
     static LAST_FRAGMENT: RefCell<String> = const { RefCell::new(String::new()) };
+    /// Training the page asked for ([`start_training`]), started after the next frame.
+    static TRAIN_REQUEST: RefCell<Option<(crate::scenario::ControllerKind, usize)>> =
+        const { RefCell::new(None) };
 }
 
 fn document() -> Option<web_sys::Document> {
@@ -81,8 +84,12 @@ fn backend(app: &App) -> &'static str {
         .map_or("starting", |i| crate::render::gpu::graphics_api(i.backend))
 }
 
-/// After each frame: the status line, the first-frame report, downloads, the link.
+/// After each frame: training the page asked for, the status line, the first-frame report,
+/// downloads, the link.
 fn after_frame(app: &mut App, frames: u64) {
+    if let Some((kind, iterations)) = TRAIN_REQUEST.with(|r| r.borrow_mut().take()) {
+        let _ = app.start_training(kind, iterations);
+    }
     if frames == 1 {
         hide("loading");
         web_sys::console::log_1(&JsValue::from_str(&format!(
@@ -111,6 +118,13 @@ fn after_frame(app: &mut App, frames: u64) {
         "lesson_title": app.view.lesson.current.as_ref().map(|(l, _)| l.title.clone()),
         "lesson_fired": app.view.lesson.fired.as_ref().map(|f| f.text.clone()),
         "plot_layout": app.view.plot_layout,
+        "training": app.training_progress(),
+        "training_iteration": app.training().map(|j| j.iteration),
+        "training_frames": app.training().map(|j| j.frames),
+        "training_longest_frame_ms": app.training().map(|j| 1e3 * j.longest_frame_s),
+        "trained_iterations": app.trained_summary().map(|t| t.iterations),
+        "replay": app.replaying().map(|r| r.text()),
+        "notice": app.view.notice,
     });
     set_text("status", &status.to_string());
     for request in std::mem::take(&mut app.view.requests) {
@@ -125,7 +139,7 @@ fn after_frame(app: &mut App, frames: u64) {
     let Some(fragment) = BASE.with(|b| {
         b.borrow()
             .as_ref()
-            .map(|base| base.fragment(app.run.live(), app.run.kind()))
+            .map(|base| base.fragment(app.user_run().live(), app.user_run().kind()))
     }) else {
         return;
     };
@@ -253,6 +267,27 @@ pub fn benchmark(seconds: f64) -> f64 {
     let mut sim = crate::sim::Simulation::new(&s, crate::scenario::ControllerKind::Proposed);
     sim.run();
     sim.time() / start.elapsed().as_secs_f64().max(1e-9)
+}
+
+/// Train `controller` (`irl-pi`, `gain-search`, `proposed`, …) for `iterations` (1 to 1000) per
+/// task on the page's current scenario, as the Learning panel's "Train" does: stepped within
+/// the frames, the status line reporting its progress (the browser test's training check).
+#[wasm_bindgen]
+pub fn start_training(controller: &str, iterations: usize) -> Result<(), JsValue> {
+    let kind = crate::scenario::ControllerKind::parse(controller)
+        .filter(|k| *k != crate::scenario::ControllerKind::Lit)
+        .ok_or_else(|| {
+            JsValue::from_str(&format!(
+                "controller `{controller}`: one of irl-pi, gain-search, proposed, no-barrier, no-ll, no-svd, nominal"
+            ))
+        })?;
+    if !(1..=1000).contains(&iterations) {
+        return Err(JsValue::from_str(&format!(
+            "iterations `{iterations}`: must be a whole number 1 to 1000"
+        )));
+    }
+    TRAIN_REQUEST.with(|r| *r.borrow_mut() = Some((kind, iterations)));
+    Ok(())
 }
 
 /// The whole default run of a built-in scenario (`paper`, `paper-literal`, `forgetting`) with

@@ -1,7 +1,8 @@
 // The browser build in a real headless Chromium (WebGL2 through SwiftShader): it loads from a
 // local server, reports its first frame, draws the tube and the robot (checked on the pixels of
 // a screenshot), switches task on a key press, restores a shared link, and shows a readable
-// message for a bad one. Then, once on WebGL2 and once on WebGPU (SwiftShader's Vulkan), the
+// message for a bad one, and trains irl-pi in its frames (the page drawing on, then replaying
+// the episodes). Then, once on WebGL2 and once on WebGPU (SwiftShader's Vulkan), the
 // page a teacher sends: `#lesson=2` opens lesson 2, a bad link's "Open the default" button
 // works, and at 800×900 no plot title is wider than its cell (the app's layout readout). The
 // page's core (`run_headless`, built with WebAssembly SIMD) gives every controller's default
@@ -256,6 +257,28 @@ try {
   check(s.task === 1 && s.task_name === "weave", `key 2 switched to task 2 (${s.task_name})`);
 
   console.log(`browser: first frame after ${loadMs} ms`);
+
+  // 2b. Training in the page (no threads in wasm): the Learning panel's Train, stepped within
+  // the frames (`start_training`, the page's hook for it), completes while the page keeps
+  // drawing frames, each frame's share of it bounded; then the scene replays its episodes.
+  await page.evaluate(async () => (await import("./safe_lirl.js")).start_training("irl-pi", 2));
+  const during = [];
+  s = await waitStatus(page, (s) => {
+    if (s.training !== null) during.push(s);
+    return s.training === null && (during.length > 0 || s.trained_iterations !== null);
+  }, "irl-pi training in the page");
+  const frames = during.length ? during[during.length - 1].frame - during[0].frame : 0;
+  const longest = Math.max(...during.map((d) => d.training_longest_frame_ms ?? 0));
+  check(s.trained_iterations === 2 && during.length >= 2 && frames >= 3 &&
+    during.some((d) => d.training > 0 && d.training < 1),
+    `Train completes in the browser (${s.trained_iterations} iterations; ${frames} frames drawn ` +
+    `while it trained, progress ${during.map((d) => d.training.toFixed(2)).join(" ")}; ` +
+    `longest frame share ${longest.toFixed(1)} ms; ${s.notice})`);
+  const end = s.frame;
+  s = await waitStatus(page, (s) => s.replay !== null || s.frame > end + 50,
+    "the replay of the training episodes");
+  check(s.replay !== null && s.replay.startsWith("replay: training episode"),
+    `the scene replays the training episodes (${s.replay})`);
 
   // The page's core against the native one: every controller's default `paper` run has the
   // pinned native trace digest; then its speed, interleaved with the native binary's (same

@@ -1,9 +1,9 @@
 //! What the Learning panel keeps between frames.
 
+use super::training::{Replay, TrainingJob};
 use crate::scenario::{ControllerKind, Scenario};
 use crate::sim::controller::Controller;
 use crate::sim::training::{EpisodePlayed, TrainingResult};
-use crate::ui::training::{Replay, TrainingJob};
 
 /// What the Learning panel keeps between frames.
 pub struct LearningState {
@@ -23,7 +23,7 @@ pub struct LearningState {
     pub trained_on: Option<Scenario>,
     /// The law it started from.
     pub start_law: Option<Controller>,
-    /// Its episodes that a replay shows ([`crate::ui::training::replayed`]).
+    /// Its episodes that a replay shows ([`super::training::replayed`]).
     pub episodes: Vec<EpisodePlayed>,
     /// The replay under way.
     pub replay: Option<Replay>,

@@ -8,4 +8,5 @@ pub mod lesson;
 pub mod picker;
 pub mod plots;
 pub mod push;
+pub mod training;
 pub mod value;

@@ -47,13 +47,34 @@ pub fn episode_scenario(
 pub fn run_episode(
     scenario: &Scenario,
     kind: ControllerKind,
+    controller: Controller,
+) -> Simulation {
+    let mut sim = start_episode(scenario, kind, controller);
+    sim.run();
+    sim
+}
+
+/// [`run_episode`] before its first step (stepped a slice at a time by the [`Trainer`](super::Trainer)).
+pub fn start_episode(
+    scenario: &Scenario,
+    kind: ControllerKind,
     mut controller: Controller,
 ) -> Simulation {
     controller.reset_episode();
     let mut sim = Simulation::new(scenario, kind);
     sim.replace_controller(controller);
-    sim.run();
     sim
+}
+
+/// Step `sim` at most `budget` steps (taken from it); true once it is over.
+pub(super) fn run_slice(sim: &mut Simulation, budget: &mut usize) -> bool {
+    while *budget > 0 {
+        *budget -= 1;
+        if !sim.step() {
+            return true;
+        }
+    }
+    sim.status != Status::Running
 }
 
 /// Feedback cost, IAE and violations summed over evaluation runs.
@@ -98,22 +119,108 @@ pub fn evaluate_from(
 ) -> Evaluation {
     let mut e = Evaluation::default();
     for start in starts {
-        let es = episode_scenario(s, task, *start, s.training.eval_length, s.seed);
-        let mut c = controller.clone();
-        c.freeze(true);
-        let sim = run_episode(&es, kind, c);
-        let m = &sim.metrics.whole;
-        e.cost_feedback += m.totals.cumulative_cost_feedback;
-        e.cost_feedback_step1 += m.totals.cumulative_cost_feedback_step1;
-        e.cost_feedback_step2 += m.totals.cumulative_cost_feedback_step2;
-        e.cost_discounted += m.totals.discounted_cost_feedback;
-        e.cost_discounted_step1 += m.totals.discounted_cost_feedback_step1;
-        e.iae += m.totals.iae;
-        e.violations += m.totals.violations;
-        e.max_tube_ratio_1 = e.max_tube_ratio_1.max(m.totals.max_tube_ratio_1);
-        e.diverged |= matches!(sim.status, Status::Diverged { .. });
+        e.add(&run_episode(
+            &evaluation_scenario(s, task, *start),
+            kind,
+            frozen(controller),
+        ));
     }
     e
+}
+
+/// An evaluation run's scenario: task `task` from `start` for `training.eval_length` s.
+fn evaluation_scenario(s: &Scenario, task: usize, start: [f64; 3]) -> Scenario {
+    episode_scenario(s, task, start, s.training.eval_length, s.seed)
+}
+
+fn frozen(controller: &Controller) -> Controller {
+    let mut c = controller.clone();
+    c.freeze(true);
+    c
+}
+
+impl Evaluation {
+    /// Add one finished evaluation run.
+    fn add(&mut self, sim: &Simulation) {
+        let m = &sim.metrics.whole;
+        self.cost_feedback += m.totals.cumulative_cost_feedback;
+        self.cost_feedback_step1 += m.totals.cumulative_cost_feedback_step1;
+        self.cost_feedback_step2 += m.totals.cumulative_cost_feedback_step2;
+        self.cost_discounted += m.totals.discounted_cost_feedback;
+        self.cost_discounted_step1 += m.totals.discounted_cost_feedback_step1;
+        self.iae += m.totals.iae;
+        self.violations += m.totals.violations;
+        self.max_tube_ratio_1 = self.max_tube_ratio_1.max(m.totals.max_tube_ratio_1);
+        self.diverged |= matches!(sim.status, Status::Diverged { .. });
+    }
+}
+
+/// [`evaluate`] of one controller on several tasks, played a slice at a time: the same runs
+/// in the same order, summed the same way.
+pub(super) struct Evaluating {
+    kind: ControllerKind,
+    controller: Controller,
+    /// (task, start) of every run, in order, and the next to start.
+    runs: Vec<(usize, [f64; 3])>,
+    next: usize,
+    current: Option<Simulation>,
+    out: Vec<(usize, Evaluation)>,
+}
+
+impl Evaluating {
+    /// The evaluation of `controller` (as `kind`) on each of `tasks` from the evaluation starts.
+    pub(super) fn new(
+        s: &Scenario,
+        tasks: &[usize],
+        kind: ControllerKind,
+        controller: &Controller,
+    ) -> Evaluating {
+        let starts = &s.training.eval_starts;
+        Evaluating {
+            kind,
+            controller: controller.clone(),
+            runs: tasks
+                .iter()
+                .flat_map(|&k| starts.iter().map(move |x| (k, *x)))
+                .collect(),
+            next: 0,
+            current: None,
+            out: tasks.iter().map(|&k| (k, Evaluation::default())).collect(),
+        }
+    }
+
+    /// Step the runs at most `budget` steps (taken from it); true once every run is done.
+    pub(super) fn advance(&mut self, s: &Scenario, budget: &mut usize) -> bool {
+        while *budget > 0 {
+            let sim = match &mut self.current {
+                Some(sim) => sim,
+                None => {
+                    let Some(&(task, start)) = self.runs.get(self.next) else {
+                        return true;
+                    };
+                    self.next += 1;
+                    let es = evaluation_scenario(s, task, start);
+                    self.current
+                        .insert(start_episode(&es, self.kind, frozen(&self.controller)))
+                }
+            };
+            if run_slice(sim, budget) {
+                let task = self.runs[self.next - 1].0;
+                if let (Some(sim), Some(e)) = (
+                    self.current.take(),
+                    self.out.iter_mut().find(|(k, _)| *k == task),
+                ) {
+                    e.1.add(&sim);
+                }
+            }
+        }
+        self.current.is_none() && self.next == self.runs.len()
+    }
+
+    /// Every task's evaluation (once [`Evaluating::advance`] said done).
+    pub(super) fn result(self) -> Vec<(usize, Evaluation)> {
+        self.out
+    }
 }
 
 /// A task's references: the nominal law and the step-1 LQR at its (v_r, ω_r).

@@ -10,7 +10,8 @@
 //! or diverges is rejected and counted, never kept; the incumbent is kept unless a candidate
 //! costs strictly less. The optimiser is argmin's Nelder–Mead (deterministic; the initial
 //! simplex is drawn from the run's one seeded RNG), stepped one iteration per generation
-//! ([`Search::step`]: the references, the start's evaluation, a task's start, one generation).
+//! ([`Search::step`]: the references, the start's evaluation, a task's start, one vertex of its
+//! initial simplex scored, one generation).
 
 use super::evaluation::{Evaluation, TaskReference, episode_scenario, evaluate, evaluate_from};
 use super::shared::{
@@ -112,6 +113,9 @@ struct Objective {
     omega_r: f64,
     starts: Vec<[f64; 3]>,
     tally: RefCell<Tally>,
+    /// Costs scored ahead of the solver asking (the initial simplex, one vertex a step),
+    /// handed back once each when it asks.
+    scored: RefCell<Vec<(Vec<f64>, f64)>>,
 }
 
 impl CostFunction for Objective {
@@ -119,6 +123,10 @@ impl CostFunction for Objective {
     type Output = f64;
 
     fn cost(&self, x: &Self::Param) -> Result<f64, Error> {
+        let ahead = self.scored.borrow().iter().position(|(p, _)| p == x);
+        if let Some(i) = ahead {
+            return Ok(self.scored.borrow_mut().remove(i).1);
+        }
         let gains = LinearGains::from_slice(x);
         let mut tally = self.tally.borrow_mut();
         tally.candidates += 1;
@@ -167,12 +175,15 @@ fn simplex(start: &LinearGains, rng: &mut ChaCha8Rng) -> Vec<Vec<f64>> {
     out
 }
 
-/// One task's Nelder–Mead: the problem (its training starts and tally), the solver and its state.
+/// One task's Nelder–Mead: the problem (its training starts and tally), the solver, its
+/// initial simplex and the vertices scored so far, and its state (once initialised).
 struct TaskSearch {
     task: usize,
     problem: Problem<Objective>,
     solver: NelderMead<Vec<f64>, f64>,
-    state: IterState<Vec<f64>, (), (), (), (), f64>,
+    vertices: Vec<Vec<f64>>,
+    scored: usize,
+    state: Option<IterState<Vec<f64>, (), (), (), (), f64>>,
 }
 
 /// What the next step does.
@@ -182,8 +193,10 @@ enum Stage {
     References,
     /// The start law's evaluation (the learning curve's first row).
     Start,
-    /// Draw the next task's training starts and score its initial simplex.
+    /// Draw the next task's training starts and its initial simplex.
     BeginTask,
+    /// Score one vertex of the simplex (after the last, initialise the solver).
+    Score,
     /// One generation of the current task's search.
     Generation,
     Finished,
@@ -212,7 +225,7 @@ pub(super) struct Search {
     next: Stage,
 }
 
-fn bad(e: Error) -> ScenarioError {
+fn bad(e: &Error) -> ScenarioError {
     ScenarioError(format!("gain-search: Nelder–Mead failed: {e}"))
 }
 
@@ -355,38 +368,67 @@ impl Search {
                     touched_tube: 0,
                     violations: 0,
                 });
-                let mut problem = Problem::new(Objective {
+                let problem = Problem::new(Objective {
                     s: self.s.clone(),
                     task,
                     v_r,
                     omega_r,
                     starts,
                     tally,
+                    scored: RefCell::new(Vec::new()),
                 });
-                let mut solver: NelderMead<Vec<f64>, f64> =
-                    NelderMead::new(simplex(&self.gains, &mut self.rng));
-                // `init` scores the simplex, the start law first: its tally goes to generation 1.
-                let start: IterState<Vec<f64>, (), (), (), (), f64> = IterState::new();
-                let (state, _) = solver.init(&mut problem, start).map_err(bad)?;
+                let vertices = simplex(&self.gains, &mut self.rng);
                 self.current = Some(TaskSearch {
                     task,
                     problem,
-                    solver,
-                    state,
+                    solver: NelderMead::new(vertices.clone()),
+                    vertices,
+                    scored: 0,
+                    state: None,
                 });
-                self.in_task = 0;
-                self.next_of_task();
+                self.next = Stage::Score;
+            }
+            Stage::Score => {
+                // `init` scores the simplex in order, the start law first (here one vertex a
+                // step, in the same order; `init` gets the costs back): its tally goes to
+                // generation 1.
+                let Some(ts) = self.current.as_mut() else {
+                    return Err(ScenarioError("gain-search: no search under way".into()));
+                };
+                let Some(objective) = ts.problem.problem.as_ref() else {
+                    return Err(ScenarioError("gain-search: the problem was taken".into()));
+                };
+                let x = &ts.vertices[ts.scored];
+                let c = objective.cost(x).map_err(|e| bad(&e))?;
+                objective.scored.borrow_mut().push((x.clone(), c));
+                ts.scored += 1;
+                if ts.scored == ts.vertices.len() {
+                    let start: IterState<Vec<f64>, (), (), (), (), f64> = IterState::new();
+                    let (state, _) = ts
+                        .solver
+                        .init(&mut ts.problem, start)
+                        .map_err(|e| bad(&e))?;
+                    ts.state = Some(state);
+                    self.in_task = 0;
+                    self.next_of_task();
+                }
             }
             Stage::Generation => {
                 let Some(mut ts) = self.current.take() else {
                     return Err(ScenarioError("gain-search: no search under way".into()));
                 };
                 self.iteration += 1;
-                ts.state = ts
-                    .solver
-                    .next_iter(&mut ts.problem, ts.state)
-                    .map_err(bad)?
-                    .0;
+                let Some(state) = ts.state.take() else {
+                    return Err(ScenarioError(
+                        "gain-search: the solver is not initialised".into(),
+                    ));
+                };
+                ts.state = Some(
+                    ts.solver
+                        .next_iter(&mut ts.problem, state)
+                        .map_err(|e| bad(&e))?
+                        .0,
+                );
                 let Some(objective) = ts.problem.problem.as_ref() else {
                     return Err(ScenarioError("gain-search: the problem was taken".into()));
                 };

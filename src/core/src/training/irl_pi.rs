@@ -2,14 +2,17 @@
 //! on short episodes from random starts and policy improvement by least squares (with the
 //! Fisher prior of earlier tasks), each policy evaluated frozen; `proposed` and its ablations
 //! learn online through the same episodes. Run in steps ([`PolicyIteration::step`]: the
-//! references, the start's evaluation, one episode, one improvement and its evaluation).
+//! references, then at most [`SLICE_STEPS`] simulation steps of an episode or an evaluation,
+//! an improvement being a step of its own).
 
-use super::evaluation::{Evaluation, TaskReference, episode_scenario, evaluate, run_episode};
+use super::evaluation::{
+    Evaluating, Evaluation, TaskReference, episode_scenario, run_slice, start_episode,
+};
 use super::shared::{
     IterationRecord, TrainingResult, base_record, check_budget, check_starts, references_of,
     start_offset,
 };
-use super::trainer::{EpisodePlayed, Step};
+use super::trainer::{EpisodePlayed, SLICE_STEPS, Step};
 use crate::Simulation;
 use crate::config::{ControllerKind, Scenario, ScenarioError};
 use crate::controller::Controller;
@@ -27,13 +30,30 @@ use rand_chacha::ChaCha8Rng;
 enum Stage {
     /// The task references (nominal law and LQR of each trained task).
     References,
-    /// Policy 0's evaluation (the learning curve's first row).
-    Start,
-    /// One training episode of the current iteration.
+    /// A slice of the frozen evaluation of the policy now (the learning curve's next row).
+    Evaluate,
+    /// A slice of one training episode of the current iteration.
     Episode,
-    /// The iteration's policy improvement and the new policy's evaluation.
+    /// The iteration's policy improvement.
     Improve,
     Finished,
+}
+
+/// The learning-curve row an evaluation under way completes: the fit's verdict.
+struct Pending {
+    iteration: usize,
+    task: usize,
+    accepted: Option<bool>,
+    rejection: Option<String>,
+    step2_accepted: Option<bool>,
+    training_violations: usize,
+}
+
+/// A training episode under way: its start, seed and simulation.
+struct Playing {
+    offset: [f64; 3],
+    seed: u64,
+    sim: crate::Simulation,
 }
 
 /// `irl-pi`'s (or `proposed`'s) training run, resumable in steps.
@@ -60,6 +80,10 @@ pub(super) struct PolicyIteration {
     in_task: usize,
     episode: usize,
     training_violations: usize,
+    /// The evaluation under way and the row it completes.
+    evaluating: Option<(Evaluating, Pending)>,
+    /// The episode under way.
+    playing: Option<Playing>,
     done: usize,
     total: usize,
     next: Stage,
@@ -108,6 +132,8 @@ impl PolicyIteration {
             in_task: 0,
             episode: 0,
             training_violations: 0,
+            evaluating: None,
+            playing: None,
             done: 0,
             total,
             next: Stage::References,
@@ -144,12 +170,11 @@ impl PolicyIteration {
         Some((self.done, self.total))
     }
 
-    /// Every trained task's frozen evaluation of the controller now.
-    fn evaluate_all(&self) -> Vec<(usize, Evaluation)> {
-        self.distinct
-            .iter()
-            .map(|&k| (k, evaluate(&self.s, k, self.kind, &self.controller)))
-            .collect()
+    /// Begin the frozen evaluation of the controller now on every trained task, for `row`.
+    fn begin_evaluation(&mut self, row: Pending) {
+        let e = Evaluating::new(&self.s, &self.distinct, self.kind, &self.controller);
+        self.evaluating = Some((e, row));
+        self.next = Stage::Evaluate;
     }
 
     /// Begin the next iteration of the current task (at a new task, first store the finished
@@ -182,55 +207,99 @@ impl PolicyIteration {
             Stage::References => {
                 self.references = references_of(&self.s, &self.distinct, self.optimum.as_ref())?;
                 out.progress = self.tick(3 * self.distinct.len());
-                self.next = Stage::Start;
-            }
-            Stage::Start => {
-                let evals = self.evaluate_all();
-                let r = self.record(0, self.tasks[0], &evals);
-                out.record = Some(r.clone());
-                self.records.push(r);
                 self.start = Some(self.controller.clone());
-                if self.iterations == 0 {
-                    self.next = Stage::Finished;
-                } else {
-                    self.begin_iteration();
+                self.begin_evaluation(Pending {
+                    iteration: 0,
+                    task: self.tasks[0],
+                    accepted: None,
+                    rejection: None,
+                    step2_accepted: None,
+                    training_violations: 0,
+                });
+            }
+            Stage::Evaluate => {
+                if let Some(r) = self.evaluate_slice() {
+                    let first = r.iteration == 0;
+                    out.record = Some(r);
+                    if first {
+                        if self.iterations == 0 {
+                            self.next = Stage::Finished;
+                        } else {
+                            self.begin_iteration();
+                        }
+                    } else {
+                        out.progress = self.tick(self.distinct.len());
+                        self.in_task += 1;
+                        if self.in_task == self.iterations {
+                            self.in_task = 0;
+                            self.task_index += 1;
+                        }
+                        if self.task_index == self.tasks.len() {
+                            self.next = Stage::Finished;
+                        } else {
+                            self.begin_iteration();
+                        }
+                    }
                 }
             }
-            Stage::Episode => out.episodes.push(self.episode_step()),
+            Stage::Episode => {
+                if let Some(played) = self.episode_slice() {
+                    out.episodes.push(played);
+                    out.progress = self.tick(1);
+                }
+            }
             Stage::Improve => {
-                let r = self.improve();
-                out.progress = self.tick(self.distinct.len());
-                out.record = Some(r);
-                self.in_task += 1;
-                if self.in_task == self.iterations {
-                    self.in_task = 0;
-                    self.task_index += 1;
-                }
-                if self.task_index == self.tasks.len() {
-                    self.next = Stage::Finished;
-                } else {
-                    self.begin_iteration();
-                }
+                let row = self.improve();
+                self.begin_evaluation(row);
             }
             Stage::Finished => {}
-        }
-        if out.progress.is_none() && !out.episodes.is_empty() {
-            out.progress = self.tick(1);
         }
         Ok(out)
     }
 
-    /// One training episode from a random start (drawn from the run's RNG).
-    fn episode_step(&mut self) -> EpisodePlayed {
+    /// A slice of the evaluation under way; its row once it is done.
+    fn evaluate_slice(&mut self) -> Option<IterationRecord> {
+        let (e, _) = self.evaluating.as_mut()?;
+        let mut budget = SLICE_STEPS;
+        if !e.advance(&self.s, &mut budget) {
+            return None;
+        }
+        let (e, p) = self.evaluating.take()?;
+        let evals = e.result();
+        let r = IterationRecord {
+            accepted: p.accepted,
+            rejection: p.rejection,
+            training_violations: p.training_violations,
+            step2_accepted: p.step2_accepted,
+            ..self.record(p.iteration, p.task, &evals)
+        };
+        self.records.push(r.clone());
+        Some(r)
+    }
+
+    /// A slice of the training episode under way (one from a random start drawn from the
+    /// run's RNG begun first); the episode once it is over.
+    fn episode_slice(&mut self) -> Option<EpisodePlayed> {
         let t = &self.s.training;
         let task = self.tasks[self.task_index];
-        let rho = self.rng.random_range(t.start_offset[0]..=t.start_offset[1]);
-        let theta = self.rng.random_range(0.0..std::f64::consts::TAU);
-        let dpsi = self.rng.random_range(-t.start_heading..=t.start_heading);
-        let seed: u64 = self.rng.random();
-        let offset = start_offset(rho, theta, dpsi);
-        let es = episode_scenario(&self.s, task, offset, t.episode_length, seed);
-        let sim = run_episode(&es, self.kind, self.controller.clone());
+        let playing = match &mut self.playing {
+            Some(p) => p,
+            None => {
+                let rho = self.rng.random_range(t.start_offset[0]..=t.start_offset[1]);
+                let theta = self.rng.random_range(0.0..std::f64::consts::TAU);
+                let dpsi = self.rng.random_range(-t.start_heading..=t.start_heading);
+                let seed: u64 = self.rng.random();
+                let offset = start_offset(rho, theta, dpsi);
+                let es = episode_scenario(&self.s, task, offset, t.episode_length, seed);
+                let sim = start_episode(&es, self.kind, self.controller.clone());
+                self.playing.insert(Playing { offset, seed, sim })
+            }
+        };
+        let mut budget = SLICE_STEPS;
+        if !run_slice(&mut playing.sim, &mut budget) {
+            return None;
+        }
+        let Playing { offset, seed, sim } = self.playing.take()?;
         self.training_violations += sim.metrics.whole.totals.violations;
         let played = EpisodePlayed {
             iteration: self.iteration,
@@ -248,12 +317,12 @@ impl PolicyIteration {
         if self.episode == t.episodes {
             self.next = Stage::Improve;
         }
-        played
+        Some(played)
     }
 
     /// The iteration's policy improvement (step 1's critic by least squares with the prior of
-    /// the finished tasks; step 2's with `learn_step2`), and the new policy's evaluation.
-    fn improve(&mut self) -> IterationRecord {
+    /// the finished tasks; step 2's with `learn_step2`): the verdict for its row.
+    fn improve(&mut self) -> Pending {
         let t = &self.s.training;
         let task = self.tasks[self.task_index];
         let (mut accepted, mut rejection, mut step2_accepted) = (None, None, None);
@@ -294,16 +363,14 @@ impl PolicyIteration {
             c.set_policy(policy);
             self.last_data = Some(c.data1.clone());
         }
-        let evals = self.evaluate_all();
-        let r = IterationRecord {
+        Pending {
+            iteration: self.iteration,
+            task,
             accepted,
             rejection,
-            training_violations: self.training_violations,
             step2_accepted,
-            ..self.record(self.iteration, task, &evals)
-        };
-        self.records.push(r.clone());
-        r
+            training_violations: self.training_violations,
+        }
     }
 
     fn record(

@@ -1,7 +1,8 @@
 //! Training resumable in steps ([`Trainer`]): the same run as [`train`](super::train), cut into
-//! bounded units (a task's references, one training episode, one policy improvement and its
-//! evaluation, one Nelder–Mead generation), so a window can train beside its frame and replay
-//! the episodes as they are played. `train` is a loop over it: both give the same result.
+//! bounded units (the task references; then `irl-pi`'s at most [`SLICE_STEPS`] simulation steps
+//! of an episode or an evaluation, or a policy improvement; `gain-search`'s start, a task's
+//! initial simplex, one Nelder–Mead generation), so a window can train beside its frame and
+//! replay the episodes as they are played. `train` is a loop over it: both give the same result.
 
 use super::evaluation::episode_scenario;
 use super::gain_search::Search;
@@ -11,6 +12,10 @@ use crate::config::{ControllerKind, Scenario, ScenarioError};
 use crate::controller::Controller;
 use crate::controller::irl_pi::IrlPi;
 use crate::controller::irl_pi::linear::LinearGains;
+
+/// Simulation steps a [`Trainer::step`] takes at most (`irl-pi`, `proposed`: an episode or an
+/// evaluation run goes on over several steps): about 2 ms natively, 8 ms in a browser.
+pub const SLICE_STEPS: usize = 500;
 
 /// One episode a training step played, enough to play it again bit for bit: task `task`'s
 /// episode from `offset` for `length` s with `seed` ([`episode_scenario`]), run by `controller`
@@ -202,12 +207,13 @@ mod tests {
     use super::*;
     use crate::training::{run_episode, train};
 
-    /// `paper` with short episodes and runs, two tasks trained in turn (lifelong anchors).
+    /// `paper` with short episodes and runs (each over two slices), two tasks trained in turn
+    /// (lifelong anchors).
     fn quick() -> Scenario {
         let mut s = Scenario::paper();
         s.training.episodes = 2;
-        s.training.episode_length = 0.5;
-        s.training.eval_length = 0.5;
+        s.training.episode_length = 0.75;
+        s.training.eval_length = 0.75;
         s.training.search_starts = 2;
         s.training.tasks = vec![0, 1];
         s
@@ -219,11 +225,17 @@ mod tests {
         s: &Scenario,
         kind: ControllerKind,
         iterations: usize,
-    ) -> (TrainingResult, Vec<(usize, usize)>, Vec<EpisodePlayed>) {
+    ) -> (
+        TrainingResult,
+        Vec<(usize, usize)>,
+        Vec<EpisodePlayed>,
+        usize,
+    ) {
         let mut t = Trainer::new(s, kind, iterations, None).expect("starts");
         let (mut progress, mut episodes) = (Vec::new(), Vec::new());
-        let mut last = 0.0;
+        let (mut last, mut steps) = (0.0, 0);
         while !t.done() {
+            steps += 1;
             let step = t.step().expect("steps");
             progress.extend(step.progress);
             episodes.extend(step.episodes);
@@ -231,7 +243,7 @@ mod tests {
             last = t.fraction();
         }
         assert_eq!(t.fraction(), 1.0);
-        (t.finish().expect("finishes"), progress, episodes)
+        (t.finish().expect("finishes"), progress, episodes, steps)
     }
 
     /// Bit for bit: `{:?}` prints every f64 so that it reads back to the same bits.
@@ -248,9 +260,12 @@ mod tests {
         let mut calls = Vec::new();
         let whole =
             train(&s, ControllerKind::IrlPi, 2, &mut |d, n| calls.push((d, n))).expect("trains");
-        let (r, progress, episodes) = stepped(&s, ControllerKind::IrlPi, 2);
+        let (r, progress, episodes, steps) = stepped(&s, ControllerKind::IrlPi, 2);
         same(&whole, &r);
         assert_eq!(calls, progress);
+        // Each 750-step run over two slices: 8 episodes, 5 evaluations of 2 runs, the
+        // references and 4 improvements.
+        assert!(steps >= 2 * (8 + 5 * 2) + 1 + 4, "{steps} steps");
         // 2 tasks × 2 iterations × 2 episodes, each with the policy of its iteration.
         assert_eq!(episodes.len(), 8);
         assert_eq!(
@@ -291,7 +306,7 @@ mod tests {
             calls.push((d, n))
         })
         .expect("searches");
-        let (r, progress, episodes) = stepped(&s, ControllerKind::GainSearch, 4);
+        let (r, progress, episodes, _) = stepped(&s, ControllerKind::GainSearch, 4);
         same(&whole, &r);
         assert_eq!(calls, progress);
         assert_eq!(progress.last(), Some(&(8, 8)));

@@ -1,0 +1,152 @@
+//! Training in the window (GUI.md, "Learning"), driven headless by egui_kittest: "Train"
+//! beside the frame (a thread natively; the browser's bounded per-frame slices, run here
+//! natively), the progress bar, the replay of the training episodes, and "Run policy" beside a
+//! ghost of the start law.
+
+pub mod common;
+
+use common::fixtures::paper;
+use common::kittest::harness;
+use egui_kittest::Harness;
+use egui_kittest::kittest::{NodeT, Queryable};
+use safe_lirl::scenario::ControllerKind;
+use safe_lirl::sim::controller::Controller;
+use safe_lirl::ui::App;
+
+/// A frame as the window draws it: the clock advanced by a 60 Hz frame, then the UI.
+fn frame(h: &mut Harness<'static, App>) {
+    h.state_mut().run.advance(1.0 / 60.0);
+    h.step();
+}
+
+/// The Learning panel's "Train" trains irl-pi (5 iterations by default) on a thread while the
+/// frames keep coming, the progress bar moving; the scene replays the training episodes, the
+/// policy changing between iterations; "Run policy" runs the trained P1 from t = 0 beside a
+/// ghost running the start law.
+#[test]
+fn train_runs_beside_the_frame_replays_its_episodes_and_runs_the_policy_beside_a_ghost() {
+    let (mut h, _rs) = harness(App::new(paper(&[]), ControllerKind::Proposed));
+    h.run();
+    h.get_by_label("Learning (irl-pi, gain-search)")
+        .click_accesskit();
+    h.run();
+    h.get_by_label("Train").click_accesskit();
+    h.step();
+    let (mut progress, mut bar) = (Vec::new(), Vec::new());
+    let mut labels = Vec::new();
+    while let Some(f) = h.state().training_progress() {
+        assert!(progress.len() < 100_000, "training never ended");
+        if !progress.is_empty() {
+            // What the last frame drew: the bar, its words and Cancel.
+            let shown = h.get_by_role(egui::accesskit::Role::ProgressIndicator);
+            bar.extend(shown.accesskit_node().numeric_value());
+            h.get_by_label("Cancel");
+            h.get_by_label_contains("training: iteration ");
+        }
+        progress.push(f);
+        labels.extend(h.state().replaying());
+        frame(&mut h);
+    }
+    assert!(progress.windows(2).all(|w| w[0] <= w[1]), "{progress:?}");
+    assert!(
+        bar.iter().any(|&f| 0.0 < f && f < 100.0),
+        "the bar moved in frames drawn while it trained: {bar:?} ({progress:?})"
+    );
+    let app = h.state();
+    let records = app.training_result().map_or(0, |r| r.records.len());
+    assert_eq!(records, 6, "iteration 0 and 5 iterations");
+    let summary = app.trained_summary().expect("a summary");
+    assert_eq!(summary.kind, ControllerKind::IrlPi);
+    assert!(summary.lqr_relative_to_nominal.is_some());
+    // The replay: each training episode's start, the policy of its iteration.
+    while labels.last().is_none_or(|l| l.iteration < 3) {
+        assert!(
+            labels.len() < 100_000,
+            "the replay never reached iteration 3"
+        );
+        frame(&mut h);
+        labels.extend(h.state().replaying());
+    }
+    let app = h.state();
+    assert_eq!(
+        app.run.scenario().duration,
+        4.0,
+        "an episode of training.episode_length"
+    );
+    // From policy 0 on; behind a live training it skips to the newest iteration.
+    assert!(labels.iter().any(|l| l.iteration == 1 && l.policy == 0));
+    assert!(
+        labels
+            .iter()
+            .all(|l| l.policy + 1 == l.iteration && l.index < 3)
+    );
+    assert!(labels.windows(2).all(|w| w[0].iteration <= w[1].iteration));
+    h.get_by_label_contains("replay: training episode");
+    h.run();
+    h.get_by_label("Run policy").click_accesskit();
+    for _ in 0..30 {
+        frame(&mut h);
+    }
+    let app = h.state();
+    assert_eq!(app.replaying(), None);
+    assert_eq!(
+        app.run.scenario().duration,
+        paper(&[]).duration,
+        "back to the run"
+    );
+    assert_eq!(app.run.kind(), ControllerKind::IrlPi);
+    assert_eq!(app.run.ghost_kind(), Some(ControllerKind::IrlPi));
+    assert!(
+        app.run.playing() && app.run.sim().step_index > 0,
+        "{} {} {:?}",
+        app.run.playing(),
+        app.run.sim().step_index,
+        app.run.sim().status
+    );
+    let p1 = |c: &Controller| match c {
+        Controller::IrlPi(c) => c.policy.p1,
+        _ => panic!("irl-pi expected"),
+    };
+    assert!(p1(&app.run.sim().controller).is_some(), "the trained P1");
+    let ghost = app.run.ghost().expect("a ghost");
+    assert_eq!(p1(&ghost.controller), None, "the ghost runs policy 0");
+    let pose = |s: &safe_lirl::sim::Simulation| s.trace.samples.last().map(|x| (x.x, x.y));
+    assert_ne!(pose(app.run.sim()), pose(ghost), "the two laws part");
+    assert!(app.ghost_runs_start_law());
+    h.get_by_label_contains("the start law (before training)");
+}
+
+/// The browser's way, natively: gain-search stepped in the frames, each frame's share bounded
+/// (a generation at most past the budget), done over many frames.
+#[test]
+fn gain_search_trains_in_bounded_frame_slices_as_in_the_browser() {
+    use safe_lirl::ui::training::Runner;
+    let (mut h, _rs) = harness(App::new(paper(&[]), ControllerKind::Nominal));
+    h.run();
+    h.state_mut()
+        .start_training_in(ControllerKind::GainSearch, 10, Runner::Frames)
+        .expect("starts");
+    let (mut frames, mut seen, mut spent) = (0, Vec::new(), (0.0, 0.0));
+    while let Some(job) = h.state().training() {
+        assert!(frames < 100_000, "training never ended");
+        seen.push(job.iteration.0);
+        spent = (job.longest_frame_s, job.busy_s);
+        frames += 1;
+        frame(&mut h);
+    }
+    // Each frame did a bounded share: one step at most past the 8 ms budget, never the run.
+    let (longest, busy) = spent;
+    assert!(
+        longest * 3.0 < busy,
+        "longest frame {longest} s of {busy} s"
+    );
+    let r = h.state().training_result().expect("trained");
+    assert_eq!(r.records.len(), 11);
+    assert!(seen.windows(2).all(|w| w[0] <= w[1]), "{seen:?}");
+    assert!(frames >= 10, "{frames} frames");
+    let episodes = h.state().view.learning.episodes.len();
+    assert!(
+        episodes > 0,
+        "the start law and each new incumbent on the training starts"
+    );
+}
