@@ -79,7 +79,7 @@ impl crate::ui::App {
         l.result = None;
         l.start_law = None;
         l.episodes.clear();
-        l.replay = l.replay_while_training.then(Replay::new);
+        l.replay = l.replay_while_training.then(Replay::default);
         self.view.notice = Some(format!("training {} ({iterations} per task)…", kind.name()));
         Ok(())
     }
@@ -152,7 +152,7 @@ impl crate::ui::App {
             return Err("no training episodes to replay: press Train first".into());
         }
         self.stop_replay();
-        self.view.learning.replay = Some(Replay::new());
+        self.view.learning.replay = Some(Replay::default());
         self.advance_replay();
         Ok(())
     }

@@ -298,7 +298,9 @@ pub fn replayed(e: &EpisodePlayed) -> bool {
     e.index < REPLAY_PER_ITERATION
 }
 
-/// A replay under way: the episode shown, and the user's run to return to.
+/// A replay under way: the episode shown, and the user's run to return to (the default: from
+/// the first episode).
+#[derive(Default)]
 pub struct Replay {
     /// The next episode to show (an index into the learning state's episodes).
     pub next: usize,
@@ -309,15 +311,6 @@ pub struct Replay {
 }
 
 impl Replay {
-    /// A replay from the first episode.
-    pub fn new() -> Replay {
-        Replay {
-            next: 0,
-            current: None,
-            saved: None,
-        }
-    }
-
     /// The next episode to show of `episodes`, if one is there: in order, but while training
     /// is still under way (`live`) and more than one iteration behind, the newest iteration's
     /// first.
