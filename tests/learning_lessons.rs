@@ -29,6 +29,27 @@ fn lesson_harness(n: usize) -> Harness<'static, App> {
     h
 }
 
+/// Frames until the lesson's training (started) ended, its progress never going back.
+fn until_trained(h: &mut Harness<'static, App>) {
+    let mut progress = Vec::new();
+    while let Some(f) = h.state().lesson_training_progress() {
+        assert!(progress.len() < 200_000, "the lesson's training never ended");
+        progress.push(f);
+        std::thread::sleep(std::time::Duration::from_millis(1));
+        h.step();
+    }
+    h.run();
+    assert!(
+        progress.windows(2).all(|w| w[0] <= w[1]),
+        "progress went back: {progress:?}"
+    );
+    assert!(
+        h.state().view.lesson.trained.is_some(),
+        "trained: {:?}",
+        h.state().view.notice
+    );
+}
+
 fn fired(h: &Harness<'static, App>) -> Option<lesson::Fired> {
     h.state().view.lesson.fired.clone()
 }
@@ -46,8 +67,14 @@ fn lesson_7_gain_search_from_the_rough_law_reaches_the_tuned_laws_cost() {
     let mut h = lesson_harness(7);
     assert_eq!(fired(&h), None, "not before training");
     h.get_by_label_contains("waiting for the training");
+    // "Train" trains beside the frame (a thread natively): a progress bar and Cancel meanwhile.
     h.get_by_label("Train").click_accesskit();
-    h.run();
+    h.step();
+    h.step();
+    if h.state().lesson_training_progress().is_some() {
+        h.get_by_label("Cancel training");
+    }
+    until_trained(&mut h);
     let f = fired(&h).expect("the check fired when the training ended");
     eprintln!("{}", f.text);
     let app = h.state();
@@ -107,8 +134,11 @@ fn lesson_7_gain_search_from_the_rough_law_reaches_the_tuned_laws_cost() {
 fn lesson_8_task_1_forgets_less_with_the_prior_and_both_policies_run() {
     let mut h = lesson_harness(8);
     assert_eq!(h.state().run.scenario().name, "reverse-turn");
-    h.get_by_label("Train").click_accesskit();
-    h.run();
+    // The browser's way: both trainings (with the prior, then without) stepped in the frames.
+    h.state_mut()
+        .train_lesson_in(safe_lirl::ui::training::Runner::Frames)
+        .expect("the training starts");
+    until_trained(&mut h);
     let f = fired(&h).expect("the check fired when the training ended");
     eprintln!("{}", f.text);
     let app = h.state();

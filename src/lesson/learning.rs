@@ -119,26 +119,6 @@ pub fn without_prior(s: &Scenario) -> Scenario {
     s0
 }
 
-/// Run the preset's training on the preset scenario (its seed), and without the prior when
-/// asked; None when the preset has no `[preset.train]`.
-pub fn train(lesson: &Lesson, s: &Scenario) -> Result<Option<Trained>, ScenarioError> {
-    let Some(t) = &lesson.preset.train else {
-        return Ok(None);
-    };
-    let result = training::train(s, t.controller, t.iterations, &mut |_, _| {})?;
-    let without = if t.ghost_without_prior {
-        Some(training::train(
-            &without_prior(s),
-            t.controller,
-            t.iterations,
-            &mut |_, _| {},
-        )?)
-    } else {
-        None
-    };
-    trained(lesson, s, &result, without.as_ref()).map(Some)
-}
-
 /// What the preset's training `result` (and `without`, the same without the prior) on `s`
 /// give the lesson: the policies and their numbers against the tuned law.
 pub fn trained(

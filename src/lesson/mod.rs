@@ -137,7 +137,7 @@ pub struct TrainPreset {
     pub ghost_without_prior: bool,
 }
 
-/// At most this many iterations per task in a lesson's training (it runs while the window waits).
+/// At most this many iterations per task in a lesson's training (a lesson's training is short).
 pub const MAX_LESSON_ITERATIONS: usize = 60;
 
 fn one() -> f64 {

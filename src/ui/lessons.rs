@@ -4,8 +4,9 @@
 //! every frame's steps.
 
 use super::App;
-use super::state::lesson::LessonState;
-use crate::lesson::learning::{self, LqrNow};
+use super::state::lesson::{LessonJob, LessonState};
+use super::training::{Runner, TrainingJob};
+use crate::lesson::learning::{self, LqrNow, Trained};
 use crate::lesson::{self, Learned, Lesson, Panel, StartPolicy};
 use crate::scenario::{LIVE_TUNABLES, ScenarioError};
 use egui::{Color32, RichText};
@@ -46,6 +47,7 @@ impl App {
             fired: None,
             generation: self.run.generation(),
             trained: None,
+            job: None,
             lqr: None,
             #[cfg(not(target_arch = "wasm32"))]
             file: std::mem::take(&mut self.view.lesson.file),
@@ -61,20 +63,121 @@ impl App {
         }
     }
 
-    /// Run the lesson's `[preset.train]` (as `safe-lirl train`, while the window waits), then
-    /// restart at t = 0 with the trained policy as the main run's controller (and the one
-    /// trained without the prior as the ghost's, with `ghost_without_prior`).
+    /// Start the lesson's `[preset.train]` (as `safe-lirl train`) beside the frame
+    /// ([`Runner::PLATFORM`]); when it ends, [`App::pump_lesson_training`] restarts at t = 0 with
+    /// the trained policy as the main run's controller (and the one trained without the prior
+    /// as the ghost's, with `ghost_without_prior`).
     pub fn train_lesson(&mut self) -> Result<(), ScenarioError> {
+        self.train_lesson_in(Runner::PLATFORM)
+    }
+
+    /// [`App::train_lesson`] where `runner` says (the tests step the browser's way natively).
+    pub fn train_lesson_in(&mut self, runner: Runner) -> Result<(), ScenarioError> {
         let Some((l, _)) = &self.view.lesson.current else {
             return Err(ScenarioError("no lesson is open".into()));
         };
-        let s = self.run.scenario().clone();
-        let Some(trained) = learning::train(l, &s)? else {
+        let Some(t) = l.preset.train.clone() else {
             return Err(ScenarioError(format!(
                 "lesson `{}` trains nothing (no [preset.train])",
                 l.title
             )));
         };
+        if self.view.lesson.job.is_some() {
+            return Err(ScenarioError("the lesson's training already runs".into()));
+        }
+        let scenario = self.run.scenario().clone();
+        let job = TrainingJob::start(&scenario, t.controller, t.iterations, runner)
+            .map_err(ScenarioError)?;
+        self.view.lesson.job = Some(LessonJob {
+            job,
+            scenario,
+            with_prior: None,
+            runner,
+        });
+        self.view.notice = Some(format!(
+            "training {} ({} iterations per task)…",
+            t.controller.name(),
+            t.iterations
+        ));
+        Ok(())
+    }
+
+    /// The part of the lesson's training done, 0 to 1 (None when none runs).
+    pub fn lesson_training_progress(&self) -> Option<f64> {
+        let j = self.view.lesson.job.as_ref()?;
+        let twice = self
+            .view
+            .lesson
+            .current
+            .as_ref()
+            .and_then(|(l, _)| l.preset.train.as_ref())
+            .is_some_and(|t| t.ghost_without_prior);
+        Some(match (twice, j.with_prior.is_some()) {
+            (false, _) => j.job.fraction,
+            (true, false) => 0.5 * j.job.fraction,
+            (true, true) => 0.5 + 0.5 * j.job.fraction,
+        })
+    }
+
+    /// The frame's share of the lesson's training ([`App::ui`] calls it): when the training
+    /// with the prior ends and the lesson asks for one without, that one starts; when the last
+    /// ends, its policies run from t = 0.
+    pub fn pump_lesson_training(&mut self, ctx: &egui::Context) {
+        let Some(j) = &mut self.view.lesson.job else {
+            return;
+        };
+        ctx.request_repaint();
+        let Some(outcome) = j.job.pump().outcome else {
+            return;
+        };
+        let result = match outcome {
+            Ok(r) => r,
+            Err(e) => {
+                self.view.lesson.job = None;
+                self.view.notice = Some(format!("not trained: {e}"));
+                return;
+            }
+        };
+        let Some((l, _)) = self.view.lesson.current.clone() else {
+            self.view.lesson.job = None;
+            return;
+        };
+        let twice = l
+            .preset
+            .train
+            .as_ref()
+            .is_some_and(|t| t.ghost_without_prior);
+        if twice && j.with_prior.is_none() {
+            let s0 = learning::without_prior(&j.scenario);
+            match TrainingJob::start(&s0, j.job.kind, j.job.iterations, j.runner) {
+                Ok(next) => {
+                    j.job = next;
+                    j.with_prior = Some(result);
+                }
+                Err(e) => {
+                    self.view.lesson.job = None;
+                    self.view.notice = Some(format!("not trained: {e}"));
+                }
+            }
+            return;
+        }
+        let Some(j) = self.view.lesson.job.take() else {
+            return;
+        };
+        let (with, without) = match j.with_prior {
+            Some(w) => (w, Some(result)),
+            None => (result, None),
+        };
+        if let Err(e) = learning::trained(&l, &j.scenario, &with, without.as_ref())
+            .and_then(|t| self.run_trained(t))
+        {
+            self.view.notice = Some(format!("not trained: {e}"));
+        }
+    }
+
+    /// Restart at t = 0 with the lesson's trained policies (main run, and the ghost's when
+    /// trained without the prior).
+    fn run_trained(&mut self, trained: Trained) -> Result<(), ScenarioError> {
         self.run.reset()?;
         let s = self.run.scenario().clone();
         self.run
@@ -261,28 +364,44 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
     ui.label(RichText::new("Watch").underline());
     ui.label(&l.watch);
     if let Some(t) = &l.preset.train {
-        let (kind, iterations) = (t.controller.name(), t.iterations);
-        let done = app
-            .view
-            .lesson
-            .trained
-            .as_ref()
-            .is_some_and(|(_, g)| *g == app.run.generation());
-        let label = if done { "Train again" } else { "Train" };
-        if ui
-            .button(label)
-            .on_hover_text(format!(
-                "safe-lirl train --controller {kind} --iterations {iterations} on this scenario and seed{}; then its policy runs from t = 0",
-                if t.ghost_without_prior {
-                    ", and again without the prior (training.ewc_lambda = 0) for the ghost"
-                } else {
-                    ""
+        let (kind, iterations, twice) = (t.controller.name(), t.iterations, t.ghost_without_prior);
+        if let Some(f) = app.lesson_training_progress() {
+            ui.horizontal(|ui| {
+                ui.add(
+                    egui::ProgressBar::new(f as f32)
+                        .show_percentage()
+                        .desired_width(160.0),
+                );
+                if ui.button("Cancel training").clicked()
+                    && let Some(j) = app.view.lesson.job.take()
+                {
+                    j.job.cancel();
+                    app.view.notice = Some("lesson training cancelled".into());
                 }
-            ))
-            .clicked()
-            && let Err(e) = app.train_lesson()
-        {
-            app.view.notice = Some(format!("not trained: {e}"));
+            });
+        } else {
+            let done = app
+                .view
+                .lesson
+                .trained
+                .as_ref()
+                .is_some_and(|(_, g)| *g == app.run.generation());
+            let label = if done { "Train again" } else { "Train" };
+            if ui
+                .button(label)
+                .on_hover_text(format!(
+                    "safe-lirl train --controller {kind} --iterations {iterations} on this scenario and seed{}, beside the frame; then its policy runs from t = 0",
+                    if twice {
+                        ", and again without the prior (training.ewc_lambda = 0) for the ghost"
+                    } else {
+                        ""
+                    }
+                ))
+                .clicked()
+                && let Err(e) = app.train_lesson()
+            {
+                app.view.notice = Some(format!("not trained: {e}"));
+            }
         }
     }
     let Some((l, _)) = &app.view.lesson.current else {
