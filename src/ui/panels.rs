@@ -61,7 +61,7 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
     egui::Panel::top("status").show(ui, |ui| status_bar(app, ui));
     // A lesson just opened: its panels open, the others fold (this frame only).
     let open = |app: &App, p: Panel| forced_open(app, p);
-    let (o_run, o_read, o_safe, o_value, o_anchor, o_tune, o_tasks) = (
+    let (o_run, o_read, o_safe, o_value, o_anchor, o_tune, o_tasks, o_learn) = (
         open(app, Panel::Run),
         open(app, Panel::Readouts),
         open(app, Panel::Safety),
@@ -69,6 +69,7 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
         open(app, Panel::Anchors),
         open(app, Panel::Tuning),
         open(app, Panel::Tasks),
+        open(app, Panel::Learning),
     );
     let fold = app.view.open_panels.as_ref().map(|_| false);
     app.view.open_panels = None;
@@ -111,9 +112,9 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
                     .default_open(true)
                     .open(o_tasks)
                     .show(ui, |ui| super::tasks::tasks_panel(app, ui));
-                egui::CollapsingHeader::new("Learning (irl-pi)")
+                egui::CollapsingHeader::new("Learning (irl-pi, gain-search)")
                     .default_open(false)
-                    .open(fold)
+                    .open(o_learn)
                     .show(ui, |ui| super::learning::panel(app, ui));
                 egui::CollapsingHeader::new("Export")
                     .default_open(false)
@@ -206,6 +207,16 @@ fn scene_panel(app: &mut App, ui: &mut egui::Ui) {
         if let Some(legend) = placement.extra {
             super::arrows::paint(app, ui, rect, legend);
         }
+        // A replay says which training episode the scene shows.
+        if let Some(label) = app.replaying() {
+            ui.painter_at(rect).text(
+                rect.center_bottom() - egui::vec2(0.0, 12.0),
+                egui::Align2::CENTER_BOTTOM,
+                label.text(),
+                egui::FontId::proportional(15.0),
+                Color32::from_rgb(250, 200, 60),
+            );
+        }
     }
 }
 
@@ -214,6 +225,8 @@ impl App {
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         super::fonts::install(ui.ctx());
         shortcuts(self, ui.ctx());
+        self.pump_training(ui.ctx());
+        self.pump_lesson_training(ui.ctx());
         self.update_lesson();
         self.view.anchors.record(&self.run);
         show(self, ui);

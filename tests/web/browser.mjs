@@ -1,7 +1,8 @@
 // The browser build in a real headless Chromium (WebGL2 through SwiftShader): it loads from a
 // local server, reports its first frame, draws the tube and the robot (checked on the pixels of
 // a screenshot), switches task on a key press, restores a shared link, and shows a readable
-// message for a bad one. Then, once on WebGL2 and once on WebGPU (SwiftShader's Vulkan), the
+// message for a bad one, and trains irl-pi in its frames (the page drawing on, then replaying
+// the episodes). Then, once on WebGL2 and once on WebGPU (SwiftShader's Vulkan), the
 // page a teacher sends: `#lesson=2` opens lesson 2, a bad link's "Open the default" button
 // works, at 800×900 no plot title is wider than its cell (the app's layout readout), and at
 // 800×900 and 1920×1080 every plot is at least 160 px high and no overlay box covers another
@@ -174,12 +175,26 @@ async function teacherChecks(context, base, api) {
     await lp.close();
   }
 
+  // The lessons where learning changes behaviour open from their links too (their training
+  // waits for the Lesson panel's Train; lesson 9 starts on the LQR).
+  for (const [n, title, controller] of [
+    [7, "Learning replaces hand-tuning", "gain-search"],
+    [8, "Forgetting you can see", "irl-pi"],
+    [9, "What optimal means", "irl-pi"],
+  ]) {
+    const { page: lp } = await open(context, `${base}#lesson=${n}`, listen);
+    const ls = await waitStatus(lp, (s) => s.frame >= 2 && s.lesson === n, `${api}: frames of #lesson=${n}`);
+    check(ls.lesson_title === title && ls.controller === controller && ls.t === 0,
+      `${api}: #lesson=${n} opens lesson ${n} (${ls.lesson_title}, ${ls.controller})`);
+    await lp.close();
+  }
+
   const bad = await context.newPage();
   listen(bad);
-  await bad.goto(`${base}#lesson=9`);
+  await bad.goto(`${base}#lesson=10`);
   await bad.waitForFunction(() => document.getElementById("message-text").textContent.length > 0, null, { timeout: TIMEOUT });
   const msg = await bad.locator("#message-text").textContent();
-  check(msg.includes("lesson") && msg.includes("9"), `${api}: bad link explained: ${msg}`);
+  check(msg.includes("lesson") && msg.includes("10"), `${api}: bad link explained: ${msg}`);
   const button = bad.locator("#open-default");
   check(await button.isVisible(), `${api}: the bad link offers "Open the default"`);
   const first2 = bad.waitForEvent("console", {
@@ -299,6 +314,28 @@ try {
   check(s.task === 1 && s.task_name === "weave", `key 2 switched to task 2 (${s.task_name})`);
 
   console.log(`browser: first frame after ${loadMs} ms`);
+
+  // 2b. Training in the page (no threads in wasm): the Learning panel's Train, stepped within
+  // the frames (`start_training`, the page's hook for it), completes while the page keeps
+  // drawing frames, each frame's share of it bounded; then the scene replays its episodes.
+  await page.evaluate(async () => (await import("./safe_lirl.js")).start_training("irl-pi", 2));
+  const during = [];
+  s = await waitStatus(page, (s) => {
+    if (s.training !== null) during.push(s);
+    return s.training === null && (during.length > 0 || s.trained_iterations !== null);
+  }, "irl-pi training in the page");
+  const frames = during.length ? during[during.length - 1].frame - during[0].frame : 0;
+  const longest = Math.max(...during.map((d) => d.training_longest_frame_ms ?? 0));
+  check(s.trained_iterations === 2 && during.length >= 2 && frames >= 3 &&
+    during.some((d) => d.training > 0 && d.training < 1),
+    `Train completes in the browser (${s.trained_iterations} iterations; ${frames} frames drawn ` +
+    `while it trained, progress ${during.map((d) => d.training.toFixed(2)).join(" ")}; ` +
+    `longest frame share ${longest.toFixed(1)} ms; ${s.notice})`);
+  const end = s.frame;
+  s = await waitStatus(page, (s) => s.replay !== null || s.frame > end + 50,
+    "the replay of the training episodes");
+  check(s.replay !== null && s.replay.startsWith("replay: training episode"),
+    `the scene replays the training episodes (${s.replay})`);
 
   // The page's core against the native one: every controller's default `paper` run has the
   // pinned native trace digest; then its speed, interleaved with the native binary's (same
