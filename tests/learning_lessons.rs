@@ -33,7 +33,10 @@ fn lesson_harness(n: usize) -> Harness<'static, App> {
 fn until_trained(h: &mut Harness<'static, App>) {
     let mut progress = Vec::new();
     while let Some(f) = h.state().lesson_training_progress() {
-        assert!(progress.len() < 200_000, "the lesson's training never ended");
+        assert!(
+            progress.len() < 200_000,
+            "the lesson's training never ended"
+        );
         progress.push(f);
         std::thread::sleep(std::time::Duration::from_millis(1));
         h.step();
