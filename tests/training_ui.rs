@@ -136,6 +136,9 @@ fn gain_search_trains_in_bounded_frame_slices_as_in_the_browser() {
     }
     // Each frame did a bounded share: one step at most past the 8 ms budget, never the run.
     let (longest, busy) = spent;
+    eprintln!(
+        "gain-search in frames: {frames} frames, longest share {longest:.4} s of {busy:.4} s"
+    );
     assert!(
         longest * 3.0 < busy,
         "longest frame {longest} s of {busy} s"
@@ -148,5 +151,33 @@ fn gain_search_trains_in_bounded_frame_slices_as_in_the_browser() {
     assert!(
         episodes > 0,
         "the start law and each new incumbent on the training starts"
+    );
+}
+
+/// irl-pi the browser's way, natively: its episodes and evaluations go on over several frames
+/// (500 simulation steps a step), so no frame does more than a small share of the training.
+#[test]
+fn irl_pi_trains_in_bounded_frame_slices_as_in_the_browser() {
+    use safe_lirl::ui::training::Runner;
+    let (mut h, _rs) = harness(App::new(paper(&[]), ControllerKind::Nominal));
+    h.run();
+    h.state_mut()
+        .start_training_in(ControllerKind::IrlPi, 2, Runner::Frames)
+        .expect("starts");
+    let (mut frames, mut spent) = (0, (0.0, 0.0));
+    while let Some(job) = h.state().training() {
+        assert!(frames < 100_000, "training never ended");
+        spent = (job.longest_frame_s, job.busy_s);
+        frames += 1;
+        frame(&mut h);
+    }
+    let (longest, busy) = spent;
+    eprintln!("irl-pi in frames: {frames} frames, longest share {longest:.4} s of {busy:.4} s");
+    assert_eq!(h.state().trained_summary().map(|t| t.iterations), Some(2));
+    // 16 episodes of 4000 steps and 3 evaluations of 2 runs: at least 8 slices each.
+    assert!(frames >= 16 * 8, "{frames} frames");
+    assert!(
+        longest * 10.0 < busy,
+        "longest frame {longest} s of {busy} s"
     );
 }

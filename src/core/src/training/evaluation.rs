@@ -255,12 +255,23 @@ impl TaskReference {
 
 /// The LQR reference of task `task` (robot-frame error model).
 pub fn task_reference(s: &Scenario, task: usize) -> Result<TaskReference, ScenarioError> {
+    let (mut r, [nominal, lqr]) = reference_laws(s, task)?;
+    r.nominal = evaluate(s, task, ControllerKind::Nominal, &nominal);
+    r.lqr = evaluate(s, task, ControllerKind::IrlPi, &lqr);
+    Ok(r)
+}
+
+/// Task `task`'s reference before its evaluations (left at their defaults), and the laws they
+/// evaluate: the nominal law and the LQR's P1 run as `irl-pi`'s improved policies run.
+pub(super) fn reference_laws(
+    s: &Scenario,
+    task: usize,
+) -> Result<(TaskReference, [Controller; 2]), ScenarioError> {
     let r = start_pose(s, task);
     let n = &s.nominal;
     let k0 = lqr::nominal_gain(n.k1, n.k2, n.k3, r.v);
     let (p, k) = lqr::step1_lqr(r.v, r.omega, s.step1.q, s.step1.r, s.step1.gamma, &k0)
         .map_err(|e| ScenarioError(format!("the LQR reference of task {task}: {e}")))?;
-    let nominal = evaluate(s, task, ControllerKind::Nominal, &nominal_controller(s));
     let mut lqr_c = IrlPi::new(s);
     // The limit `irl-pi` converges to: the LQR's P1 run as its improved policies run.
     let mut policy = Policy {
@@ -269,22 +280,20 @@ pub fn task_reference(s: &Scenario, task: usize) -> Result<TaskReference, Scenar
     };
     policy.set_p1(&DMatrix::from_column_slice(3, 3, p.as_slice()));
     lqr_c.set_policy(policy);
-    let lqr = evaluate(
-        s,
-        task,
-        ControllerKind::IrlPi,
-        &Controller::IrlPi(Box::new(lqr_c)),
-    );
-    Ok(TaskReference {
+    let reference = TaskReference {
         task,
         v_r: r.v,
         omega_r: r.omega,
         lqr_p: std::array::from_fn(|i| std::array::from_fn(|j| p[(i, j)])),
         lqr_k: std::array::from_fn(|i| std::array::from_fn(|j| k[(i, j)])),
-        nominal,
-        lqr,
+        nominal: Evaluation::default(),
+        lqr: Evaluation::default(),
         optimum: None,
-    })
+    };
+    Ok((
+        reference,
+        [nominal_controller(s), Controller::IrlPi(Box::new(lqr_c))],
+    ))
 }
 
 fn nominal_controller(s: &Scenario) -> Controller {

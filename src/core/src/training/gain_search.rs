@@ -15,10 +15,10 @@
 
 use super::evaluation::{Evaluation, TaskReference, episode_scenario, evaluate, evaluate_from};
 use super::shared::{
-    Generation, IterationRecord, TrainingResult, base_record, gain_search_controller,
-    references_of, start_offset,
+    Generation, IterationRecord, Referencing, TrainingResult, base_record, gain_search_controller,
+    start_offset,
 };
-use super::trainer::{EpisodePlayed, Step};
+use super::trainer::{EpisodePlayed, SLICE_STEPS, Step};
 use crate::config::{ControllerKind, MAX_TRAINING_STEPS, Scenario, ScenarioError};
 use crate::controller::Controller;
 use crate::controller::irl_pi::PolicyScenario;
@@ -220,6 +220,8 @@ pub(super) struct Search {
     task_index: usize,
     in_task: usize,
     current: Option<TaskSearch>,
+    /// The references under way.
+    referencing: Option<Referencing>,
     start: Option<Controller>,
     total: usize,
     next: Stage,
@@ -252,6 +254,7 @@ impl Search {
             task_index: 0,
             in_task: 0,
             current: None,
+            referencing: None,
             start: None,
             total: s.training.tasks.len() * iterations,
             next: Stage::References,
@@ -333,8 +336,17 @@ impl Search {
         let tasks = &self.s.training.tasks;
         match self.next {
             Stage::References => {
-                self.references = references_of(&self.s, &self.distinct, self.optimum.as_ref())?;
-                self.next = Stage::Start;
+                let mut r = match self.referencing.take() {
+                    Some(r) => r,
+                    None => Referencing::new(&self.s, &self.distinct, self.optimum.as_ref())?,
+                };
+                let mut budget = SLICE_STEPS;
+                if r.advance(&self.s, &mut budget) {
+                    self.references = r.result();
+                    self.next = Stage::Start;
+                } else {
+                    self.referencing = Some(r);
+                }
             }
             Stage::Start => {
                 let first = self

@@ -9,7 +9,7 @@ use super::evaluation::{
     Evaluating, Evaluation, TaskReference, episode_scenario, run_slice, start_episode,
 };
 use super::shared::{
-    IterationRecord, TrainingResult, base_record, check_budget, check_starts, references_of,
+    IterationRecord, Referencing, TrainingResult, base_record, check_budget, check_starts,
     start_offset,
 };
 use super::trainer::{EpisodePlayed, SLICE_STEPS, Step};
@@ -28,7 +28,7 @@ use rand_chacha::ChaCha8Rng;
 /// What the next step does.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Stage {
-    /// The task references (nominal law and LQR of each trained task).
+    /// A slice of the task references (nominal law and LQR of each trained task).
     References,
     /// A slice of the frozen evaluation of the policy now (the learning curve's next row).
     Evaluate,
@@ -84,6 +84,8 @@ pub(super) struct PolicyIteration {
     evaluating: Option<(Evaluating, Pending)>,
     /// The episode under way.
     playing: Option<Playing>,
+    /// The references under way.
+    referencing: Option<Referencing>,
     done: usize,
     total: usize,
     next: Stage,
@@ -134,6 +136,7 @@ impl PolicyIteration {
             training_violations: 0,
             evaluating: None,
             playing: None,
+            referencing: None,
             done: 0,
             total,
             next: Stage::References,
@@ -205,7 +208,16 @@ impl PolicyIteration {
         let mut out = Step::default();
         match self.next {
             Stage::References => {
-                self.references = references_of(&self.s, &self.distinct, self.optimum.as_ref())?;
+                let mut r = match self.referencing.take() {
+                    Some(r) => r,
+                    None => Referencing::new(&self.s, &self.distinct, self.optimum.as_ref())?,
+                };
+                let mut budget = SLICE_STEPS;
+                if !r.advance(&self.s, &mut budget) {
+                    self.referencing = Some(r);
+                    return Ok(out);
+                }
+                self.references = r.result();
                 out.progress = self.tick(3 * self.distinct.len());
                 self.start = Some(self.controller.clone());
                 self.begin_evaluation(Pending {

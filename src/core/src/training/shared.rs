@@ -2,7 +2,7 @@
 //! curve's rows and the result, one search generation, the start and budget checks, the task
 //! references, and the gain-search controller.
 
-use super::evaluation::{Evaluation, TaskReference, episode_scenario, evaluate, task_reference};
+use super::evaluation::{Evaluating, Evaluation, TaskReference, episode_scenario, reference_laws};
 use crate::config::{ControllerKind, Scenario, ScenarioError};
 use crate::controller::Controller;
 use crate::controller::irl_pi::linear::LinearGains;
@@ -10,6 +10,7 @@ use crate::controller::irl_pi::{IrlPi, Policy};
 use crate::math::portable;
 use nalgebra::DMatrix;
 use serde::Serialize;
+use std::collections::VecDeque;
 
 /// One row of the learning curve: the policy after `iteration` improvements (0 = the start).
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -239,22 +240,68 @@ pub fn check_budget(s: &Scenario, iterations: usize) -> Result<(), ScenarioError
 pub type Progress<'a> = &'a mut dyn FnMut(usize, usize);
 
 /// The task references of the trained tasks, with `optimum` (a `gain-search` law) evaluated
-/// beside the nominal law and the LQR.
-pub(super) fn references_of(
-    s: &Scenario,
-    distinct: &[usize],
-    optimum: Option<&LinearGains>,
-) -> Result<Vec<TaskReference>, ScenarioError> {
-    let mut out = Vec::new();
-    for &task in distinct {
-        let mut r = task_reference(s, task)?;
-        if let Some(g) = optimum {
-            let c = gain_search_controller(s, *g);
-            r.optimum = Some(evaluate(s, task, ControllerKind::GainSearch, &c));
+/// beside the nominal law and the LQR: every evaluation run a slice at a time, in order.
+pub(super) struct Referencing {
+    out: Vec<TaskReference>,
+    /// The evaluations left: (reference, which: nominal, LQR or optimum, the evaluation).
+    queue: VecDeque<(usize, Law, Evaluating)>,
+}
+
+/// Which law of a task reference an evaluation is of.
+#[derive(Clone, Copy)]
+enum Law {
+    Nominal,
+    Lqr,
+    Optimum,
+}
+
+impl Referencing {
+    /// The references' LQRs solved (a task's failure is the error), their evaluations to run.
+    pub(super) fn new(
+        s: &Scenario,
+        distinct: &[usize],
+        optimum: Option<&LinearGains>,
+    ) -> Result<Referencing, ScenarioError> {
+        let (mut out, mut queue) = (Vec::new(), VecDeque::new());
+        for (i, &task) in distinct.iter().enumerate() {
+            let (r, [nominal, lqr]) = reference_laws(s, task)?;
+            out.push(r);
+            let of = |kind, c: &Controller| Evaluating::new(s, &[task], kind, c);
+            queue.push_back((i, Law::Nominal, of(ControllerKind::Nominal, &nominal)));
+            queue.push_back((i, Law::Lqr, of(ControllerKind::IrlPi, &lqr)));
+            if let Some(g) = optimum {
+                let c = gain_search_controller(s, *g);
+                queue.push_back((i, Law::Optimum, of(ControllerKind::GainSearch, &c)));
+            }
         }
-        out.push(r);
+        Ok(Referencing { out, queue })
     }
-    Ok(out)
+
+    /// Step the evaluations at most `budget` steps (taken from it); true once all are done.
+    pub(super) fn advance(&mut self, s: &Scenario, budget: &mut usize) -> bool {
+        while *budget > 0 {
+            let Some((_, _, e)) = self.queue.front_mut() else {
+                return true;
+            };
+            if e.advance(s, budget)
+                && let Some((i, law, e)) = self.queue.pop_front()
+            {
+                let ev = e.result().first().map(|x| x.1).unwrap_or_default();
+                let r = &mut self.out[i];
+                match law {
+                    Law::Nominal => r.nominal = ev,
+                    Law::Lqr => r.lqr = ev,
+                    Law::Optimum => r.optimum = Some(ev),
+                }
+            }
+        }
+        self.queue.is_empty()
+    }
+
+    /// The references (once [`Referencing::advance`] said done).
+    pub(super) fn result(self) -> Vec<TaskReference> {
+        self.out
+    }
 }
 
 /// One generation (Nelder–Mead iteration) of the search.
