@@ -18,7 +18,7 @@ use super::shared::{
     Generation, IterationRecord, Referencing, TrainingResult, base_record, gain_search_controller,
     start_offset,
 };
-use super::trainer::{EpisodePlayed, SLICE_STEPS, Step};
+use super::step::{EpisodePlayed, SLICE_STEPS, Step};
 use crate::config::{ControllerKind, MAX_TRAINING_STEPS, Scenario, ScenarioError};
 use crate::controller::Controller;
 use crate::controller::irl_pi::PolicyScenario;

@@ -12,7 +12,7 @@ use super::shared::{
     IterationRecord, Referencing, TrainingResult, base_record, check_budget, check_starts,
     start_offset,
 };
-use super::trainer::{EpisodePlayed, SLICE_STEPS, Step};
+use super::step::{EpisodePlayed, SLICE_STEPS, Step};
 use crate::Simulation;
 use crate::config::{ControllerKind, Scenario, ScenarioError};
 use crate::controller::Controller;

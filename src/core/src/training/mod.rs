@@ -9,14 +9,16 @@ mod evaluation;
 pub mod gain_search;
 mod irl_pi;
 mod shared;
+mod step;
 mod summary;
 mod trainer;
 
 pub use crate::config::training::Training;
 pub use evaluation::*;
 pub use shared::*;
+pub use step::{EpisodePlayed, SLICE_STEPS, Step};
 pub use summary::TrainingSummary;
-pub use trainer::{EpisodePlayed, Step, Trainer, train_against};
+pub use trainer::{Trainer, train_against};
 
 use crate::config::{ControllerKind, Scenario, ScenarioError};
 

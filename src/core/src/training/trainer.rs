@@ -4,65 +4,14 @@
 //! initial simplex, one Nelder–Mead generation), so a window can train beside its frame and
 //! replay the episodes as they are played. `train` is a loop over it: both give the same result.
 
-use super::evaluation::episode_scenario;
 use super::gain_search::Search;
 use super::irl_pi::PolicyIteration;
 use super::shared::{IterationRecord, Progress, TrainingResult};
+use super::step::Step;
 use crate::config::{ControllerKind, Scenario, ScenarioError};
 use crate::controller::Controller;
 use crate::controller::irl_pi::IrlPi;
 use crate::controller::irl_pi::linear::LinearGains;
-
-/// Simulation steps a [`Trainer::step`] takes at most (`irl-pi`, `proposed`: an episode or an
-/// evaluation run goes on over several steps): about 2 ms natively, 8 ms in a browser.
-pub const SLICE_STEPS: usize = 500;
-
-/// One episode a training step played, enough to play it again bit for bit: task `task`'s
-/// episode from `offset` for `length` s with `seed` ([`episode_scenario`]), run by `controller`
-/// as it was at the episode's start.
-#[derive(Clone, Debug)]
-pub struct EpisodePlayed {
-    /// The iteration (`gain-search`: generation) it belongs to, from 1 (0: the start law).
-    pub iteration: usize,
-    /// Its place among the iteration's episodes, from 0, and their number.
-    pub index: usize,
-    pub of: usize,
-    /// The policy it ran: the one after this many improvements (`gain-search`: the incumbent
-    /// after this many generations).
-    pub policy: usize,
-    pub task: usize,
-    /// [Δx, Δy, Δψ] from the reference pose at t = 0.
-    pub offset: [f64; 3],
-    pub length: f64,
-    pub seed: u64,
-    pub kind: ControllerKind,
-    /// The controller at the episode's start (frozen for a `gain-search` evaluation).
-    pub controller: Controller,
-}
-
-impl EpisodePlayed {
-    /// The episode's scenario (from the trained scenario `base`), controller kind and
-    /// controller ready to run, as training ran it ([`run_episode`](super::run_episode)).
-    pub fn start(&self, base: &Scenario) -> (Scenario, ControllerKind, Controller) {
-        let s = episode_scenario(base, self.task, self.offset, self.length, self.seed);
-        let mut c = self.controller.clone();
-        c.reset_episode();
-        (s, self.kind, c)
-    }
-}
-
-/// What one [`Trainer::step`] did.
-#[derive(Clone, Debug, Default)]
-pub struct Step {
-    /// (episodes and evaluations done, total) (`gain-search`: generations), when this step
-    /// moved it: what `train`'s progress callback is given.
-    pub progress: Option<(usize, usize)>,
-    /// The episodes it played (`gain-search`: a new incumbent scored on the task's training
-    /// starts), for replaying.
-    pub episodes: Vec<EpisodePlayed>,
-    /// The learning-curve row it completed.
-    pub record: Option<IterationRecord>,
-}
 
 /// A training run in progress: `irl-pi`'s policy iteration (and `proposed`'s online learning
 /// through the same episodes) or `gain-search`'s Nelder–Mead.
@@ -205,7 +154,7 @@ pub fn train_against(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::training::{run_episode, train};
+    use crate::training::{EpisodePlayed, run_episode, train};
 
     /// `paper` with short episodes and runs (each over two slices), two tasks trained in turn
     /// (lifelong anchors).
