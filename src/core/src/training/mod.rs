@@ -10,14 +10,16 @@ pub mod gain_search;
 mod irl_pi;
 pub mod landscape;
 mod shared;
+mod step;
 mod summary;
 mod trainer;
 
 pub use crate::config::training::Training;
 pub use evaluation::*;
 pub use shared::*;
+pub use step::{EpisodePlayed, SLICE_STEPS, Step};
 pub use summary::TrainingSummary;
-pub use trainer::{EpisodePlayed, Step, Trainer, train_against};
+pub use trainer::{Trainer, train_against};
 
 use crate::config::{ControllerKind, Scenario, ScenarioError};
 
