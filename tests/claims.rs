@@ -126,11 +126,13 @@ fn identifier_converges_and_keeps_the_sign_of_g() {
     let mut worst_late = 0.0f64;
     while sim.step() {
         if sim.time() > 5.0 {
-            worst_late = worst_late.max((sim.robot.nu - sim.identifier.nu_hat).norm());
+            worst_late = worst_late.max((sim.plant.x2() - sim.identifier.nu_hat).norm());
         }
     }
     assert!(worst_late < 1e-3, "‖ν − ν̂‖ after 5 s up to {worst_late}");
-    let est = sim.identifier.estimate(&sim.robot.nu.clone());
+    let (q, nu) = (sim.plant.x1(), sim.plant.x2());
+    let input = safe_lirl::sim::plant::Plant::identifier_input(sim.scenario.plant.kind, &q, &nu);
+    let est = sim.identifier.estimate(&input, &nu);
     let g = sim.true_g2();
     for i in 0..2 {
         for j in 0..2 {
@@ -194,7 +196,7 @@ fn semi_implicit_safety_matches_a_fine_explicit_run() {
         ra.totals.iae_velocity,
         rb.totals.iae_velocity
     );
-    let (pa, pb) = (sa.robot.q, sb.robot.q);
+    let (pa, pb) = (sa.plant.x1(), sb.plant.x1());
     assert!((pa - pb).norm() < 1e-3, "final pose {pa} vs {pb}");
 }
 

@@ -260,7 +260,7 @@ fn a_drag_on_the_robot_pushes_it_and_the_export_replays_the_push() {
         .push
         .robot_screen
         .expect("the robot is drawn");
-    let q0 = h.state().run.sim().robot.q;
+    let q0 = h.state().run.sim().plant.x1();
     h.hover_at(robot);
     h.run();
     h.drag_at(robot);
@@ -282,13 +282,13 @@ fn a_drag_on_the_robot_pushes_it_and_the_export_replays_the_push() {
         d[0] > 0.0 && d[1] > 0.0,
         "rightwards and up on screen: {d:?}"
     );
-    let q = app.run.sim().robot.q;
+    let q = app.run.sim().plant.x1();
     assert_eq!([q.x, q.y, q.z], [q0.x + d[0], q0.y + d[1], q0.z]);
     assert!(app.run.sim().margin_after_push([0.0, 0.0]) <= safe_lirl::ui::push::PUSH_MARGIN + 1e-9);
     // The next step differs from the unpushed twin's.
     h.state_mut().run.step_once();
     twin.run.step_once();
-    assert_ne!(h.state().run.sim().robot.q, twin.run.sim().robot.q);
+    assert_ne!(h.state().run.sim().plant.x1(), twin.run.sim().plant.x1());
     assert_ne!(
         h.state().run.sim().last.command.alpha,
         twin.run.sim().last.command.alpha

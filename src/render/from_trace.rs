@@ -112,7 +112,7 @@ impl RunScene {
         let kappa_max = tube.initial.max(tube.r#final) as f32;
         let margin = kappa_max.max(1.2 * half_axle) + 0.15;
         let look_ahead = match scenario.method.error_model {
-            ErrorModel::RobotFrame => None,
+            ErrorModel::RobotFrame | ErrorModel::Joint => None,
             ErrorModel::LookAhead => Some(scenario.method.look_ahead_distance as f32),
         };
         RunScene {

@@ -99,7 +99,7 @@ pub fn paint(app: &mut App, ui: &egui::Ui, rect: Rect, px: [u32; 2]) {
     }
     let ppp = ui.ctx().pixels_per_point();
     let camera = app.camera(px[0] as f32 / px[1].max(1) as f32);
-    let q = app.run.sim().robot.q;
+    let q = app.run.sim().plant.x1();
     let p = camera.world_to_pixel(glam::vec2(q.x as f32, q.y as f32), px[0], px[1]);
     let robot = rect.min + vec2(p.x / ppp, p.y / ppp);
     // Screen y points down: the heading ψ (counter-clockwise from +x) is (cos ψ, −sin ψ).

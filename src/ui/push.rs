@@ -94,7 +94,7 @@ pub fn scene_input(
 ) {
     let ppp = ui.ctx().pixels_per_point();
     let camera = app.camera(px[0] as f32 / px[1].max(1) as f32);
-    let q = app.run.sim().robot.q;
+    let q = app.run.sim().plant.x1();
     let to_points = |w: [f64; 2]| -> Pos2 {
         let p = camera.world_to_pixel(glam::vec2(w[0] as f32, w[1] as f32), px[0], px[1]);
         rect.min + egui::vec2(p.x / ppp, p.y / ppp)

@@ -2,8 +2,9 @@
 //! derivatives, the flat-output pose (ψ_r, v_r, ω_r and their rates), and the task schedule
 //! with C² blends at every switch, scheduled or live (METHOD.md 1.2).
 
-use crate::config::{ReferenceSpec, Schedule};
+use crate::config::{ReferenceSpec, Scenario, Schedule};
 use crate::math::portable;
+use crate::plant::ArmKinematics;
 use nalgebra::Vector2;
 
 /// Position and its first three time derivatives.
@@ -211,6 +212,9 @@ pub struct TaskSchedule {
     source: Source,
     /// The task now active (the target of any blend in progress).
     current: usize,
+    /// The arm's kinematics: the paths are its tip's, followed in joint space (the joint jet
+    /// by inverse kinematics); `None`: the robot's, followed as they are.
+    kinematics: Option<ArmKinematics>,
 }
 
 impl TaskSchedule {
@@ -228,7 +232,28 @@ impl TaskSchedule {
             blend: schedule.blend,
             source: Source::Task(first),
             current: first,
+            kinematics: None,
         }
+    }
+
+    /// The schedule of `s`: its tasks' references, its schedule and, for an arm, its kinematics.
+    pub fn of(s: &Scenario) -> TaskSchedule {
+        let mut schedule = TaskSchedule::new(
+            s.tasks.iter().map(|t| t.reference.clone()).collect(),
+            &s.schedule,
+        );
+        schedule.kinematics = s
+            .plant
+            .arm
+            .as_ref()
+            .filter(|_| s.plant.kind == crate::config::PlantKind::Arm)
+            .map(ArmKinematics::of);
+        schedule
+    }
+
+    /// The tip path's jet now (the blended task paths, before any inverse kinematics).
+    pub fn path(&self, t: f64) -> Jet {
+        self.jet(&self.source, t)
     }
 
     /// The active task.
@@ -292,9 +317,14 @@ impl TaskSchedule {
         self.current = to;
     }
 
-    /// The reference pose now.
+    /// The reference pose now: of the path (the robot), or of the joint path that puts the
+    /// arm's tip on it.
     pub fn pose(&self, t: f64) -> RefPose {
-        RefPose::from_jet(self.jet(&self.source, t))
+        let jet = self.jet(&self.source, t);
+        match &self.kinematics {
+            None => RefPose::from_jet(jet),
+            Some(k) => RefPose::from_jet(k.joint_jet(&jet)),
+        }
     }
 
     fn jet(&self, source: &Source, t: f64) -> Jet {

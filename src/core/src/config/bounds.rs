@@ -5,7 +5,7 @@
 //! thousandths of each.
 
 use super::validate::{ScenarioError, count, whole_steps};
-use super::{ErrorModel, InputMap, NetSpec, RbfGrid, Scenario, SvdPath};
+use super::{InputMap, NetSpec, RbfGrid, Scenario, SvdPath};
 
 /// At most this many integration steps in a run (`duration / dt`): about an hour of wall time.
 pub const MAX_STEPS: u64 = 1_000_000_000;
@@ -44,10 +44,7 @@ pub struct Needs {
 
 /// Input length of step 1's and step 2's networks (METHOD.md 1.4: errors, context, κ).
 fn net_inputs(s: &Scenario) -> (u64, u64) {
-    let n1 = match s.method.error_model {
-        ErrorModel::RobotFrame => 3,
-        ErrorModel::LookAhead => 2,
-    };
+    let n1 = s.method.error_model.dim() as u64;
     let (c1, c2) = s.method.critic_inputs.context_len();
     let len = |n_z: u64, ctx: usize| match s.method.input_map {
         InputMap::Quadratic => 2 * n_z + ctx as u64 + 1,
@@ -70,10 +67,7 @@ impl Needs {
     pub fn of(s: &Scenario) -> Needs {
         let steps = count(s.duration / s.dt);
         let (in1, in2) = net_inputs(s);
-        let dims1 = match s.method.error_model {
-            ErrorModel::RobotFrame => 3,
-            ErrorModel::LookAhead => 2,
-        };
+        let dims1 = s.method.error_model.dim() as u32;
         let t = &s.training;
         let per_episode = count(t.episode_length / s.dt).and_then(|e| {
             let eval = count(t.eval_length / s.dt)?.checked_mul(t.eval_starts.len() as u64)?;

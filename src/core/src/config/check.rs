@@ -129,11 +129,21 @@ impl Scenario {
             v.fail(err("tasks", "[]", "at least one task is needed"));
         }
         for (i, task) in self.tasks.iter().enumerate() {
-            task.validate(&mut v, &format!("tasks[{i}]"));
+            task.validate(&mut v, &format!("tasks[{i}]"), self.plant.kind);
         }
         self.schedule
             .validate(&mut v, self.tasks.len(), self.duration);
         self.method.validate(&mut v, self.dt);
+        if !self.plant.kind.takes(self.method.error_model) {
+            let allowed = match self.plant.kind {
+                super::PlantKind::Arm => "must be \"joint\" for plant kind = \"arm\"",
+                super::PlantKind::Robot => {
+                    "is the arm's; the robot takes \"robot_frame\" or \"look_ahead\""
+                }
+            };
+            let value = format!("\"{}\"", self.method.error_model.name());
+            v.fail(err("method.error_model", value, allowed));
+        }
         self.step1.validate(&mut v, "step1");
         self.step2.validate(&mut v, "step2");
         self.critic.validate(&mut v, "critic");

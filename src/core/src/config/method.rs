@@ -13,6 +13,27 @@ pub enum ErrorModel {
     RobotFrame,
     /// ζ1 = position of the point `look_ahead_distance` ahead of the axle minus the reference.
     LookAhead,
+    /// The arm's joint errors ζ1 = q − q_r, ζ1' = q' − q_r' (g1 = I), 2-dim.
+    Joint,
+}
+
+impl ErrorModel {
+    /// Its name in scenario files.
+    pub fn name(self) -> &'static str {
+        match self {
+            ErrorModel::RobotFrame => "robot_frame",
+            ErrorModel::LookAhead => "look_ahead",
+            ErrorModel::Joint => "joint",
+        }
+    }
+
+    /// The dimension of ζ1.
+    pub fn dim(self) -> usize {
+        match self {
+            ErrorModel::RobotFrame => 3,
+            ErrorModel::LookAhead | ErrorModel::Joint => 2,
+        }
+    }
 }
 
 /// What the control term of the cost penalises (METHOD.md 1.3).
@@ -227,7 +248,7 @@ pub struct Nominal {
     pub k1: f64,
     pub k2: f64,
     pub k3: f64,
-    /// Look-ahead law α = g1⁻¹(ṗ_r − k_p ζ1).
+    /// Law α = g1⁻¹(ṗ_r − k_p ζ1) of the look-ahead and the arm's joint model (g1 = I there).
     pub k_look_ahead: f64,
     /// Step 2: τ = ĝ⁻¹(α̂' − f̂ − k_v ζ2).
     pub k_velocity: f64,

@@ -4,20 +4,92 @@
 use super::validate::{Validator, err};
 use serde::{Deserialize, Serialize};
 
-/// Robot dynamics, METHOD.md 2.1 (unknown to the controller).
+/// The plant's dynamics (unknown to the controller): the differential-drive robot (METHOD.md
+/// 2.1, the default) or the two-link arm (`kind = "arm"` with `[plant.arm]`). `friction` and
+/// `disturbance` act on x2 of either (wheel velocities ν or joint rates q').
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Plant {
-    /// m (kg).
+    /// Which plant: "robot" (absent) or "arm".
+    #[serde(default, skip_serializing_if = "PlantKind::is_robot")]
+    pub kind: PlantKind,
+    /// m (kg), robot only (absent for the arm).
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub mass: f64,
-    /// I (kg m²).
+    /// I (kg m²), robot only.
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub inertia: f64,
-    /// R: half the axle (m).
+    /// R: half the axle (m), robot only.
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub half_axle: f64,
-    /// r: wheel radius (m).
+    /// r: wheel radius (m), robot only.
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub wheel_radius: f64,
     pub friction: Friction,
     pub disturbance: Disturbance,
+    /// The arm's links, gravity and payload (`kind = "arm"` only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub arm: Option<Arm>,
+}
+
+/// Serde's skip test for the robot's scalars, absent for the arm (a robot's are positive).
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
+/// The plants a scenario can name.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlantKind {
+    /// The differential-drive mobile robot (eq. 32).
+    #[default]
+    Robot,
+    /// The two-link planar arm M(q)q'' + C(q, q')q' + G(q) + F(q') = τ.
+    Arm,
+}
+
+impl PlantKind {
+    pub fn is_robot(&self) -> bool {
+        *self == PlantKind::Robot
+    }
+    /// Whether step 1's error model `m` is one of this plant's (robot_frame and look_ahead the
+    /// robot's, joint the arm's).
+    pub fn takes(self, m: super::ErrorModel) -> bool {
+        (self == PlantKind::Arm) == (m == super::ErrorModel::Joint)
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            PlantKind::Robot => "robot",
+            PlantKind::Arm => "arm",
+        }
+    }
+}
+
+/// How a link's mass is distributed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MassDistribution {
+    /// A point mass at the link's far end (l_c = l, I = 0).
+    Point,
+    /// A uniform rod (l_c = l/2, I = m l²/12).
+    Uniform,
+}
+
+/// The two-link planar arm: q = [q1, q2] from the x axis and relative, gravity along −y.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Arm {
+    /// l1, l2 (m).
+    pub lengths: [f64; 2],
+    /// m1, m2 (kg).
+    pub masses: [f64; 2],
+    pub mass_distribution: MassDistribution,
+    /// g (m/s²): 9.81 in a vertical plane, 0 in a horizontal one.
+    pub gravity: f64,
+    /// A point mass at the tip (kg).
+    pub payload: f64,
+    /// The inverse kinematics' elbow: +1 elbow up (q2 > 0), −1 elbow down.
+    pub elbow: f64,
 }
 
 /// F_v = c_v v + k_v tanh(s v), F_ω = c_ω ω + k_ω tanh(s ω).
@@ -73,10 +145,14 @@ pub struct Task {
     pub plant: Option<PlantChange>,
 }
 
-/// Plant changes a task brings (a payload, other friction, a disturbance).
+/// Plant changes a task brings (a robot's mass and inertia, an arm's payload, other friction, a
+/// disturbance).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlantChange {
+    /// The arm's tip payload (kg).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub payload: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mass: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -149,14 +225,81 @@ pub struct ScheduleSegment {
 }
 
 impl Plant {
-    /// Every physical constant positive, friction and disturbance well-formed.
+    /// Every physical constant of its kind positive (none of the other kind's given), friction
+    /// and disturbance well-formed.
     pub(crate) fn validate(&self, v: &mut Validator, f: &str) {
-        v.pos(&format!("{f}.mass"), self.mass);
-        v.pos(&format!("{f}.inertia"), self.inertia);
-        v.pos(&format!("{f}.half_axle"), self.half_axle);
-        v.pos(&format!("{f}.wheel_radius"), self.wheel_radius);
+        let robot = [
+            ("mass", self.mass),
+            ("inertia", self.inertia),
+            ("half_axle", self.half_axle),
+            ("wheel_radius", self.wheel_radius),
+        ];
+        match (self.kind, &self.arm) {
+            (PlantKind::Robot, None) => {
+                for (name, x) in robot {
+                    v.pos(&format!("{f}.{name}"), x);
+                }
+            }
+            (PlantKind::Robot, Some(_)) => v.fail(err(
+                &format!("{f}.arm"),
+                "{ .. }",
+                "only for kind = \"arm\"",
+            )),
+            (PlantKind::Arm, None) => v.fail(err(
+                &format!("{f}.kind"),
+                "\"arm\"",
+                "needs the [plant.arm] table",
+            )),
+            (PlantKind::Arm, Some(arm)) => {
+                for (name, x) in robot {
+                    if x != 0.0 {
+                        v.fail(err(
+                            &format!("{f}.{name}"),
+                            x,
+                            "is not a parameter of kind = \"arm\"",
+                        ));
+                    }
+                }
+                arm.validate(v, &format!("{f}.arm"));
+            }
+        }
         self.friction.validate(v, &format!("{f}.friction"));
         self.disturbance.validate(v, &format!("{f}.disturbance"));
+    }
+}
+
+/// The longest link and the heaviest mass or payload an arm may have (m, kg).
+pub const MAX_ARM_LENGTH: f64 = 100.0;
+pub const MAX_ARM_MASS: f64 = 1e4;
+
+impl Arm {
+    /// Positive lengths and masses (bounded), a finite non-negative g and payload, elbow ±1.
+    pub(crate) fn validate(&self, v: &mut Validator, f: &str) {
+        for i in 0..2 {
+            v.pos_at_most(
+                &format!("{f}.lengths[{i}]"),
+                self.lengths[i],
+                MAX_ARM_LENGTH,
+            );
+            v.pos_at_most(&format!("{f}.masses[{i}]"), self.masses[i], MAX_ARM_MASS);
+        }
+        v.nonneg(&format!("{f}.gravity"), self.gravity);
+        Arm::validate_payload(v, &format!("{f}.payload"), self.payload);
+        if self.elbow != 1.0 && self.elbow != -1.0 {
+            v.fail(err(
+                &format!("{f}.elbow"),
+                self.elbow,
+                "must be 1 (elbow up) or -1 (elbow down)",
+            ));
+        }
+    }
+
+    /// A payload: non-negative and at most [`MAX_ARM_MASS`].
+    pub(crate) fn validate_payload(v: &mut Validator, f: &str, m: f64) {
+        v.nonneg(f, m);
+        if m.is_finite() && m > MAX_ARM_MASS {
+            v.fail(err(f, m, &format!("must be at most {MAX_ARM_MASS:e}")));
+        }
     }
 }
 
@@ -202,16 +345,40 @@ impl Tube {
 }
 
 impl Task {
-    pub(crate) fn validate(&self, v: &mut Validator, f: &str) {
+    pub(crate) fn validate(&self, v: &mut Validator, f: &str, kind: PlantKind) {
         self.reference.validate(v, &format!("{f}.reference"));
         if let Some(pc) = &self.plant {
-            pc.validate(v, &format!("{f}.plant"));
+            pc.validate_for(v, &format!("{f}.plant"), kind);
         }
     }
 }
 
 impl PlantChange {
-    pub(crate) fn validate(&self, v: &mut Validator, f: &str) {
+    /// The changes `kind` has (an arm's payload, a robot's mass and inertia), each valid.
+    pub(crate) fn validate_for(&self, v: &mut Validator, f: &str, kind: PlantKind) {
+        let (theirs, mine) = match kind {
+            PlantKind::Robot => (self.payload.map(|m| ("payload", m)), None),
+            PlantKind::Arm => (
+                self.mass
+                    .map(|m| ("mass", m))
+                    .or(self.inertia.map(|m| ("inertia", m))),
+                self.payload,
+            ),
+        };
+        if let Some((name, x)) = theirs {
+            v.fail(err(
+                &format!("{f}.{name}"),
+                x,
+                &format!("is not a change of plant kind = \"{}\"", kind.name()),
+            ));
+        }
+        if let Some(m) = mine {
+            Arm::validate_payload(v, &format!("{f}.payload"), m);
+        }
+        self.validate(v, f);
+    }
+
+    fn validate(&self, v: &mut Validator, f: &str) {
         if let Some(m) = self.mass {
             v.pos(&format!("{f}.mass"), m);
         }

@@ -4,7 +4,7 @@
 //! no lifelong learning.
 
 use super::{AlphaRate, Command, NominalLaw, StepInput};
-use crate::config::{ErrorModel, RbfGrid, Scenario};
+use crate::config::{RbfGrid, Scenario};
 use crate::math::portable;
 use nalgebra::{DMatrix, Vector2};
 use rand::{Rng, RngExt};
@@ -114,10 +114,7 @@ pub struct Lit {
 
 impl Lit {
     pub fn new(s: &Scenario, rng: &mut impl Rng) -> Lit {
-        let n1 = match s.method.error_model {
-            ErrorModel::RobotFrame => 3,
-            ErrorModel::LookAhead => 2,
-        };
+        let n1 = s.method.error_model.dim();
         Lit {
             nominal: NominalLaw::of(s),
             step1: LitStep::new(n1, &s.lit.step1, s.lit.init_range, rng),

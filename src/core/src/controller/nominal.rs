@@ -22,7 +22,7 @@ pub fn wrap_angle(a: f64) -> f64 {
 /// Step 1 at one instant: ζ1 = f1 + g1 ν dynamics and the nominal virtual control.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Step1 {
-    /// Dimension of ζ1 (3 robot frame, 2 look-ahead).
+    /// Dimension of ζ1 (3 robot frame, 2 look-ahead and joint).
     pub n: usize,
     /// ζ1 (first `n` entries).
     pub z: [f64; 3],
@@ -30,7 +30,7 @@ pub struct Step1 {
     pub g: [[f64; 2]; 3],
     /// The part of ζ1' that does not depend on ν (from the reference).
     pub drift: [f64; 3],
-    /// Robot-frame errors e = Rot(ψ)ᵀ(q_r − q), e3 wrapped (eq. 33).
+    /// Robot-frame errors e = Rot(ψ)ᵀ(q_r − q), e3 wrapped (eq. 33); the arm's q_r − q.
     pub e: Vector3<f64>,
     /// Nominal law: reference feed-forward and feedback parts.
     pub alpha_ff: Vector2<f64>,
@@ -80,6 +80,9 @@ impl NominalLaw {
 
     /// Step-1 errors and the kinematic tracking law.
     pub fn step1(&self, q: &Vector3<f64>, r: &RefPose) -> Step1 {
+        if self.model == ErrorModel::Joint {
+            return self.joint(q, r);
+        }
         let (s, c) = portable::sin_cos(q.z);
         let (dx, dy) = (r.jet.p.x - q.x, r.jet.p.y - q.y);
         let e = Vector3::new(c * dx + s * dy, -s * dx + c * dy, wrap_angle(r.psi - q.z));
@@ -101,6 +104,7 @@ impl NominalLaw {
                     alpha_fb,
                 }
             }
+            ErrorModel::Joint => self.joint(q, r),
             ErrorModel::LookAhead => {
                 // ζ1 = p − p_r, p = [x, y] + d [cos ψ, sin ψ]; ζ1' = g1 ν − ṗ_r.
                 let d = self.look_ahead_distance;
@@ -120,6 +124,22 @@ impl NominalLaw {
                     alpha_fb,
                 }
             }
+        }
+    }
+
+    /// The arm's joint errors (issue 23): ζ1 = q − q_r, ζ1' = q' − q_r' (g1 = I, every
+    /// direction actuated), the PD-like law α = q_r' − k ζ1 (the look-ahead's gain).
+    fn joint(&self, q: &Vector3<f64>, r: &RefPose) -> Step1 {
+        let z = [q.x - r.jet.p.x, q.y - r.jet.p.y, 0.0];
+        let k = self.gains.k_look_ahead;
+        Step1 {
+            n: 2,
+            z,
+            g: [[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]],
+            drift: [-r.jet.dp.x, -r.jet.dp.y, 0.0],
+            e: Vector3::new(-z[0], -z[1], 0.0),
+            alpha_ff: r.jet.dp,
+            alpha_fb: Vector2::new(z[0], z[1]) * -k,
         }
     }
 

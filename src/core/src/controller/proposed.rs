@@ -106,10 +106,7 @@ impl Proposed {
     /// Build from a scenario whose ablation settings are already applied.
     pub fn new(s: &Scenario, kind: ControllerKind, rng: &mut impl Rng) -> Proposed {
         let m = &s.method;
-        let n1 = match m.error_model {
-            crate::config::ErrorModel::RobotFrame => 3,
-            crate::config::ErrorModel::LookAhead => 2,
-        };
+        let n1 = m.error_model.dim();
         let (ctx1, ctx2) = m.critic_inputs.context_len();
         let f1 = Features {
             map: m.input_map,

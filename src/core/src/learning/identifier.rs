@@ -1,10 +1,11 @@
-//! Single-layer NN identifier of the velocity dynamics ν' = f2(ν) + g2 τ (eq. 26-28, METHOD.md 1.7):
+//! Single-layer NN identifier of the velocity dynamics ν' = f2 + g2 τ (eq. 26-28, METHOD.md 1.7):
 //! x̂' = Ẑᵀσ(ξ)ᾱ + K(x − x̂), Ẑ' = Γ σ(ξ)ᾱ eᵀ − α_v Ẑ, with fixed random hidden features, its
 //! own rates Γ_f, Γ_g (the input part normalized by 1 + ‖σ‖²‖τ‖²) and a rough prior ĝ(0). The controller reads f̂ and ĝ, never f and g.
 
-use crate::config::Identifier as IdentifierSpec;
+use crate::config::{Identifier as IdentifierSpec, PlantKind};
 use crate::learning::activation;
 use crate::math::isa;
+use crate::plant::{IDENTIFIER_INPUT_MAX, Plant};
 use nalgebra::{DMatrix, Matrix2, Vector2};
 use rand::{Rng, RngExt};
 
@@ -28,8 +29,11 @@ impl Estimate {
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Identifier {
-    /// Fixed hidden layer: σ_k(ν) = σ(a_kᵀ ν/scale + b_k), a, b uniform in [−1, 1].
+    /// Fixed hidden layer: σ_k(x) = σ(a_kᵀ x/scale + b_k), a, b uniform in [−1, 1], on the
+    /// plant's identifier input x (the robot's ν, the arm's [q, q'], `Plant::identifier_input`).
     a: DMatrix<f64>,
+    /// The entries of x.
+    n_in: usize,
     b: Vec<f64>,
     /// Ẑ_f (N × 2): f̂ = Ẑ_fᵀσ.
     z_f: DMatrix<f64>,
@@ -39,46 +43,72 @@ pub struct Identifier {
     pub nu_hat: Vector2<f64>,
     spec: IdentifierSpec,
     sigma: Vec<f64>,
-    /// The ν at which `sigma` was last evaluated (the features depend on ν only).
-    sigma_nu: Vector2<f64>,
+    /// The input at which `sigma` was last evaluated.
+    sigma_at: [f64; IDENTIFIER_INPUT_MAX],
 }
 
+/// The identifier's input, `Plant::identifier_input`.
+pub type IdentifierInput = [f64; IDENTIFIER_INPUT_MAX];
+
 impl Identifier {
-    pub fn new(spec: &IdentifierSpec, nu0: Vector2<f64>, rng: &mut impl Rng) -> Identifier {
+    /// The identifier of a `kind` plant, its features at x = 0 and ν̂ = 0.
+    pub fn new(spec: &IdentifierSpec, kind: PlantKind, rng: &mut impl Rng) -> Identifier {
         let n = spec.neurons;
-        let a = DMatrix::from_fn(n, 2, |_, _| rng.random_range(-1.0..=1.0));
+        let n_in = Plant::identifier_inputs(kind);
+        let a = DMatrix::from_fn(n, n_in, |_, _| rng.random_range(-1.0..=1.0));
         let b = (0..n).map(|_| rng.random_range(-1.0..=1.0)).collect();
         let mut id = Identifier {
             a,
+            n_in,
             b,
             z_f: DMatrix::zeros(n, 2),
             z_g: [DMatrix::zeros(n, 2), DMatrix::zeros(n, 2)],
-            nu_hat: nu0,
+            nu_hat: Vector2::zeros(),
             spec: spec.clone(),
             sigma: vec![0.0; n],
-            sigma_nu: nu0,
+            sigma_at: [0.0; IDENTIFIER_INPUT_MAX],
         };
-        id.evaluate_features(&nu0);
+        id.evaluate_features(&[0.0; IDENTIFIER_INPUT_MAX]);
         id
     }
 
-    /// σ(ν), reusing the last evaluation at the same ν (`update` follows `estimate` at the
-    /// measured ν of the same step).
+    /// σ(x), reusing the last evaluation at the same x (`update` follows `estimate` at the
+    /// measured state of the same step).
     #[inline(always)]
-    fn features(&mut self, nu: &Vector2<f64>) {
-        if *nu != self.sigma_nu {
-            self.evaluate_features(nu);
+    fn features(&mut self, x: &IdentifierInput) {
+        if x[..self.n_in] != self.sigma_at[..self.n_in] {
+            self.evaluate_features(x);
         }
     }
 
-    /// σ_k(ν) on the networks' portable σ, the layer at once (it vectorises).
+    /// σ_k(x) on the networks' portable σ, the layer at once (it vectorises).
     #[inline(always)]
-    fn evaluate_features(&mut self, nu: &Vector2<f64>) {
-        self.sigma_nu = *nu;
+    fn evaluate_features(&mut self, x: &IdentifierInput) {
+        self.sigma_at = *x;
         let s = self.spec.velocity_scale;
-        let (a0, a1) = self.a.as_slice().split_at(self.spec.neurons);
-        for (((sk, a0), a1), b) in self.sigma.iter_mut().zip(a0).zip(a1).zip(&self.b) {
-            *sk = activation::sigmoid(a0 * nu.x / s + a1 * nu.y / s + b);
+        let n = self.spec.neurons;
+        let a = self.a.as_slice();
+        let (a0, rest) = a.split_at(n);
+        let (a1, rest) = rest.split_at(n);
+        if self.n_in == 2 {
+            for (((sk, a0), a1), b) in self.sigma.iter_mut().zip(a0).zip(a1).zip(&self.b) {
+                *sk = activation::sigmoid(a0 * x[0] / s + a1 * x[1] / s + b);
+            }
+            return;
+        }
+        let (a2, a3) = rest.split_at(n);
+        for (((((sk, a0), a1), a2), a3), b) in self
+            .sigma
+            .iter_mut()
+            .zip(a0)
+            .zip(a1)
+            .zip(a2)
+            .zip(a3)
+            .zip(&self.b)
+        {
+            *sk = activation::sigmoid(
+                a0 * x[0] / s + a1 * x[1] / s + a2 * x[2] / s + a3 * x[3] / s + b,
+            );
         }
     }
 
@@ -106,10 +136,10 @@ impl Identifier {
         )
     }
 
-    /// f̂(ν), ĝ(ν) and the observer correction at the measured ν.
+    /// f̂(x), ĝ(x) and the observer correction at the measured input x and velocities ν.
     #[inline(always)]
-    pub fn estimate(&mut self, nu: &Vector2<f64>) -> Estimate {
-        self.features(nu);
+    pub fn estimate(&mut self, x: &IdentifierInput, nu: &Vector2<f64>) -> Estimate {
+        self.features(x);
         Estimate {
             f: self.project(&self.z_f),
             g: self.g_hat(),
@@ -118,20 +148,23 @@ impl Identifier {
     }
 
     /// One explicit-Euler step of eq. 27-28 with the applied torque τ.
-    pub fn update(&mut self, nu: &Vector2<f64>, tau: &Vector2<f64>, dt: f64) {
-        isa::dispatch!(self.update_avx2(nu, tau, dt), self.update_body(nu, tau, dt))
+    pub fn update(&mut self, x: &IdentifierInput, nu: &Vector2<f64>, tau: &Vector2<f64>, dt: f64) {
+        isa::dispatch!(
+            self.update_avx2(x, nu, tau, dt),
+            self.update_body(x, nu, tau, dt)
+        )
     }
 
     /// [`Identifier::update`] for AVX2 + FMA (`isa`).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn update_avx2(&mut self, nu: &Vector2<f64>, tau: &Vector2<f64>, dt: f64) {
-        self.update_body(nu, tau, dt)
+    fn update_avx2(&mut self, x: &IdentifierInput, nu: &Vector2<f64>, tau: &Vector2<f64>, dt: f64) {
+        self.update_body(x, nu, tau, dt)
     }
 
     #[inline(always)]
-    fn update_body(&mut self, nu: &Vector2<f64>, tau: &Vector2<f64>, dt: f64) {
-        let est = self.estimate(nu);
+    fn update_body(&mut self, x: &IdentifierInput, nu: &Vector2<f64>, tau: &Vector2<f64>, dt: f64) {
+        let est = self.estimate(x, nu);
         let e = nu - self.nu_hat;
         self.nu_hat += est.nu_rate(tau) * dt;
         let (gf, leak) = (self.spec.rate_f, self.spec.leak);

@@ -9,7 +9,7 @@ use crate::config::{ControllerKind, EditAction, LiveEdit, OnViolation, Scenario,
 use crate::controller::{self, Controller, StepInput};
 use crate::learning::identifier::Identifier;
 use crate::math::isa;
-use crate::plant::{MobileRobot, RobotParams, StrictFeedbackPlant};
+use crate::plant::Plant;
 use crate::reference::TaskSchedule;
 use crate::safety::barrier::TubeGenerator;
 use nalgebra::{Vector2, Vector3};
@@ -27,7 +27,8 @@ pub struct Simulation {
     pub scenario: Scenario,
     pub kind: ControllerKind,
     pub step_index: usize,
-    pub robot: MobileRobot,
+    /// The plant (robot or arm); no controller reads it.
+    pub plant: Plant,
     pub schedule: TaskSchedule,
     pub tube1: TubeGenerator,
     pub tube2: TubeGenerator,
@@ -59,15 +60,11 @@ impl Simulation {
     pub fn new(scenario: &Scenario, kind: ControllerKind) -> Simulation {
         let s = effective_scenario(scenario, kind);
         let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
-        let schedule = TaskSchedule::new(
-            s.tasks.iter().map(|t| t.reference.clone()).collect(),
-            &s.schedule,
-        );
+        let schedule = TaskSchedule::of(&s);
         let first_task = schedule.current_task();
         let q = Vector3::new(s.initial_pose[0], s.initial_pose[1], s.initial_pose[2]);
-        let params = RobotParams::with_change(&s.plant, s.tasks[first_task].plant.as_ref());
         // The identifier first, so every controller sees the same identifier features.
-        let mut identifier = Identifier::new(&s.identifier, Vector2::zeros(), &mut rng);
+        let mut identifier = Identifier::new(&s.identifier, s.plant.kind, &mut rng);
         let mut controller = match kind {
             ControllerKind::Lit => {
                 Controller::Lit(Box::new(controller::lit::Lit::new(&s, &mut rng)))
@@ -98,7 +95,7 @@ impl Simulation {
         ));
         let total_steps = s.steps();
         Simulation {
-            robot: MobileRobot { params, q, nu: nu0 },
+            plant: Plant::new(&s.plant, s.tasks[first_task].plant.as_ref(), q, nu0),
             trace: Trace {
                 label: kind.name().to_string(),
                 samples: Vec::with_capacity((total_steps / s.record_every + 1).min(TRACE_RESERVE)),
@@ -136,8 +133,8 @@ impl Simulation {
             let r = self.schedule.pose(0.0);
             let nu0 = self
                 .controller
-                .virtual_control(&self.robot.q, &r, self.tube1.kappa(0.0));
-            self.robot.nu = nu0;
+                .virtual_control(&self.plant.x1(), &r, self.tube1.kappa(0.0));
+            self.plant.set_x2(nu0);
             self.identifier.nu_hat = nu0;
         }
     }
@@ -204,7 +201,7 @@ impl Simulation {
     /// frame): the margin a push would leave (eq. 3; 1 is the tube wall).
     pub fn margin_after_push(&self, d: [f64; 2]) -> f64 {
         let t = self.time();
-        let mut q = self.robot.q;
+        let mut q = self.plant.x1();
         q.x += d[0];
         q.y += d[1];
         let r = self.schedule.pose(t);
@@ -235,8 +232,7 @@ impl Simulation {
                 d[0], d[1]
             )));
         }
-        self.robot.q.x += d[0];
-        self.robot.q.y += d[1];
+        self.plant.push(d);
         Ok(())
     }
 
@@ -305,7 +301,7 @@ impl Simulation {
             &self.scenario.tasks[task].name,
             t,
         ));
-        self.robot.params = RobotParams::with_change(
+        self.plant.change(
             &self.scenario.plant,
             self.scenario.tasks[task].plant.as_ref(),
         );
@@ -337,7 +333,7 @@ impl Simulation {
             self.begin_segment(task, t);
         }
         let reference = self.schedule.pose(t);
-        let (q, nu) = (self.robot.q, self.robot.nu);
+        let (q, nu) = (self.plant.x1(), self.plant.x2());
         let (kappa1, kappa2) = (self.tube1.kappa(t), self.tube2.kappa(t));
         let input = StepInput {
             t,
@@ -349,7 +345,10 @@ impl Simulation {
             kappa1_rate: self.tube1.rate_at(kappa1),
             kappa2,
             kappa2_rate: self.tube2.rate_at(kappa2),
-            estimate: self.identifier.estimate(&nu),
+            estimate: self.identifier.estimate(
+                &Plant::identifier_input(self.scenario.plant.kind, &q, &nu),
+                &nu,
+            ),
         };
         let cmd = self.controller.step(&input, &mut self.rng);
         let sane = cmd
@@ -368,10 +367,7 @@ impl Simulation {
         let violated = ratio1 >= 1.0 || ratio2 >= 1.0;
         let m1 = &self.scenario.step1;
         let m2 = &self.scenario.step2;
-        let tau_ref = self.robot.params.reference_torque(
-            &Vector2::new(reference.v, reference.omega),
-            &Vector2::new(reference.dv, reference.domega),
-        );
+        let tau_ref = self.plant.reference_input(&reference);
         let states = m1.q * z1_norm * z1_norm + m2.q * z2_norm * z2_norm;
         let step = StepMetrics {
             t,
@@ -438,16 +434,20 @@ impl Simulation {
             return false;
         }
 
-        self.identifier.update(&nu, &cmd.tau, dt);
-        self.robot.step(&cmd.tau, t, dt);
-        if !self
-            .robot
-            .q
+        self.identifier.update(
+            &Plant::identifier_input(self.scenario.plant.kind, &q, &nu),
+            &nu,
+            &cmd.tau,
+            dt,
+        );
+        self.plant.step(&cmd.tau, t, dt);
+        let (x1, x2) = (self.plant.x1(), self.plant.x2());
+        if !x1
             .iter()
-            .chain(self.robot.nu.iter())
+            .chain(x2.iter())
             .all(|x| x.is_finite() && x.abs() < DIVERGENCE_BOUND)
         {
-            return self.diverge(k, t, "robot state non-finite or beyond 1e6");
+            return self.diverge(k, t, "plant state non-finite or beyond 1e6");
         }
         self.step_index += 1;
         if self.step_index >= self.total_steps {
@@ -492,19 +492,21 @@ impl Simulation {
         }
         let s = &self.last;
         let c = &s.command;
-        let q = self.robot.q;
-        let nu = self.robot.nu;
+        let nu = self.plant.x2();
+        let (pose, pose_ref) = self
+            .plant
+            .pose(&s.reference, self.plant.x1().z + c.step1.e.z);
         let w = self.controller.weight_norms();
         let m = &self.metrics.whole;
         self.trace.samples.push(Sample {
             t: s.t,
             task: self.schedule.current_task(),
-            x: q.x,
-            y: q.y,
-            psi: q.z,
-            x_ref: s.reference.jet.p.x,
-            y_ref: s.reference.jet.p.y,
-            psi_ref: q.z + c.step1.e.z,
+            x: pose.x,
+            y: pose.y,
+            psi: pose.psi,
+            x_ref: pose_ref.x,
+            y_ref: pose_ref.y,
+            psi_ref: pose_ref.psi,
             e1: c.step1.e.x,
             e2: c.step1.e.y,
             e3: c.step1.e.z,
@@ -551,9 +553,9 @@ impl Simulation {
         d.iter().map(|b| format!("{b:02x}")).collect()
     }
 
-    /// The true g2 = M⁻¹B in force (for showing ĝ against g; the controller never reads it).
+    /// The true g2 in force (for showing ĝ against g; the controller never reads it).
     pub fn true_g2(&self) -> nalgebra::Matrix2<f64> {
-        self.robot.g2()
+        self.plant.g2()
     }
 }
 

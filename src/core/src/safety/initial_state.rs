@@ -9,10 +9,7 @@ use crate::safety::frame::SafeBackstepping;
 /// ‖ζ1(0)‖ < κ1(0) around the first task's reference and, when ν(0) is given,
 /// ‖ν(0) − α̂(0)‖ < κ2(0) with α̂(0) the admissible start (nominal + safety term).
 pub fn check(scenario: &Scenario) -> Result<(), ScenarioError> {
-    let schedule = TaskSchedule::new(
-        scenario.tasks.iter().map(|t| t.reference.clone()).collect(),
-        &scenario.schedule,
-    );
+    let schedule = TaskSchedule::of(scenario);
     let r = schedule.pose(0.0);
     let q = nalgebra::Vector3::new(
         scenario.initial_pose[0],

@@ -1,9 +1,10 @@
 //! Admissible starts (Assumption 3): initial poses drawn uniformly inside a fraction of the
 //! initial tube κ1(0), in robot-frame error space (e1, e2, e3) around the first task's
-//! reference pose at t = 0, heading error included. A safety claim is only as good as the
+//! reference pose at t = 0, heading error included (the arm: in joint-error space around
+//! q_r(0)). A safety claim is only as good as the
 //! set of starts it holds from.
 
-use crate::config::Scenario;
+use crate::config::{PlantKind, Scenario};
 use crate::math::portable;
 use crate::reference::TaskSchedule;
 use crate::safety::barrier::TubeGenerator;
@@ -12,12 +13,18 @@ use rand::{Rng, RngExt};
 /// A pose q0 = [x, y, ψ] whose robot-frame error e = Rot(ψ)ᵀ(q_r − q) (eq. 33) is uniform in
 /// the ball ‖e‖ ≤ `fraction` · κ1(0) (rejection from the cube; `fraction` in (0, 1)).
 pub fn random_admissible_pose(scenario: &Scenario, fraction: f64, rng: &mut impl Rng) -> [f64; 3] {
-    let schedule = TaskSchedule::new(
-        scenario.tasks.iter().map(|t| t.reference.clone()).collect(),
-        &scenario.schedule,
-    );
-    let r = schedule.pose(0.0);
+    let r = TaskSchedule::of(scenario).pose(0.0);
     let radius = fraction * TubeGenerator::from(&scenario.constraints.tube1).kappa(0.0);
+    if scenario.plant.kind == PlantKind::Arm {
+        // The arm's joint errors q − q_r uniform in the disc ‖·‖ ≤ radius (ζ1, issue 23).
+        let e = loop {
+            let e: [f64; 2] = std::array::from_fn(|_| rng.random_range(-1.0..=1.0));
+            if e[0] * e[0] + e[1] * e[1] <= 1.0 {
+                break e.map(|x| x * radius);
+            }
+        };
+        return [r.jet.p.x + e[0], r.jet.p.y + e[1], 0.0];
+    }
     let e = loop {
         let e: [f64; 3] = std::array::from_fn(|_| rng.random_range(-1.0..=1.0));
         if e.iter().map(|x| x * x).sum::<f64>() <= 1.0 {

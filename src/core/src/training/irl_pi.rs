@@ -40,7 +40,8 @@ pub fn train_against(
     crate::config::check_controller(s, kind)?;
     if matches!(kind, ControllerKind::IrlPi | ControllerKind::GainSearch) && !IrlPi::supports(s) {
         return Err(ScenarioError(format!(
-            "field `method.error_model` = look_ahead: {kind} needs robot_frame"
+            "field `method.error_model` = {}: {kind} needs robot_frame",
+            s.method.error_model.name()
         )));
     }
     if kind == ControllerKind::GainSearch {

@@ -369,7 +369,10 @@ impl IrlPi {
         let (_, tau_safety) = self.frame.step2(&z2, inp.kappa2, &est.g, inp.dt);
         let gt = est.g.transpose();
         let z1 = st1.z();
-        let zbar = [z1[0], z1[1], z1[2], z2.x, z2.y];
+        // ζ1 padded to 3 (a 2-dim ζ1, look-ahead or the arm's, has a zero third entry; only
+        // robot_frame is trained).
+        let z1p = st1.z;
+        let zbar = [z1p[0], z1p[1], z1p[2], z2.x, z2.y];
         let tau_learned = match (&self.p2, &self.gains) {
             (Some(p), _) => {
                 let pz = p * nalgebra::DVector::from_column_slice(&zbar);
@@ -392,7 +395,7 @@ impl IrlPi {
                 self.frame.q[0] * zz1 + self.frame.r[0] * (alpha - st1.alpha_ff).norm_squared();
             let h2 = self.frame.q[1] * z2.norm_squared()
                 + self.frame.r[1] * (tau - tau_ff).norm_squared();
-            self.record(&[z1[0], z1[1], z1[2]], h1, &zbar, h2);
+            self.record(&z1p, h1, &zbar, h2);
         }
 
         Command {

@@ -1,26 +1,11 @@
-//! The strict-feedback plant (eq. 1) and the differential-drive mobile robot (eq. 32, METHOD.md 2.1):
-//! kinematics q' = S(q)ν into dynamics Mν' + F(ν) = Bτ (+ a bounded disturbance), RK4.
+//! The differential-drive mobile robot (eq. 32, METHOD.md 2.1): kinematics q' = S(q)ν into
+//! dynamics Mν' + F(ν) = Bτ (+ a bounded disturbance), RK4.
 
+use super::StrictFeedbackPlant;
 use crate::config::{Plant, PlantChange};
 use crate::math::isa;
 use crate::math::portable;
 use nalgebra::{Matrix2, Matrix3x2, Vector2, Vector3};
-
-/// ẋ1 = f1(x1) + g1(x1) x2, ẋ2 = f2(x̄2) + g2(x̄2) u (eq. 1). Only the simulator knows f and g.
-pub trait StrictFeedbackPlant {
-    /// x1 (the robot's pose q).
-    fn x1(&self) -> Vector3<f64>;
-    /// x2 (the robot's velocities ν).
-    fn x2(&self) -> Vector2<f64>;
-    /// g1(x1) = S(q).
-    fn g1(&self) -> Matrix3x2<f64>;
-    /// f2(x̄2, t) = −M⁻¹F(ν) + disturbance.
-    fn f2(&self, nu: &Vector2<f64>, t: f64) -> Vector2<f64>;
-    /// g2 = M⁻¹B.
-    fn g2(&self) -> Matrix2<f64>;
-    /// Advance by dt with u held constant.
-    fn step(&mut self, u: &Vector2<f64>, t: f64, dt: f64);
-}
 
 /// The robot's physical parameters in force: the scenario's plant with the active task's
 /// changes applied.
@@ -42,6 +27,9 @@ impl Plant {
             }
             if let Some(d) = &c.disturbance {
                 p.disturbance = d.clone();
+            }
+            if let (Some(m), Some(arm)) = (c.payload, p.arm.as_mut()) {
+                arm.payload = m;
             }
         }
         p
@@ -127,10 +115,14 @@ impl StrictFeedbackPlant for MobileRobot {
     fn x2(&self) -> Vector2<f64> {
         self.nu
     }
+    fn f1(&self) -> Vector3<f64> {
+        Vector3::zeros()
+    }
     fn g1(&self) -> Matrix3x2<f64> {
         let (s, c) = portable::sin_cos(self.q.z);
         Matrix3x2::new(c, 0.0, s, 0.0, 0.0, 1.0)
     }
+    /// f2(ν, t) = −M⁻¹F(ν) + disturbance.
     #[inline(always)]
     fn f2(&self, nu: &Vector2<f64>, t: f64) -> Vector2<f64> {
         let f = self.params.friction(nu);
@@ -141,6 +133,7 @@ impl StrictFeedbackPlant for MobileRobot {
         }
         drift + self.params.disturbance(t)
     }
+    /// g2 = M⁻¹B.
     fn g2(&self) -> Matrix2<f64> {
         self.params.g2()
     }
