@@ -445,6 +445,7 @@ fn gui(args: &GuiArgs) -> Result<u8, Failure> {
         preflight::start_at(&scenario, t)?;
     }
     let kind = kind_or_default(args.controller, &scenario);
+    safe_lirl::render::from_trace::check_drawn(&scenario)?;
     safe_lirl::sim::config::check_controllers(
         &scenario,
         std::iter::once(kind).chain(args.ghost.map(|g| g.0)),

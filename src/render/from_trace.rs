@@ -2,11 +2,22 @@
 //! pure-data [`Scene`] (the renderer never knows which controller ran).
 
 use super::scene::{Arrow, Camera, Constraint, Grid, Robot, Scene, TaskMark, Tube};
-use crate::scenario::{ReferenceSpec, Scenario};
+use crate::scenario::{PlantKind, ReferenceSpec, Scenario, ScenarioError};
 use crate::sim::config::ErrorModel;
 use crate::sim::reference;
 use crate::sim::run::trace::{Sample, Trace};
 use glam::{Vec2, vec2};
+
+/// Whether the scene can draw `scenario`'s plant: the robot, not yet the two-link arm (issue
+/// 23; `run`, `compare` and `sweep` take it). The window and `render` refuse it in one line.
+pub fn check_drawn(scenario: &Scenario) -> Result<(), ScenarioError> {
+    if scenario.plant.kind == PlantKind::Arm {
+        return Err(ScenarioError(
+            "field `plant.kind` = \"arm\": the window and `render` do not draw the arm yet (run, compare and sweep take it)".into(),
+        ));
+    }
+    Ok(())
+}
 
 /// The path of every task over the whole run, sampled every `step` seconds (world metres).
 pub fn task_paths(scenario: &Scenario, step: f64) -> Vec<Vec<Vec2>> {
