@@ -234,9 +234,11 @@ pub struct Identifier {
     pub rate_g: f64,
     /// α_v: σ-modification leakage.
     pub leak: f64,
-    /// ĝ(0): a rough prior of M⁻¹B, rows [v, ω], columns [τ_r, τ_l].
+    /// ĝ(0): a rough prior of the robot's M⁻¹B (rows [v, ω], columns [τ_r, τ_l]) or the arm's
+    /// M⁻¹ (rows [q1'', q2''], columns [τ1, τ2]).
     pub g_prior: [[f64; 2]; 2],
-    /// ν enters the features divided by this.
+    /// The identifier's input (the robot's ν, the arm's [q, q']) enters the features divided
+    /// by this.
     pub velocity_scale: f64,
 }
 

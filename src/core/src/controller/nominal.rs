@@ -78,11 +78,16 @@ impl NominalLaw {
         }
     }
 
-    /// Step-1 errors and the kinematic tracking law.
+    /// Step-1 errors and the kinematic tracking law of the error model.
     pub fn step1(&self, q: &Vector3<f64>, r: &RefPose) -> Step1 {
-        if self.model == ErrorModel::Joint {
-            return self.joint(q, r);
+        match self.model {
+            ErrorModel::Joint => self.joint(q, r),
+            ErrorModel::RobotFrame | ErrorModel::LookAhead => self.robot(q, r),
         }
+    }
+
+    /// The robot's errors (eq. 33 or the look-ahead point) and law.
+    fn robot(&self, q: &Vector3<f64>, r: &RefPose) -> Step1 {
         let (s, c) = portable::sin_cos(q.z);
         let (dx, dy) = (r.jet.p.x - q.x, r.jet.p.y - q.y);
         let e = Vector3::new(c * dx + s * dy, -s * dx + c * dy, wrap_angle(r.psi - q.z));
@@ -104,8 +109,8 @@ impl NominalLaw {
                     alpha_fb,
                 }
             }
-            ErrorModel::Joint => self.joint(q, r),
-            ErrorModel::LookAhead => {
+            // (`step1` takes Joint to `joint`; it shares this arm only for exhaustiveness.)
+            ErrorModel::LookAhead | ErrorModel::Joint => {
                 // ζ1 = p − p_r, p = [x, y] + d [cos ψ, sin ψ]; ζ1' = g1 ν − ṗ_r.
                 let d = self.look_ahead_distance;
                 let z = [q.x + d * c - r.jet.p.x, q.y + d * s - r.jet.p.y, 0.0];

@@ -10,15 +10,16 @@ pub struct Sample {
     pub t: f64,
     /// Index of the active task in the scenario's task list.
     pub task: usize,
-    /// Robot pose (m, m, rad; heading unwrapped as integrated).
+    /// Robot pose (m, m, rad; heading unwrapped as integrated); the arm's tip position and q1.
     pub x: f64,
     pub y: f64,
     pub psi: f64,
-    /// Reference pose of the active (blended) reference.
+    /// Reference pose of the active (blended) reference (the arm: its tip path and q_r1).
     pub x_ref: f64,
     pub y_ref: f64,
     pub psi_ref: f64,
-    /// Robot-frame tracking errors e = Rot(ψ)ᵀ(q_r − q), eq. 33 (e3 wrapped to (−π, π]).
+    /// Robot-frame tracking errors e = Rot(ψ)ᵀ(q_r − q), eq. 33 (e3 wrapped to (−π, π]); the
+    /// arm's joint errors q_r − q (e3 = 0).
     pub e1: f64,
     pub e2: f64,
     pub e3: f64,
@@ -30,7 +31,7 @@ pub struct Sample {
     pub z2_omega: f64,
     pub z2_norm: f64,
     pub kappa2: f64,
-    /// Measured velocities ν = [v, ω].
+    /// Measured velocities ν = [v, ω] (the arm: q1', q2').
     pub v: f64,
     pub omega: f64,
     /// Virtual control α̂ = [v_c, ω_c] (the step-1 command).
@@ -45,7 +46,7 @@ pub struct Sample {
     pub omega_learned: f64,
     pub v_safety: f64,
     pub omega_safety: f64,
-    /// Wheel torques τ = [τ_right, τ_left] (N·m).
+    /// Wheel torques τ = [τ_right, τ_left] (N·m); the arm's joint torques [τ1, τ2].
     pub tau_r: f64,
     pub tau_l: f64,
     /// Safety part of the torque (eq. 24's barrier term, semi-implicit, METHOD.md 1.10).
