@@ -2,13 +2,13 @@
 //! M(q)q'' + C(q, q')q' + G(q) + F(q') = τ (+ a bounded disturbance on q''), point or uniform
 //! link masses, an optional tip payload, viscous + Coulomb joint friction, gravity along −y
 //! (0 for a horizontal plane); RK4. In eq. 1's terms x1 = q, x2 = q', f1 = 0, g1 = I,
-//! f2 = −M⁻¹(C q' + G + F), g2 = M⁻¹. [`ArmKinematics`] is the tip's forward and inverse
-//! kinematics with the joint jet of an end-effector path (the arm's joint references).
+//! f2 = −M⁻¹(C q' + G + F), g2 = M⁻¹. Its kinematics (the tip, inverse kinematics, the joint
+//! references) are `reference::ArmKinematics`.
 
 use super::StrictFeedbackPlant;
 use crate::config::{Arm, Disturbance, Friction, MassDistribution};
 use crate::math::portable;
-use crate::reference::Jet;
+use crate::reference::ArmKinematics;
 use nalgebra::{Matrix2, Matrix3x2, Vector2, Vector3};
 
 /// The arm's lumped inertial constants: M = [[a + 2b c2, d + b c2], [d + b c2, d]],
@@ -212,99 +212,6 @@ impl StrictFeedbackPlant for TwoLinkArm {
         let k4 = self.acceleration(&k, &q4, &w4, tau, t + dt);
         self.q = q0 + (w0 + w2 * 2.0 + w3 * 2.0 + w4) * (dt / 6.0);
         self.dq = w0 + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
-    }
-}
-
-/// The tip's kinematics: p = [l1 c1 + l2 c12, l1 s1 + l2 s12], with the inverse on one elbow.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ArmKinematics {
-    pub l1: f64,
-    pub l2: f64,
-    /// +1: q2 ≥ 0 (elbow up), −1: q2 ≤ 0.
-    pub elbow: f64,
-}
-
-impl ArmKinematics {
-    pub fn of(arm: &Arm) -> ArmKinematics {
-        ArmKinematics {
-            l1: arm.lengths[0],
-            l2: arm.lengths[1],
-            elbow: arm.elbow,
-        }
-    }
-
-    /// The tip position at q.
-    pub fn tip(&self, q: &Vector2<f64>) -> Vector2<f64> {
-        let (s1, c1) = portable::sin_cos(q.x);
-        let (s12, c12) = portable::sin_cos(q.x + q.y);
-        Vector2::new(self.l1 * c1 + self.l2 * c12, self.l1 * s1 + self.l2 * s12)
-    }
-
-    /// The Jacobian ∂p/∂q.
-    pub fn jacobian(&self, q: &Vector2<f64>) -> Matrix2<f64> {
-        let (s1, c1) = portable::sin_cos(q.x);
-        let (s12, c12) = portable::sin_cos(q.x + q.y);
-        Matrix2::new(
-            -self.l1 * s1 - self.l2 * s12,
-            -self.l2 * s12,
-            self.l1 * c1 + self.l2 * c12,
-            self.l2 * c12,
-        )
-    }
-
-    /// How far `p` is inside the workspace annulus |l1 − l2| ≤ ‖p‖ ≤ l1 + l2, as the margin
-    /// of cos q2 from ±1 (negative: out of reach; near 0: near the singular stretched or folded
-    /// arm).
-    pub fn reach_margin(&self, p: &Vector2<f64>) -> f64 {
-        1.0 - self.cos_q2(p).abs()
-    }
-
-    fn cos_q2(&self, p: &Vector2<f64>) -> f64 {
-        (p.norm_squared() - self.l1 * self.l1 - self.l2 * self.l2) / (2.0 * self.l1 * self.l2)
-    }
-
-    /// q with tip(q) = p on this elbow (p inside the workspace).
-    pub fn inverse(&self, p: &Vector2<f64>) -> Vector2<f64> {
-        let c2 = self.cos_q2(p).clamp(-1.0, 1.0);
-        let s2 = self.elbow * (1.0 - c2 * c2).sqrt();
-        let q2 = libm::atan2(s2, c2);
-        let q1 = libm::atan2(p.y, p.x) - libm::atan2(self.l2 * s2, self.l1 + self.l2 * c2);
-        Vector2::new(q1, q2)
-    }
-
-    /// The joint jet [q_r, q_r', q_r'', q_r'''] of the tip path's jet: q' = J⁻¹p',
-    /// q'' = J⁻¹(p'' − J'q'), q''' = J⁻¹(p''' − 2J'q'' − J''q') (C² where the path is, away
-    /// from the singular arm).
-    pub fn joint_jet(&self, p: &Jet) -> Jet {
-        let q = self.inverse(&p.p);
-        let (s1, c1) = portable::sin_cos(q.x);
-        let (s12, c12) = portable::sin_cos(q.x + q.y);
-        let (l1, l2) = (self.l1, self.l2);
-        let j = Matrix2::new(-l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12);
-        let ji = j.try_inverse().unwrap_or_else(Matrix2::zeros);
-        let dq = ji * p.dp;
-        let w12 = dq.x + dq.y;
-        let jd = Matrix2::new(
-            -l1 * c1 * dq.x - l2 * c12 * w12,
-            -l2 * c12 * w12,
-            -l1 * s1 * dq.x - l2 * s12 * w12,
-            -l2 * s12 * w12,
-        );
-        let ddq = ji * (p.ddp - jd * dq);
-        let a12 = ddq.x + ddq.y;
-        let jdd = Matrix2::new(
-            l1 * s1 * dq.x * dq.x - l1 * c1 * ddq.x + l2 * s12 * w12 * w12 - l2 * c12 * a12,
-            l2 * s12 * w12 * w12 - l2 * c12 * a12,
-            -l1 * c1 * dq.x * dq.x - l1 * s1 * ddq.x - l2 * c12 * w12 * w12 - l2 * s12 * a12,
-            -l2 * c12 * w12 * w12 - l2 * s12 * a12,
-        );
-        let dddq = ji * (p.dddp - jd * ddq * 2.0 - jdd * dq);
-        Jet {
-            p: q,
-            dp: dq,
-            ddp: ddq,
-            dddp: dddq,
-        }
     }
 }
 

@@ -12,7 +12,7 @@
 pub mod arm;
 pub mod robot;
 
-pub use arm::{ArmKinematics, TwoLinkArm};
+pub use arm::TwoLinkArm;
 pub use robot::{MobileRobot, RobotParams};
 
 use crate::config::{self, PlantKind};
