@@ -44,7 +44,8 @@ impl Trainer {
         if matches!(kind, ControllerKind::IrlPi | ControllerKind::GainSearch) && !IrlPi::supports(s)
         {
             return Err(ScenarioError(format!(
-                "field `method.error_model` = look_ahead: {kind} needs robot_frame"
+                "field `method.error_model` = {}: {kind} needs robot_frame",
+                s.method.error_model.name()
             )));
         }
         let run = if kind == ControllerKind::GainSearch {
