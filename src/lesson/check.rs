@@ -3,7 +3,7 @@
 //! from the runs' state and, for the lessons where learning changes behaviour, from the
 //! lesson's training and the LQR at the live γ1 ([`super::learning`]).
 
-use super::learning::{LqrNow, Trained};
+use super::numbers::{LqrNow, Trained};
 use crate::scenario::{EditAction, ScenarioError};
 use crate::sim::Simulation;
 use serde::Deserialize;
@@ -285,11 +285,13 @@ pub fn shows_lqr(message: &str) -> bool {
 
 /// Every `{name}` in `message` is a known placeholder (the ghost's only with a ghost, the
 /// training's only with `[preset.train]`, the forgetting ones only with its
-/// `ghost_without_prior`).
+/// `ghost_without_prior`): `has_training` says the lesson has `[preset.train]`,
+/// `without_prior` that it also trains without the prior for the ghost.
 pub fn validate_message(
     message: &str,
     has_ghost: bool,
-    train: Option<&super::TrainPreset>,
+    has_training: bool,
+    without_prior: bool,
 ) -> Result<(), ScenarioError> {
     if message.trim().is_empty() {
         return Err(ScenarioError(
@@ -321,9 +323,9 @@ pub fn validate_message(
                 }
             )));
         }
-        let needs = if TRAINING_PLACEHOLDERS.contains(&name) && train.is_none() {
+        let needs = if TRAINING_PLACEHOLDERS.contains(&name) && !has_training {
             Some("preset.train")
-        } else if name.starts_with("forgetting_") && !train.is_some_and(|t| t.ghost_without_prior) {
+        } else if name.starts_with("forgetting_") && !without_prior {
             Some("preset.train.ghost_without_prior = true")
         } else {
             None

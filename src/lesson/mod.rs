@@ -10,6 +10,7 @@
 
 pub mod check;
 pub mod learning;
+pub mod numbers;
 
 use crate::scenario::{self, ControllerKind, LIVE_TUNABLES, Scenario, ScenarioError};
 use serde::Deserialize;
@@ -279,7 +280,15 @@ impl Lesson {
             }
             _ => {}
         }
-        check::validate_message(self.check.message(), has_ghost, self.preset.train.as_ref())
+        check::validate_message(
+            self.check.message(),
+            has_ghost,
+            self.preset.train.is_some(),
+            self.preset
+                .train
+                .as_ref()
+                .is_some_and(|t| t.ghost_without_prior),
+        )
     }
 
     /// `preset.policy` and `[preset.train]` beyond their types.
