@@ -219,8 +219,22 @@ fn the_panel_shows_the_learning_curve_and_the_landscape_on_demand() {
     );
     assert!(h.query_by_label_contains("grid optimum").is_none());
     h.get_by_label("Landscape").click();
+    // Computed on a thread of its own: the frames go on meanwhile.
+    let started = std::time::Instant::now();
+    h.step();
+    h.get_by_label_contains("computing the landscape");
+    while h
+        .query_by_label_contains("Evaluation cost of the nominal law over k2 × k3")
+        .is_none()
+    {
+        assert!(
+            started.elapsed().as_secs() < 300,
+            "the landscape never arrived"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        h.step();
+    }
     h.run();
-    h.get_by_label_contains("Evaluation cost of the nominal law over k2 × k3");
     // The grid optimum's line in the learning curve, its point in the landscape and the
     // summary beside the button.
     assert_eq!(h.get_all_by_label_contains("grid optimum (").count(), 3);

@@ -18,8 +18,24 @@ struct Figures {
     data: Option<TrainingFigures>,
     /// The landscape and the seconds it took, or why there is none.
     landscape: Option<Result<(Landscape, f64), String>>,
+    /// Natively, the landscape being computed on a thread of its own (the frame goes on);
+    /// its slot is filled when it is done.
+    #[cfg(not(target_arch = "wasm32"))]
+    pending: Option<Pending>,
     /// Its window is open.
     open: bool,
+}
+
+/// Where a landscape computed on a thread arrives.
+#[cfg(not(target_arch = "wasm32"))]
+type Pending = std::sync::Arc<std::sync::Mutex<Option<Result<(Landscape, f64), String>>>>;
+
+/// The default landscape of `scenario` and the seconds it took, or why there is none.
+fn compute(scenario: &Scenario) -> Result<(Landscape, f64), String> {
+    let started = crate::clock::Instant::now();
+    crate::train::compute_landscape(scenario, &LandscapeGrid::default())
+        .map(|l| (l, started.elapsed().as_secs_f64()))
+        .map_err(|e| e.to_string())
 }
 
 fn run_key(r: &TrainingResult) -> (String, usize, u64) {
@@ -43,17 +59,18 @@ pub fn show_learning_figures(ui: &mut egui::Ui, scenario: &Scenario, result: &Tr
         st = Figures {
             run: Some(key),
             data: crate::train::training_figures(result, scenario, None),
-            landscape: None,
-            open: false,
+            ..Figures::default()
         };
     }
-    let Some(data) = &st.data else {
+    // Taken out while the frame draws it (put back below), so that `st` can change beside it.
+    let Some(data) = st.data.take() else {
         ui.label("no learning curve: the run has no reference of its first task");
+        ui.data_mut(|d| d.insert_temp(id, st));
         return;
     };
     let landscape = st.landscape.as_ref().and_then(|l| l.as_ref().ok());
     ui.allocate_ui(egui::vec2(ui.available_width(), 280.0), |ui| {
-        show_learning_curve(ui, data, landscape.map(|l| &l.0));
+        show_learning_curve(ui, &data, landscape.map(|l| &l.0));
     });
     ui.horizontal(|ui| {
         if ui
@@ -64,15 +81,24 @@ pub fn show_learning_figures(ui: &mut egui::Ui, scenario: &Scenario, result: &Tr
             )
             .clicked()
         {
-            let started = crate::clock::Instant::now();
-            if st.landscape.is_none() {
-                st.landscape = Some(
-                    crate::train::compute_landscape(scenario, &LandscapeGrid::default())
-                        .map(|l| (l, started.elapsed().as_secs_f64()))
-                        .map_err(|e| e.to_string()),
-                );
-            }
+            start(&mut st, scenario);
             st.open = true;
+        }
+        #[cfg(not(target_arch = "wasm32"))]
+        if let Some(pending) = &st.pending {
+            let done = pending.lock().ok().and_then(|mut slot| slot.take());
+            match done {
+                Some(l) => {
+                    st.landscape = Some(l);
+                    st.pending = None;
+                }
+                None => {
+                    ui.spinner();
+                    ui.label("computing the landscape…");
+                    ui.ctx()
+                        .request_repaint_after(std::time::Duration::from_millis(100));
+                }
+            }
         }
         match &st.landscape {
             Some(Ok((l, secs))) => {
@@ -94,8 +120,33 @@ pub fn show_learning_figures(ui: &mut egui::Ui, scenario: &Scenario, result: &Tr
             .resizable(true)
             .show(ui.ctx(), |ui| {
                 let size = egui::vec2(ui.available_width(), ui.available_height().max(400.0));
-                ui.allocate_ui(size, |ui| show_landscape(ui, data, l));
+                ui.allocate_ui(size, |ui| show_landscape(ui, &data, l));
             });
     }
+    st.data = Some(data);
     ui.data_mut(|d| d.insert_temp(id, st));
+}
+
+/// Start computing the landscape unless it is there or on its way: natively on a thread of its
+/// own (the window keeps drawing), in the browser at once (no threads there).
+fn start(st: &mut Figures, scenario: &Scenario) {
+    if st.landscape.is_some() {
+        return;
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    if st.pending.is_none() {
+        let slot = Pending::default();
+        let (out, scenario) = (slot.clone(), scenario.clone());
+        std::thread::spawn(move || {
+            let l = compute(&scenario);
+            if let Ok(mut o) = out.lock() {
+                *o = Some(l);
+            }
+        });
+        st.pending = Some(slot);
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        st.landscape = Some(compute(scenario));
+    }
 }
