@@ -121,39 +121,30 @@ impl Summary {
             self.sim_time_s / self.wall_time_s.max(1e-9)
         );
         s += "segment            task      IAE ζ1   IAE ζ2   cost(fb)  cost(all)  max‖ζ1‖/κ1 (≥1 s) max‖ζ2‖/κ2 (≥1 s) viol\n";
-        let row = |name: &str, m: &SegmentMetrics| {
+        let row = |name: &str, task: &str, m: &RunTotals| {
             format!(
                 "{:<18} {:<8} {:>8.4} {:>8.4} {:>9.4} {:>10.4} {:>10.3} {:>6} {:>10.3} {:>6} {:>5}\n",
                 name,
-                m.task_name,
-                m.totals.iae,
-                m.totals.iae_velocity,
-                m.totals.cumulative_cost_feedback,
-                m.totals.cumulative_cost,
-                m.totals.max_tube_ratio_1,
-                or_dash(m.totals.max_tube_ratio_1_after_1s),
-                m.totals.max_tube_ratio_2,
-                or_dash(m.totals.max_tube_ratio_2_after_1s),
-                m.totals.violations
+                task,
+                m.iae,
+                m.iae_velocity,
+                m.cumulative_cost_feedback,
+                m.cumulative_cost,
+                m.max_tube_ratio_1,
+                or_dash(m.max_tube_ratio_1_after_1s),
+                m.max_tube_ratio_2,
+                or_dash(m.max_tube_ratio_2_after_1s),
+                m.violations
             )
         };
         for t in &self.tasks {
-            s += &row(&format!("[{:.1}, {:.1}) s", t.start, t.end), t);
+            s += &row(
+                &format!("[{:.1}, {:.1}) s", t.start, t.end),
+                &t.task_name,
+                &t.totals,
+            );
         }
-        s += &format!(
-            "{:<18} {:<8} {:>8.4} {:>8.4} {:>9.4} {:>10.4} {:>10.3} {:>6} {:>10.3} {:>6} {:>5}\n",
-            "whole run",
-            "",
-            self.totals.iae,
-            self.totals.iae_velocity,
-            self.totals.cumulative_cost_feedback,
-            self.totals.cumulative_cost,
-            self.totals.max_tube_ratio_1,
-            or_dash(self.totals.max_tube_ratio_1_after_1s),
-            self.totals.max_tube_ratio_2,
-            or_dash(self.totals.max_tube_ratio_2_after_1s),
-            self.totals.violations
-        );
+        s += &row("whole run", "", &self.totals);
         if let Some(t) = self.totals.first_violation_time_s {
             s += &format!("first violation at t = {t:.3} s\n");
         }

@@ -3,7 +3,7 @@
 //! run, `run`'s memory flat in the run's length, divergence reported with reason and step.
 
 pub mod common;
-use common::fixtures::{paper, tmp};
+use common::fixtures::{QUICK_TRAINING, paper, tmp};
 use safe_lirl::batch;
 use safe_lirl::output;
 use safe_lirl::scenario::ControllerKind;
@@ -346,25 +346,10 @@ fn a_file_size_limit_is_a_failed_write_not_a_signal() {
 
     // 1 block (512 B or 1 KiB): learning.csv or summary.json is past it.
     let train = d.join("train");
-    let (o, _) = spawn(
-        "ulimit -f 1;",
-        &[
-            "train",
-            "--quiet",
-            "--no-figure",
-            "--iterations",
-            "1",
-            "--set",
-            "training.episodes=1",
-            "--set",
-            "training.episode_length=0.5",
-            "--set",
-            "training.eval_length=0.5",
-            "--out",
-            train.to_str().unwrap(),
-        ],
-        false,
-    );
+    let mut args = vec!["train", "--quiet", "--no-figure", "--iterations", "1"];
+    args.extend(QUICK_TRAINING);
+    args.extend(["--out", train.to_str().unwrap()]);
+    let (o, _) = spawn("ulimit -f 1;", &args, false);
     let line = one_line(&o, "train under ulimit -f");
     assert_eq!(o.status.code(), Some(1), "{line}");
     assert!(
