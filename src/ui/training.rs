@@ -210,7 +210,6 @@ impl crate::ui::App {
                     old.set_playing(false);
                     replay.saved = Some(old);
                 }
-                self.view.notice = replay.current.map(|c| c.text());
                 self.view.learning.replay = Some(replay);
             }
             None if over && !live => {

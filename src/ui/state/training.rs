@@ -269,7 +269,7 @@ impl ReplayLabel {
         }
     }
 
-    /// In words, as the scene and the notice show it.
+    /// In words, as the scene and the Learning panel show it.
     pub fn text(&self) -> String {
         if self.kind == ControllerKind::GainSearch {
             format!(
