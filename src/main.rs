@@ -49,13 +49,13 @@ struct Cli {
 enum Command {
     /// Open the interactive simulator (the default): live scene, tuning panels, task switches,
     /// plots, lessons. Keys: space play/pause, . one step, r reset, 1-9 switch task, k kick the
-    /// robot; drag the robot to push it.
+    /// robot; drag the robot (the arm: its tip) to push it.
     Gui(GuiArgs),
     /// List the built-in lessons (number, title, one line); open one with `gui --lesson N`.
     Lessons,
     /// Print a built-in scenario as TOML (copy it, edit it, pass it to --scenario).
     Scenario {
-        /// Which built-in scenario: paper, paper-literal, forgetting or reverse-turn.
+        /// Which built-in scenario: paper, paper-literal, forgetting, reverse-turn or arm.
         #[arg(default_value = "paper")]
         name: String,
     },
@@ -217,7 +217,7 @@ struct FigureArgs {
 #[derive(Args, Clone)]
 struct ScenarioArgs {
     /// Scenario file, or a built-in name: paper (default), paper-literal, forgetting,
-    /// reverse-turn.
+    /// reverse-turn, arm (the two-link arm).
     #[arg(long, default_value = "paper")]
     scenario: String,
     /// Seed of the run's one RNG, 0 to 18446744073709551615 (overrides the scenario's `seed`).
@@ -450,7 +450,6 @@ fn gui(args: &GuiArgs) -> Result<u8, Failure> {
         preflight::start_at(&scenario, t)?;
     }
     let kind = kind_or_default(args.controller, &scenario);
-    safe_lirl::render::from_trace::check_drawn(&scenario)?;
     safe_lirl::sim::config::check_controllers(
         &scenario,
         std::iter::once(kind).chain(args.ghost.map(|g| g.0)),

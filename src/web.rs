@@ -106,6 +106,7 @@ fn after_frame(app: &mut App, frames: u64) {
     let task = sim.schedule.current_task();
     let status = serde_json::json!({
         "frame": frames,
+        "scenario": sim.scenario.name,
         "t": sim.time(),
         "task": task,
         "task_name": sim.scenario.tasks[task].name,

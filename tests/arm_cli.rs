@@ -1,9 +1,9 @@
 //! The two-link arm (issue 23) on the command line: `run`, `compare` and `sweep` take
-//! `assets/scenarios/arm.toml` and write their usual outputs; the window and `render`, which
-//! do not draw the arm yet, refuse it in one line (exit 2).
+//! `assets/scenarios/arm.toml` and write their usual outputs; `render` draws it (frames,
+//! figures, GIF, `--at`) and the window takes it.
 
 pub mod common;
-use common::fixtures::{refused, succeeds, tmp};
+use common::fixtures::{succeeds, tmp};
 
 const ARM: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenarios/arm.toml");
 
@@ -69,12 +69,67 @@ fn compare_and_sweep_run_on_the_arm() {
     assert!(d.join("summary.md").exists() && d.join("summary.csv").exists());
 }
 
+/// `render` draws the arm: frames (with the overlay), the figures, the GIF and `--at`
+/// instants; the window takes it too (here without a display it gets as far as the display
+/// check, exit 4, instead of a refusal of the plant).
 #[test]
-fn the_window_and_render_refuse_the_arm_in_one_line() {
-    for args in [
-        &["gui", "--scenario", ARM][..],
-        &["render", "--scenario", ARM, "--out", "/nonexistent/never"],
-    ] {
-        refused(args, &["plant.kind", "arm", "not draw the arm yet"]);
+fn render_and_the_window_take_the_arm() {
+    let d = tmp("arm", "render");
+    succeeds(
+        &[
+            "render",
+            "--scenario",
+            ARM,
+            "--set",
+            "duration=1",
+            "--size",
+            "320x240",
+            "--frames",
+            "2",
+            "--gif",
+            "--quiet",
+        ],
+        &d,
+    );
+    for i in 0..2 {
+        let png = std::fs::read(d.join("frames").join(format!("frame_{i:05}.png"))).expect("frame");
+        let (w, h, _) = safe_lirl::render::decode_png(&png).expect("a PNG");
+        assert_eq!((w, h), (320, 240));
     }
+    assert!(d.join("run.gif").exists(), "the GIF");
+    for stem in ["fig3a-path", "fig3b-tracking-errors", "tube-ratios"] {
+        assert!(
+            d.join("figures").join(format!("{stem}.png")).exists(),
+            "{stem}"
+        );
+    }
+    let d = tmp("arm", "render-at");
+    succeeds(
+        &[
+            "render",
+            "--scenario",
+            ARM,
+            "--at",
+            "0.5,1",
+            "--size",
+            "320x240",
+            "--quiet",
+        ],
+        &d,
+    );
+    for t in ["t0.500.png", "t1.000.png"] {
+        assert!(d.join("frames").join(t).exists(), "{t}");
+    }
+    let out = common::fixtures::bin()
+        .args(["gui", "--scenario", ARM])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .expect("run the binary");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(4), "{err}");
+    assert!(
+        err.contains("no display") && !err.contains("plant.kind"),
+        "{err}"
+    );
 }

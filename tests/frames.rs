@@ -70,6 +70,7 @@ fn example_hud(scene: &Scene) -> Hud {
         kappa_then: [0.5, 0.2],
         z2,
         z2_trail,
+        arm: false,
         geometry: FrameGeometry::of(scene, W, H),
     }
 }

@@ -258,7 +258,8 @@ impl<'a> FrameSource<'a> {
         let ghost = self.ghost.and_then(|g| {
             let gi = nearest_index(&g.trace, t)?;
             let gs = &g.trace.samples[gi];
-            scene.ghost = Some(self.scene.robot(gs, FrameView::default().robot_scale));
+            self.scene
+                .set_ghost(&mut scene, gs, FrameView::default().robot_scale);
             scene.ghost_trail = trail(&g.trace.samples[..=gi], f64::NEG_INFINITY);
             Some(Trace {
                 label: g.trace.label.clone(),

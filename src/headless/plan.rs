@@ -133,7 +133,6 @@ impl RenderPlan {
             kinds.push(g);
         }
         crate::sim::config::check_controllers(scenario, kinds.iter().copied())?;
-        crate::render::from_trace::check_drawn(scenario)?;
         Ok(RenderPlan {
             kind,
             kinds,

@@ -14,7 +14,7 @@ use super::scene::{
 };
 
 /// Colour of the disk's and wedge's fill and edge for margin ratio `rho`.
-fn colours(style: &Style, rho: f32) -> ([f32; 4], [f32; 4], [f32; 4]) {
+pub(super) fn colours(style: &Style, rho: f32) -> ([f32; 4], [f32; 4], [f32; 4]) {
     let base = margin_colour(rho);
     let fill = base.with_alpha(style.constraint_fill_alpha).to_linear();
     let edge = base

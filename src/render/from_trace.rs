@@ -1,23 +1,17 @@
 //! Scenes from a recorded run: the adapter from the simulation's trace and scenario to the
-//! pure-data [`Scene`] (the renderer never knows which controller ran).
+//! pure-data [`Scene`] (the renderer never knows which controller ran). For the two-link arm
+//! the adapter computes the kinematics (the core's `ArmKinematics`): the links, the reference
+//! pose and the end-effector region the joint tube allows.
 
-use super::scene::{Arrow, Camera, Constraint, Grid, Robot, Scene, TaskMark, Tube};
-use crate::scenario::{PlantKind, ReferenceSpec, Scenario, ScenarioError};
+use super::scene::{
+    ArmPose, ArmRegion, Arrow, Camera, Constraint, Grid, Robot, Scene, TaskMark, Tube,
+};
+use crate::scenario::{PlantKind, ReferenceSpec, Scenario};
 use crate::sim::config::ErrorModel;
-use crate::sim::reference;
+use crate::sim::reference::{self, ArmKinematics};
 use crate::sim::run::trace::{Sample, Trace};
 use glam::{Vec2, vec2};
-
-/// Whether the scene can draw `scenario`'s plant: the robot, not yet the two-link arm (issue
-/// 23; `run`, `compare` and `sweep` take it). The window and `render` refuse it in one line.
-pub fn check_drawn(scenario: &Scenario) -> Result<(), ScenarioError> {
-    if scenario.plant.kind == PlantKind::Arm {
-        return Err(ScenarioError(
-            "field `plant.kind` = \"arm\": the window and `render` do not draw the arm yet (run, compare and sweep take it)".into(),
-        ));
-    }
-    Ok(())
-}
+use nalgebra::Vector2;
 
 /// The path of every task over the whole run, sampled every `step` seconds (world metres).
 pub fn task_paths(scenario: &Scenario, step: f64) -> Vec<Vec<Vec2>> {
@@ -88,6 +82,66 @@ pub struct RunScene {
     /// The look-ahead distance d (m) when ζ1 is the look-ahead point's error; `None` for the
     /// robot-frame error (e1, e2, e3) (eq. 33).
     look_ahead: Option<f32>,
+    /// The arm's kinematics when the plant is the two-link arm (drawn instead of the robot).
+    arm: Option<ArmKinematics>,
+}
+
+/// Rings of the arm's allowed region's polar grid (the centre included).
+const ARM_REGION_RINGS: usize = 8;
+/// Points per ring of the arm's allowed region (the closing point included).
+const ARM_REGION_POINTS: usize = 145;
+
+/// The camera's fit of the arm leaves room for the widest allowed region every this many path
+/// samples (1 s of path), along this many directions of its boundary.
+const ARM_FIT_STRIDE: usize = 20;
+const ARM_FIT_DIRECTIONS: usize = 24;
+
+/// World point of a core vector.
+fn v2(p: &Vector2<f64>) -> Vec2 {
+    vec2(p.x as f32, p.y as f32)
+}
+
+/// The arm at joint angles `q`, its base at the origin.
+pub fn arm_pose(k: &ArmKinematics, q: &Vector2<f64>) -> ArmPose {
+    ArmPose {
+        base: Vec2::ZERO,
+        elbow: v2(&k.elbow(q.x)),
+        tip: v2(&k.tip(q)),
+    }
+}
+
+/// The arm's joint angles at sample `s` and at its reference: q from q1 (`psi`) and the tip
+/// (`x`, `y`), q_r from q_r1 (`psi_ref`) and the reference tip.
+pub fn arm_joints(k: &ArmKinematics, s: &Sample) -> (Vector2<f64>, Vector2<f64>) {
+    (
+        k.joints(s.psi, &Vector2::new(s.x, s.y)),
+        k.joints(s.psi_ref, &Vector2::new(s.x_ref, s.y_ref)),
+    )
+}
+
+/// The end-effector positions ‖q − q_r‖ < κ1 allows: the image of the disk of radius `kappa1`
+/// about `q_r` under the forward kinematics, as a polar grid in joint space mapped point by
+/// point (the last ring is the image of the boundary circle).
+pub fn arm_region(k: &ArmKinematics, q_r: &Vector2<f64>, kappa1: f64, rho: f64) -> ArmRegion {
+    let rings = (0..ARM_REGION_RINGS)
+        .map(|j| {
+            let r = kappa1 * j as f64 / (ARM_REGION_RINGS - 1) as f64;
+            (0..ARM_REGION_POINTS)
+                .map(|i| {
+                    let a = if i + 1 == ARM_REGION_POINTS {
+                        0.0
+                    } else {
+                        std::f64::consts::TAU * i as f64 / (ARM_REGION_POINTS - 1) as f64
+                    };
+                    v2(&k.tip(&(q_r + Vector2::new(a.cos(), a.sin()) * r)))
+                })
+                .collect()
+        })
+        .collect();
+    ArmRegion {
+        rings,
+        rho: rho as f32,
+    }
 }
 
 impl RunScene {
@@ -101,6 +155,39 @@ impl RunScene {
             .collect();
         let mut all: Vec<Vec2> = paths.iter().flatten().copied().collect();
         all.extend(trace.samples.iter().map(|s| vec2(s.x as f32, s.y as f32)));
+        let arm = scenario
+            .plant
+            .arm
+            .as_ref()
+            .filter(|_| scenario.plant.kind == PlantKind::Arm)
+            .map(ArmKinematics::of);
+        let tube = &scenario.constraints.tube1;
+        let kappa_max = tube.initial.max(tube.r#final);
+        if let Some(k) = &arm {
+            // The workspace the arm sweeps: the base and its mount, the elbow along every
+            // task's path (inverse kinematics) and along the trail, and room for the widest
+            // allowed region (κ1 at t = 0) about the reference pose along the paths, so the
+            // first frames' region is not clipped.
+            let w = 0.05 * (k.l1 + k.l2) as f32;
+            all.extend([
+                vec2(-2.6 * w, -2.3 * w),
+                vec2(2.6 * w, -2.3 * w),
+                Vec2::ZERO,
+            ]);
+            for path in &paths {
+                for (i, p) in path.iter().enumerate() {
+                    let q = k.inverse(&Vector2::new(f64::from(p.x), f64::from(p.y)));
+                    all.push(v2(&k.elbow(q.x)));
+                    if i % ARM_FIT_STRIDE == 0 {
+                        all.extend((0..ARM_FIT_DIRECTIONS).map(|j| {
+                            let a = std::f64::consts::TAU * j as f64 / ARM_FIT_DIRECTIONS as f64;
+                            v2(&k.tip(&(q + Vector2::new(a.cos(), a.sin()) * kappa_max)))
+                        }));
+                    }
+                }
+            }
+            all.extend(trace.samples.iter().map(|s| v2(&k.elbow(s.psi))));
+        }
         let switches = trace
             .task_switches
             .iter()
@@ -119,9 +206,12 @@ impl RunScene {
         let half_axle = scenario.plant.half_axle as f32;
         // The fit leaves room for the widest tube (κ1 at t = 0, so the first frame's band is not
         // clipped) and for the robot drawn at its real size.
-        let tube = &scenario.constraints.tube1;
-        let kappa_max = tube.initial.max(tube.r#final) as f32;
-        let margin = kappa_max.max(1.2 * half_axle) + 0.15;
+        let kappa_max = kappa_max as f32;
+        let margin = match &arm {
+            // κ1 is in rad for the arm: the margin is a share of its reach.
+            Some(k) => 0.06 * (k.l1 + k.l2) as f32,
+            None => kappa_max.max(1.2 * half_axle) + 0.15,
+        };
         let look_ahead = match scenario.method.error_model {
             ErrorModel::RobotFrame | ErrorModel::Joint => None,
             ErrorModel::LookAhead => Some(scenario.method.look_ahead_distance as f32),
@@ -134,6 +224,7 @@ impl RunScene {
             switch_count: trace.task_switches.len(),
             half_axle,
             look_ahead,
+            arm,
         }
     }
 
@@ -183,6 +274,20 @@ impl RunScene {
     /// The plant's half axle R (m), the robot's real size.
     pub fn half_axle(&self) -> f32 {
         self.half_axle
+    }
+
+    /// The arm's kinematics, when the plant is the two-link arm.
+    pub fn arm(&self) -> Option<&ArmKinematics> {
+        self.arm.as_ref()
+    }
+
+    /// Put the ghost (a second controller's sample `s`) into `scene`: a robot at `scale`
+    /// times its real size, or the arm's outline.
+    pub fn set_ghost(&self, scene: &mut Scene, s: &Sample, scale: f32) {
+        match &self.arm {
+            Some(k) => scene.ghost_arm = Some(arm_pose(k, &arm_joints(k, s).0)),
+            None => scene.ghost = Some(self.robot(s, scale)),
+        }
     }
 
     /// The robot of sample `s` drawn at `scale` times its real size.
@@ -253,6 +358,18 @@ impl RunScene {
         });
         scene.reference = current;
         scene.reference_point = Some(vec2(s.x_ref as f32, s.y_ref as f32));
+        if let Some(k) = &self.arm {
+            // The arm: links and joints instead of the robot, the reference pose's outline and
+            // the end-effector region the joint tube allows; no band (κ1 is in rad), no
+            // magnifier and no unicycle arrows.
+            scene.tube = None;
+            let (q, q_r) = arm_joints(k, s);
+            scene.arm = Some(arm_pose(k, &q));
+            scene.arm_target = Some(arm_pose(k, &q_r));
+            scene.arm_region = Some(arm_region(k, &q_r, s.kappa1, s.z1_norm / s.kappa1));
+            scene.task_switches = self.reached_switches(s.t);
+            return scene;
+        }
         let pos = vec2(s.x as f32, s.y as f32);
         let robot = self.robot(s, view.robot_scale);
         let constraint = self.constraint(s);
@@ -281,13 +398,17 @@ impl RunScene {
             s.omega_safety as f32,
             1.0,
         ));
-        scene.task_switches = self
-            .switches
-            .iter()
-            .filter(|m| f64::from(m.t) <= s.t)
-            .copied()
-            .collect();
+        scene.task_switches = self.reached_switches(s.t);
         scene
+    }
+
+    /// The task-switch marks reached by time `t`.
+    fn reached_switches(&self, t: f64) -> Vec<TaskMark> {
+        self.switches
+            .iter()
+            .filter(|m| f64::from(m.t) <= t)
+            .copied()
+            .collect()
     }
 }
 

@@ -10,6 +10,8 @@
 //!   widths in pixels.
 //! - [`tess`] — scene composition: a `Scene` tessellated into a `Mesh` in drawing order, and the
 //!   magnifier's inset.
+//! - [`arm`] — the two-link arm (issue 23): links, joints, tip and mount, the reference pose's
+//!   outline, and the end-effector region the joint tube allows ([`ArmPose`], [`ArmRegion`]).
 //! - [`constraint`] — the step-1 constraint drawn as it is: the disk of radius √(κ1² − e3²)
 //!   about the reference point, the heading wedge ψ_r ± κ1, the error vector, the target
 //!   outline.
@@ -54,6 +56,7 @@
 //! Rendering is deterministic: the same `Scene` on the same adapter gives the same bytes
 //! (one sample per pixel, no dithering, no time input).
 
+pub mod arm;
 pub mod camera;
 pub mod constraint;
 pub mod from_trace;
@@ -75,9 +78,9 @@ pub use mesh::{Mesh, Vertex};
 pub use offscreen::{FrameRenderer, Offscreen};
 pub use png::{decode_png, encode_png};
 pub use scene::{
-    Arrow, Camera, Colour, Constraint, Grid, MARGIN_AMBER, MARGIN_AMBER_AT, MARGIN_RED,
-    MARGIN_SAFE, Magnifier, Robot, Scene, Style, TaskMark, Tube, circle_polyline, margin_colour,
-    robot_body_half_extents,
+    ArmPose, ArmRegion, Arrow, Camera, Colour, Constraint, Grid, MARGIN_AMBER, MARGIN_AMBER_AT,
+    MARGIN_RED, MARGIN_SAFE, Magnifier, Robot, Scene, Style, TaskMark, Tube, circle_polyline,
+    margin_colour, robot_body_half_extents,
 };
 pub use tess::{tessellate, tessellate_magnifier};
 pub use view::ViewControl;

@@ -187,6 +187,39 @@ impl Robot {
     }
 }
 
+/// The two-link arm as drawn (issue 23): its base (the fixed mount at the origin), elbow and
+/// tip, in world metres. The adapter computes them with the core's `ArmKinematics`; the
+/// renderer only draws the points.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArmPose {
+    /// The base joint, the fixed mount (m).
+    pub base: Vec2,
+    /// The elbow: the end of link 1 (m).
+    pub elbow: Vec2,
+    /// The tip: the end of link 2, the end effector (m).
+    pub tip: Vec2,
+}
+
+impl ArmPose {
+    /// The drawn width of the links (m): a twentieth of the arm's reach.
+    pub fn link_width(&self) -> f32 {
+        0.05 * (self.elbow.distance(self.base) + self.tip.distance(self.elbow))
+    }
+}
+
+/// The arm's step-1 constraint as it is: the end-effector positions the joint tube
+/// ‖ζ1‖ < κ1 allows, the image of the disk ‖q − q_r‖ < κ1 under the forward kinematics at the
+/// reference pose q_r, as a polar grid mapped through it (filled in the margin colour).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmRegion {
+    /// `rings[j][i]` = FK(q_r + κ1 · j/(n−1) · (cos θ_i, sin θ_i)) (m), θ_i evenly spaced over a
+    /// full turn with the last point equal to the first; `rings[0]` is the reference tip and the
+    /// last ring the region's boundary.
+    pub rings: Vec<Vec<Vec2>>,
+    /// Margin ratio ρ = ‖ζ1‖/κ1; colours the region ([`margin_colour`]).
+    pub rho: f32,
+}
+
 /// Body geometry of the robot drawing, relative to its pose: `(body_half_length,
 /// body_half_width)` in metres. The body is a rectangle centred on the pose.
 pub fn robot_body_half_extents(robot: &Robot) -> (f32, f32) {
@@ -432,6 +465,15 @@ pub struct Scene {
     pub ghost_trail: Vec<Vec2>,
     /// The ghost's own constraint disk (an outline in `style.ghost`), if shown.
     pub ghost_constraint: Option<Constraint>,
+    /// The two-link arm (drawn instead of the robot; links in `style.robot_body`, the tip in
+    /// `style.robot_heading`).
+    pub arm: Option<ArmPose>,
+    /// The arm at its reference pose q_r (an outline in `style.target`).
+    pub arm_target: Option<ArmPose>,
+    /// The end-effector positions the joint tube allows (see [`ArmRegion`]).
+    pub arm_region: Option<ArmRegion>,
+    /// A second controller's arm (a faint outline in `style.ghost`).
+    pub ghost_arm: Option<ArmPose>,
     /// A magnified inset of the scene in the bottom-right corner (see [`Magnifier`]).
     pub magnifier: Option<Magnifier>,
     /// Draw a scale bar (bottom left; its geometry is [`crate::render::SceneLayout`]'s).
@@ -481,6 +523,10 @@ impl Default for Scene {
             ghost: None,
             ghost_trail: Vec::new(),
             ghost_constraint: None,
+            arm: None,
+            arm_target: None,
+            arm_region: None,
+            ghost_arm: None,
             magnifier: None,
             scale_bar: false,
         }

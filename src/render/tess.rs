@@ -4,6 +4,7 @@
 
 use glam::Vec2;
 
+use super::arm;
 use super::constraint;
 use super::layout::{MagnifierLayout, ScaleBar, SceneLayout};
 use super::mesh::{
@@ -130,7 +131,8 @@ fn robot(mesh: &mut Mesh, robot: &Robot, scene: &Scene) {
 /// magnifier's own content is [`tessellate_magnifier`]'s.
 ///
 /// Draw order: grid, other references, the faint κ1 band, reference, task-switch marks, past
-/// trails, trail, ghost trail, robot, target outline, ghost outline, constraint region (disk,
+/// trails, trail, ghost trail, the arm's allowed region, reference tip, reference-pose and
+/// ghost outlines and the arm (for an arm), robot, target outline, ghost outline, constraint region (disk,
 /// wedge), arrows, error vector and reference point, scale bar.
 pub fn tessellate(mesh: &mut Mesh, scene: &Scene, width: u32, height: u32) {
     mesh.clear();
@@ -274,6 +276,22 @@ fn content(mesh: &mut Mesh, scene: &Scene, camera: &Camera, width: u32, height: 
     let ghost = style.ghost.to_linear();
     let w = 0.75 * style.trail_width_px;
     polyline_in(mesh, &scene.ghost_trail, view, w, ghost, false);
+    if let Some(region) = &scene.arm_region {
+        arm::draw_region(mesh, region, style);
+    }
+    if scene.arm.is_some() {
+        // The arm's reference tip under the arm, so the tip (drawn last) is always whole.
+        reference_point(mesh, scene);
+    }
+    if let Some(t) = &scene.arm_target {
+        arm::draw_outline(mesh, t, style.target, style.outline_width_px);
+    }
+    if let Some(g) = &scene.ghost_arm {
+        arm::draw_outline(mesh, g, style.ghost, style.outline_width_px);
+    }
+    if let Some(a) = &scene.arm {
+        arm::draw_arm(mesh, a, style);
+    }
     if let Some(r) = &scene.robot {
         robot(mesh, r, scene);
     }
@@ -303,14 +321,24 @@ fn content(mesh: &mut Mesh, scene: &Scene, camera: &Camera, width: u32, height: 
     );
     if let Some(c) = &scene.constraint {
         constraint::draw_marks(mesh, c, style);
-    } else if let Some(p) = scene.reference_point {
-        mesh.disc(p, (style.reference_point_radius_px + 1.5) * mpp, ring);
-        mesh.disc(
-            p,
-            style.reference_point_radius_px * mpp,
-            style.reference_point.to_linear(),
-        );
+    } else if scene.arm.is_none() {
+        reference_point(mesh, scene);
     }
+}
+
+/// The reference point's dot in a light ring, if the scene has one.
+fn reference_point(mesh: &mut Mesh, scene: &Scene) {
+    let Some(p) = scene.reference_point else {
+        return;
+    };
+    let (style, mpp) = (&scene.style, mesh.metres_per_pixel());
+    let ring = style.background.to_linear();
+    mesh.disc(p, (style.reference_point_radius_px + 1.5) * mpp, ring);
+    mesh.disc(
+        p,
+        style.reference_point_radius_px * mpp,
+        style.reference_point.to_linear(),
+    );
 }
 
 fn draw_arrow(mesh: &mut Mesh, arrow: Option<&Arrow>, width_px: f32, colour: Colour) {

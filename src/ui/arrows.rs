@@ -8,6 +8,11 @@
 //! A 2-vector part is drawn in the robot frame: α̂ = (v, ω) as v forward and ω to the left
 //! (1 rad/s drawn like 1 m/s); τ = (τr, τl) as the common torque (τr + τl)/2 forward and the
 //! differential (τr − τl)/2 to the left (it turns the robot left).
+//!
+//! The arm: α̂'s parts are joint rates, drawn per joint as straight arrows from the joint
+//! (base, elbow) perpendicular to the link it turns, counter-clockwise positive, one factor
+//! per part for both joints (so the joints compare); τ = (τ1, τ2) in the inset as τ1 up and
+//! τ2 left.
 
 use super::App;
 use egui::{Color32, Pos2, Rect, Stroke, pos2, vec2};
@@ -53,10 +58,18 @@ pub fn factor_text(f: f64) -> String {
     }
 }
 
-/// The three parts of α̂ and of τ at the last step, as robot-frame vectors (forward, left).
+/// The three parts of α̂ and of τ at the last step, as robot-frame vectors (forward, left);
+/// for the arm as they are, per joint (α̂ in rad/s, τ = [τ1, τ2] in N·m).
 pub fn parts(app: &App) -> ([Vector2<f64>; 3], [Vector2<f64>; 3]) {
     let c = &app.run.shown().last.command;
-    let tau = |t: Vector2<f64>| Vector2::new(0.5 * (t.x + t.y), 0.5 * (t.x - t.y));
+    let arm = super::push::arm_kinematics(app.run.sim()).is_some();
+    let tau = |t: Vector2<f64>| {
+        if arm {
+            t
+        } else {
+            Vector2::new(0.5 * (t.x + t.y), 0.5 * (t.x - t.y))
+        }
+    };
     (
         [c.alpha_nominal, c.alpha_learned, c.alpha_safety],
         [tau(c.tau_nominal), tau(c.tau_learned), tau(c.tau_safety)],
@@ -92,6 +105,44 @@ fn draw_parts(
     factors
 }
 
+/// The arm's α̂ parts at its joints: part k's component j (rad/s) as a straight arrow from joint
+/// j perpendicular to link j, counter-clockwise positive (where that joint's rate moves the
+/// link), each part with one factor for both joints (from its norm); the factors, for the
+/// legend. `joints` are the base and the elbow on screen, `links` the screen directions of
+/// links 1 and 2.
+fn draw_joint_parts(
+    painter: &egui::Painter,
+    joints: [Pos2; 2],
+    links: [egui::Vec2; 2],
+    parts: &[Vector2<f64>; 3],
+) -> [Option<f64>; 3] {
+    let mut factors = [None; 3];
+    for (k, p) in parts.iter().enumerate() {
+        let Some(f) = factor(p.norm()) else {
+            continue;
+        };
+        factors[k] = Some(f);
+        let s = (f * f64::from(BASE_PX_PER_UNIT)) as f32;
+        for j in 0..2 {
+            // Counter-clockwise in the world is the link's left; screen y points down.
+            let left = vec2(links[j].y, -links[j].x);
+            let d = left * (p[j] as f32 * s);
+            if d.length() < 1.0 {
+                continue;
+            }
+            painter.arrow(joints[j], d, Stroke::new(2.5, COLOURS[k]));
+            painter.text(
+                joints[j] + d + d.normalized() * 12.0,
+                egui::Align2::CENTER_CENTER,
+                format!("{} q{}'", NAMES[k], j + 1),
+                egui::FontId::proportional(11.0),
+                COLOURS[k],
+            );
+        }
+    }
+    factors
+}
+
 /// The size of the arrows' legend, the τ inset (points).
 pub const LEGEND_SIZE: egui::Vec2 = vec2(190.0, 170.0);
 
@@ -109,22 +160,43 @@ pub fn paint(app: &mut App, ui: &egui::Ui, rect: Rect, legend: Rect) {
     let ppp = ui.ctx().pixels_per_point();
     let camera = app.camera(px[0] as f32 / px[1].max(1) as f32);
     let q = app.run.sim().plant.x1();
-    let p = camera.world_to_pixel(glam::vec2(q.x as f32, q.y as f32), px[0], px[1]);
-    let robot = rect.min + vec2(p.x / ppp, p.y / ppp);
-    // Screen y points down: the heading ψ (counter-clockwise from +x) is (cos ψ, −sin ψ).
-    let fwd = vec2(q.z.cos() as f32, -(q.z.sin() as f32));
+    let to_screen = |x: f64, y: f64| {
+        let p = camera.world_to_pixel(glam::vec2(x as f32, y as f32), px[0], px[1]);
+        rect.min + vec2(p.x / ppp, p.y / ppp)
+    };
+    // Screen y points down: an angle a (counter-clockwise from +x) is (cos a, −sin a).
+    let screen_dir = |a: f64| vec2(a.cos() as f32, -(a.sin() as f32));
     let (alpha, tau) = parts(app);
     let painter = ui.painter_at(rect);
-    let fa = draw_parts(&painter, robot, fwd, &alpha);
+    let arm = super::push::arm_kinematics(app.run.sim());
+    let fa = match &arm {
+        Some(k) => {
+            let elbow = k.elbow(q.x);
+            draw_joint_parts(
+                &painter,
+                [to_screen(0.0, 0.0), to_screen(elbow.x, elbow.y)],
+                [screen_dir(q.x), screen_dir(q.x + q.y)],
+                &alpha,
+            )
+        }
+        None => draw_parts(&painter, to_screen(q.x, q.y), screen_dir(q.z), &alpha),
+    };
     // The τ inset: forward up.
     let inset = legend;
     painter.rect_filled(inset, 4.0, Color32::from_black_alpha(170));
     let centre = pos2(inset.center().x, inset.min.y + 78.0);
     let ft = draw_parts(&painter, centre, vec2(0.0, -1.0), &tau);
-    let mut lines = vec![
-        "α̂ parts at the robot: v forward, ω left".to_string(),
-        "τ parts here: (τr+τl)/2 up, (τr−τl)/2 left".to_string(),
-    ];
+    let mut lines = if arm.is_some() {
+        vec![
+            "α̂ parts at each joint: across its link, CCW +".to_string(),
+            "τ parts here: τ1 up, τ2 left".to_string(),
+        ]
+    } else {
+        vec![
+            "α̂ parts at the robot: v forward, ω left".to_string(),
+            "τ parts here: (τr+τl)/2 up, (τr−τl)/2 left".to_string(),
+        ]
+    };
     for k in 0..3 {
         let f = |x: Option<f64>| x.map_or("≈ 0".to_string(), factor_text);
         lines.push(format!("{}: α̂ {}, τ {}", NAMES[k], f(fa[k]), f(ft[k])));

@@ -264,17 +264,25 @@ impl App {
         self.view.camera.camera(fit, robot)
     }
 
-    /// Whether pixel `p` of a scene view of `size` pixels is on the robot as drawn (a drag that
-    /// starts there is not a pan: it is reserved for pushing the robot).
+    /// Whether pixel `p` of a scene view of `size` pixels is on the robot as drawn (the arm:
+    /// on its tip; a drag that starts there is not a pan: it is reserved for pushing).
     pub fn hit_robot(&mut self, p: glam::Vec2, size: [u32; 2]) -> bool {
         let camera = self.camera(size[0] as f32 / size[1].max(1) as f32);
         let world = camera.pixel_to_world(p, size[0], size[1]);
         let scale = self.view.camera.robot_scale;
         let rs = self.run_scene(size[0] as f32 / size[1].max(1) as f32);
         let half_axle = rs.half_axle() * scale;
+        let arm = rs.arm().copied();
         let Some(s) = self.run.shown().trace.samples.last() else {
             return false;
         };
+        if let Some(k) = arm {
+            // The arm is grabbed by its tip (its drawn disc, with a few pixels to spare).
+            use crate::render::from_trace::{arm_joints, arm_pose};
+            let pose = arm_pose(&k, &arm_joints(&k, s).0);
+            let slack = 6.0 * camera.metres_per_pixel(size[1]);
+            return world.distance(pose.tip) <= 0.5 * pose.link_width() + slack;
+        }
         let robot = crate::render::Robot::new(s.x as f32, s.y as f32, s.psi as f32, half_axle);
         let (bl, _) = crate::render::robot_body_half_extents(&robot);
         let d = world - robot.position();
@@ -311,9 +319,9 @@ impl App {
         if let Some(g) = self.run.shown_ghost()
             && let Some(gs) = g.trace.samples.last()
         {
-            scene.ghost = Some(rs.robot(gs, view.robot_scale));
+            rs.set_ghost(&mut scene, gs, view.robot_scale);
             scene.ghost_trail = crate::render::from_trace::trail(&g.trace.samples, since);
-            if show_ghost_disk {
+            if show_ghost_disk && rs.arm().is_none() {
                 scene.ghost_constraint = Some(rs.constraint(gs));
             }
         }

@@ -2,12 +2,16 @@
 //! the drag (bounded: at most [`MAX_PUSH`], and scaled down so ‖ζ1‖/κ1 stays at most
 //! [`PUSH_MARGIN`]); the `k` key gives a random kick (a direction and size drawn from the
 //! run's seed and the step, so it is recorded exactly). Every push is a live edit at its step,
-//! so an exported scenario replays it bit for bit.
+//! so an exported scenario replays it bit for bit. The arm is grabbed by its tip: a drag of
+//! the tip by d shoves the joint angles by J(q)⁻¹d (the core's `ArmKinematics::joint_step`),
+//! through the same push edit (in rad), bounded the same way.
 
 use super::App;
-use crate::scenario::{LiveEdit, MAX_PUSH};
+use crate::scenario::{LiveEdit, MAX_PUSH, PlantKind};
 use crate::sim::Simulation;
+use crate::sim::reference::ArmKinematics;
 use egui::{Color32, Pos2, Rect, Stroke};
+use nalgebra::Vector2;
 use rand::{RngExt, SeedableRng};
 
 /// A push may bring ‖ζ1‖/κ1 up to this (1 is the tube wall): it shows the barrier at work.
@@ -53,15 +57,68 @@ pub fn random_kick(sim: &Simulation) -> Option<[f64; 2]> {
     bounded_push(sim, [size * angle.cos(), size * angle.sin()])
 }
 
+/// The arm's kinematics when `sim`'s plant is the two-link arm.
+pub fn arm_kinematics(sim: &Simulation) -> Option<ArmKinematics> {
+    let plant = &sim.scenario.plant;
+    plant
+        .arm
+        .as_ref()
+        .filter(|_| plant.kind == PlantKind::Arm)
+        .map(ArmKinematics::of)
+}
+
+/// Where a drag grabs the plant (world m): the robot's position, the arm's tip.
+fn grab_point(sim: &Simulation) -> [f64; 2] {
+    let q = sim.plant.x1();
+    match arm_kinematics(sim) {
+        Some(k) => {
+            let tip = k.tip(&Vector2::new(q.x, q.y));
+            [tip.x, tip.y]
+        }
+        None => [q.x, q.y],
+    }
+}
+
+/// The push of x1 a drag of the grabbed point by `d` (world m) asks for: `d` itself for the
+/// robot; for the arm the joint step J(q)⁻¹d that moves the tip by `d` to first order (`None`
+/// at the singular arm).
+pub fn drag_to_push(sim: &Simulation, d: [f64; 2]) -> Option<[f64; 2]> {
+    match arm_kinematics(sim) {
+        Some(k) => {
+            let q = sim.plant.x1();
+            let dq = k.joint_step(&Vector2::new(q.x, q.y), &Vector2::new(d[0], d[1]))?;
+            Some([dq.x, dq.y])
+        }
+        None => Some(d),
+    }
+}
+
+/// Where the grabbed point is after a push `b` of x1 (world m).
+fn pushed_point(sim: &Simulation, b: [f64; 2]) -> [f64; 2] {
+    let q = sim.plant.x1();
+    match arm_kinematics(sim) {
+        Some(k) => {
+            let tip = k.tip(&Vector2::new(q.x + b[0], q.y + b[1]));
+            [tip.x, tip.y]
+        }
+        None => [q.x + b[0], q.y + b[1]],
+    }
+}
+
 impl App {
-    /// Push the robot by (at most) `d` now: bounded, then recorded as a live edit.
+    /// Push the robot by (at most) `d` now (the arm: its joint angles, rad): bounded, then
+    /// recorded as a live edit.
     pub fn push_robot(&mut self, d: [f64; 2]) {
         match bounded_push(self.run.sim(), d) {
             Some(b) => {
                 let step = self.run.sim().step_index;
+                let (what, unit) = match arm_kinematics(self.run.sim()) {
+                    Some(_) => ("the arm's joints by", "rad"),
+                    None => ("the robot by", "m"),
+                };
                 if self.edit(&LiveEdit::push(step, b)).is_ok() {
                     self.view.notice = Some(format!(
-                        "pushed the robot by ({:+.3}, {:+.3}) m at t = {:.2} s",
+                        "pushed {what} ({:+.3}, {:+.3}) {unit} at t = {:.2} s",
                         b[0],
                         b[1],
                         self.run.sim().time()
@@ -94,15 +151,15 @@ pub fn scene_input(
 ) {
     let ppp = ui.ctx().pixels_per_point();
     let camera = app.camera(px[0] as f32 / px[1].max(1) as f32);
-    let q = app.run.sim().plant.x1();
+    let grab = grab_point(app.run.sim());
     let to_points = |w: [f64; 2]| -> Pos2 {
         let p = camera.world_to_pixel(glam::vec2(w[0] as f32, w[1] as f32), px[0], px[1]);
         rect.min + egui::vec2(p.x / ppp, p.y / ppp)
     };
-    let robot = to_points([q.x, q.y]);
+    let robot = to_points(grab);
     app.view.push.robot_screen = Some(robot);
     if response.drag_started() && app.view.robot_drag {
-        app.view.push.dragging = Some(([q.x, q.y], [q.x, q.y]));
+        app.view.push.dragging = Some((grab, grab));
     }
     let Some((start, mut target)) = app.view.push.dragging else {
         return;
@@ -116,14 +173,17 @@ pub fn scene_input(
         target = [w.x as f64, w.y as f64];
         app.view.push.dragging = Some((start, target));
     }
-    let wanted = [target[0] - start[0], target[1] - start[1]];
+    let wanted = drag_to_push(app.run.sim(), [target[0] - start[0], target[1] - start[1]]);
     if response.drag_stopped() {
         app.view.push.dragging = None;
-        app.push_robot(wanted);
+        match wanted {
+            Some(w) => app.push_robot(w),
+            None => app.view.notice = Some("no push: the arm is singular here".into()),
+        }
         return;
     }
-    if let Some(b) = bounded_push(app.run.sim(), wanted) {
-        let end = to_points([q.x + b[0], q.y + b[1]]);
+    if let Some(b) = wanted.and_then(|w| bounded_push(app.run.sim(), w)) {
+        let end = to_points(pushed_point(app.run.sim(), b));
         ui.painter_at(rect).arrow(
             robot,
             end - robot,

@@ -227,11 +227,9 @@ impl RunState {
         self.refresh_preview();
     }
 
-    /// Whether `scenario` suits the window (its plant drawn, `from_trace::check_drawn`) and the
-    /// main and the ghost controller (`config::check_controllers`: γ = 0 is refused for the
-    /// online critic).
+    /// Whether `scenario` suits the main and the ghost controller
+    /// (`config::check_controllers`: γ = 0 is refused for the online critic).
     pub fn check_suits(&self, scenario: &Scenario) -> Result<(), ScenarioError> {
-        crate::render::from_trace::check_drawn(scenario)?;
         crate::sim::config::check_controllers(
             scenario,
             std::iter::once(self.kind).chain(self.ghost_kind),

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # How far lavapipe's pictures move with the CPU's code path: runs every image test (frames and
 # figures in `render`, the overlay in `frames`, the whole UI in `ui`, the training figures in
-# `training_figures`) once per code path below,
+# `training_figures`, the arm's frames in `arm_scene`) once per code path below,
 # with SAFE_LIRL_IMAGE_SPREAD set so that each comparison measures instead of asserting
 # (tests/common/mod.rs), and prints, per reference image, the largest spread seen: the smallest
 # per-pixel threshold at which no pixel fails (dify's weighted squared YIQ distance, the unit of
@@ -30,7 +30,7 @@ variants=(
   "sse2|GALLIUM_OVERRIDE_CPU_CAPS=sse2"
   "threads-1|LP_NUM_THREADS=1"
 )
-suites=(--test render --test frames --test ui --test training_figures)
+suites=(--test render --test frames --test ui --test training_figures --test arm_scene)
 cargo test --release --locked --no-run "${suites[@]}" 2>&1 | tail -n 1
 status=0
 for v in "${variants[@]}"; do

@@ -1,7 +1,7 @@
 // The browser build in a real headless Chromium (WebGL2 through SwiftShader): it loads from a
 // local server, reports its first frame, draws the tube and the robot (checked on the pixels of
 // a screenshot), switches task on a key press, restores a shared link, and shows a readable
-// message for a bad one, and trains irl-pi in its frames (the page drawing on, then replaying
+// message for a bad one, opens the arm from `#scenario=arm` (status and pixels), and trains irl-pi in its frames (the page drawing on, then replaying
 // the episodes). Then, once on WebGL2 and once on WebGPU (SwiftShader's Vulkan), the
 // page a teacher sends: `#lesson=2` opens lesson 2, a bad link's "Open the default" button
 // works, at 800×900 no plot title is wider than its cell (the app's layout readout), and at
@@ -96,7 +96,7 @@ async function open(context, url, beforeGoto = () => {}) {
 
 function colourStats(png) {
   const { width, height, data } = png;
-  let tube = 0, robot = 0, amber = 0;
+  let tube = 0, robot = 0, amber = 0, arm = 0, tip = 0;
   const distinct = new Set();
   for (let i = 0; i < width * height * 4; i += 4) {
     const [r, g, b] = [data[i], data[i + 1], data[i + 2]];
@@ -109,9 +109,13 @@ function colourStats(png) {
     // The amber of a margin ‖ζ1‖/κ1 between 0.35 and 0.7 (the constraint disk, its inset and
     // its gauge at the default start, ρ = 0.6).
     if (r - b > 40 && g - b > 25) amber++;
+    // The arm's link outlines, the robot's body colour rgb(40, 90, 200) untinted, and its
+    // tip, the robot's nose colour rgb(250, 200, 40).
+    if (Math.abs(r - 40) < 12 && Math.abs(g - 90) < 12 && Math.abs(b - 200) < 12) arm++;
+    if (Math.abs(r - 250) < 10 && Math.abs(g - 200) < 10 && Math.abs(b - 40) < 10) tip++;
     distinct.add((r << 16) | (g << 8) | b);
   }
-  return { tube, robot, amber, distinct: distinct.size, pixels: width * height };
+  return { tube, robot, amber, arm, tip, distinct: distinct.size, pixels: width * height };
 }
 
 /// The app canvas's size (CSS pixels, the app's points at a device pixel ratio of 1).
@@ -372,6 +376,18 @@ try {
   const hash = await p2.evaluate(() => location.hash);
   check(hash.includes("seed=7") && hash.includes("step1.lambda=0.3"), `address bar keeps the link (${hash})`);
   await p2.close();
+
+  // 3b. `#scenario=arm` opens the two-link arm: the page runs it (its status line) and draws
+  // it (the links' outline and the tip's colour on the canvas).
+  const pa = (await open(context, `${base}#scenario=arm`)).page;
+  s = await waitStatus(pa, (s) => s.frame >= 3, "frames of #scenario=arm");
+  const armShot = colourStats(PNG.sync.read(await pa.locator("#safe-lirl").screenshot()));
+  check(s.scenario === "arm" && s.task_name === "circle" && !s.diverged,
+    `#scenario=arm runs the arm (scenario ${s.scenario}, task ${s.task_name}, t = ${s.t})`);
+  check(armShot.arm > 40 && armShot.tip > 20 && armShot.distinct > 200,
+    `#scenario=arm draws the arm (${armShot.arm} link-outline, ${armShot.tip} tip pixels, ` +
+    `${armShot.distinct} distinct colours)`);
+  await pa.close();
 
   // 4. A bad link is a readable message, not a blank page.
   const p3 = await context.newPage();

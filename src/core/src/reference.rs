@@ -397,6 +397,36 @@ impl ArmKinematics {
         )
     }
 
+    /// The elbow's position (the end of link 1) at joint angle q1.
+    pub fn elbow(&self, q1: f64) -> Vector2<f64> {
+        let (s1, c1) = portable::sin_cos(q1);
+        Vector2::new(self.l1 * c1, self.l1 * s1)
+    }
+
+    /// The joint angles of the arm whose link 1 is at `q1` and whose tip is at `tip` (a trace
+    /// sample's q1 and tip position): q2 = atan2 of the tip seen from the elbow − q1, wrapped
+    /// to (−π, π]. Exact for any elbow branch (no inverse kinematics choice).
+    pub fn joints(&self, q1: f64, tip: &Vector2<f64>) -> Vector2<f64> {
+        let d = tip - self.elbow(q1);
+        let mut q2 = libm::atan2(d.y, d.x) - q1;
+        let tau = std::f64::consts::TAU;
+        q2 -= tau * ((q2 + std::f64::consts::PI) / tau).floor();
+        if q2 <= -std::f64::consts::PI {
+            q2 += tau;
+        }
+        Vector2::new(q1, q2)
+    }
+
+    /// The joint step dq = J(q)⁻¹ d that moves the tip by `d` to first order (a push on the
+    /// tip mapped to the joint angles); `None` at the singular stretched or folded arm.
+    pub fn joint_step(&self, q: &Vector2<f64>, d: &Vector2<f64>) -> Option<Vector2<f64>> {
+        let j = self.jacobian(q);
+        if j.determinant().abs() < 1e-9 * (self.l1 * self.l2) {
+            return None;
+        }
+        j.try_inverse().map(|ji| ji * d)
+    }
+
     /// How far `p` is inside the workspace annulus |l1 − l2| ≤ ‖p‖ ≤ l1 + l2, as the margin
     /// of cos q2 from ±1 (negative: out of reach; near 0: near the singular stretched or folded
     /// arm).
@@ -490,6 +520,35 @@ mod tests {
                 speed: 0.4,
             },
         ]
+    }
+
+    /// `joints` recovers q from q1 and the tip on both elbows (q2 wrapped), `elbow` is link
+    /// 1's end, and `joint_step` moves the tip by the asked displacement to first order.
+    #[test]
+    fn arm_joints_from_the_tip_and_the_joint_step() {
+        let k = ArmKinematics {
+            l1: 1.0,
+            l2: 0.8,
+            elbow: 1.0,
+        };
+        for &(q1, q2) in &[(0.3, 1.1), (-2.0, -0.7), (7.1, 2.9), (1.0, -3.0)] {
+            let q = Vector2::new(q1, q2);
+            let got = k.joints(q1, &k.tip(&q));
+            assert_eq!(got.x, q1);
+            assert!((got.y - q2).abs() < 1e-12, "{got} vs {q}");
+            let e = k.elbow(q1);
+            assert!((e - Vector2::new(q1.cos(), q1.sin())).norm() < 1e-12);
+            assert!(((k.tip(&q) - e).norm() - 0.8).abs() < 1e-12);
+            let d = Vector2::new(1e-6, -2e-6);
+            let dq = k.joint_step(&q, &d).expect("not singular");
+            assert!((k.jacobian(&q) * dq - d).norm() < 1e-15);
+            assert!((k.tip(&(q + dq)) - k.tip(&q) - d).norm() < 1e-10);
+        }
+        assert_eq!(
+            k.joint_step(&Vector2::new(0.4, 0.0), &Vector2::new(0.1, 0.0)),
+            None,
+            "the stretched arm is singular"
+        );
     }
 
     /// Each analytic derivative matches a central difference of the one below.

@@ -90,7 +90,7 @@ pub struct Hud {
     /// Margins ρ1 = ‖ζ1‖/κ1 and ρ2 = ‖ζ2‖/κ2 (eq. 3's constraints are ρ < 1).
     pub rho1: f64,
     pub rho2: f64,
-    /// Robot-frame errors (e1, e2, e3) (eq. 33).
+    /// Robot-frame errors (e1, e2, e3) (eq. 33); the arm's joint errors q_r − q (e3 = 0).
     pub e: [f64; 3],
     /// ‖ζ1‖ beyond (e1, e2): e3 in the robot-frame model; the disk radius is √(κ1² − this²).
     pub z1_rest: f64,
@@ -103,6 +103,9 @@ pub struct Hud {
     /// ζ2 = (ζ2,v, ζ2,ω) now and its recent points, oldest first.
     pub z2: [f64; 2],
     pub z2_trail: Vec<[f64; 2]>,
+    /// The plant is the two-link arm: ζ1 is the joint error (rad), ζ2 the joint-rate error
+    /// (rad/s), and the scene draws the arm (the robot's are metres and m/s, rad/s).
+    pub arm: bool,
     /// The scene under the overlay.
     pub geometry: FrameGeometry,
 }
@@ -162,6 +165,7 @@ impl Hud {
                 .map_or([s.kappa1, s.kappa2], |p| [p.kappa1, p.kappa2]),
             z2: [s.z2_v, s.z2_omega],
             z2_trail: trail.iter().map(|p| [p.z2_v, p.z2_omega]).collect(),
+            arm: scenario.plant.kind == crate::scenario::PlantKind::Arm,
             geometry,
         })
     }

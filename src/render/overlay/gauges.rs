@@ -44,7 +44,11 @@ impl InfoBox {
                 .map_or(String::new(), |g| format!("   ghost: {}", g.name));
             lines.push((format!("controller: {}{ghost}", hud.controller), INK, 13.0));
             lines.push((
-                format!("κ1 = {:.3} m   κ2 = {:.3}", hud.kappa1, hud.kappa2),
+                if hud.arm {
+                    format!("κ1 = {:.3} rad   κ2 = {:.3} rad/s", hud.kappa1, hud.kappa2)
+                } else {
+                    format!("κ1 = {:.3} m   κ2 = {:.3}", hud.kappa1, hud.kappa2)
+                },
                 MUTED,
                 13.0,
             ));

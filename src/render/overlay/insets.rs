@@ -1,6 +1,7 @@
 //! The two error-space insets: the (e1, e2) plane with the κ1 circle and the
 //! disk √(κ1² − e3²) the constraint leaves at the current heading error, and the
-//! (ζ2,v, ζ2,ω) plane with κ2; each with its recent trail.
+//! (ζ2,v, ζ2,ω) plane with κ2; each with its recent trail. For the arm: the joint-error plane
+//! (rad) with the κ1 disk and the joint-rate errors (rad/s) with κ2.
 
 use super::data::Hud;
 use super::ink::{INK, MUTED, PANEL, PANEL_EDGE, egui_colour, font, margin32, rgba};
@@ -14,7 +15,11 @@ pub(super) fn insets(painter: &egui::Painter, rects: [Rect; 2], hud: &Hud) {
         painter,
         step1,
         &ErrorPlane {
-            title: "(e1, e2) m",
+            title: if hud.arm {
+                "joint errors q_r − q (rad)"
+            } else {
+                "(e1, e2) m"
+            },
             kappa: hud.kappa1,
             kappa_then: hud.kappa_then[0],
             disk,
@@ -28,7 +33,11 @@ pub(super) fn insets(painter: &egui::Painter, rects: [Rect; 2], hud: &Hud) {
         painter,
         step2,
         &ErrorPlane {
-            title: "(ζ2,v, ζ2,ω)",
+            title: if hud.arm {
+                "joint-rate errors ζ2 (rad/s)"
+            } else {
+                "(ζ2,v, ζ2,ω)"
+            },
             kappa: hud.kappa2,
             kappa_then: hud.kappa_then[1],
             disk: Some(hud.kappa2),

@@ -84,6 +84,38 @@ pub fn legend_entries(style: &Style, ghost: bool) -> Vec<LegendEntry> {
     out
 }
 
+/// What each colour and marker of the arm's scene means, in `style`'s colours.
+pub fn arm_legend_entries(style: &Style, ghost: bool) -> Vec<LegendEntry> {
+    let e = |swatch, colour: Colour, label: &str| LegendEntry {
+        swatch,
+        colour: egui_colour(colour),
+        label: label.to_string(),
+    };
+    let mut out = vec![
+        e(
+            Swatch::Body,
+            style.robot_body,
+            "arm, real size (tip: yellow)",
+        ),
+        e(Swatch::Outline, style.target, "reference pose q_r now"),
+        e(
+            Swatch::Band,
+            MARGIN_SAFE,
+            "tip positions ‖q − q_r‖ < κ1 allows",
+        ),
+        e(Swatch::Dot, style.reference_point, "reference tip"),
+        e(Swatch::Line, style.reference, "current task's tip path"),
+        e(Swatch::Line, style.other_reference, "other tasks' paths"),
+        e(Swatch::Line, style.trail, "tip trail in this task"),
+        e(Swatch::Line, style.past_trail, "tip trail in earlier tasks"),
+        e(Swatch::Dot, style.task_switch, "task switch (once reached)"),
+    ];
+    if ghost {
+        out.push(e(Swatch::Outline, style.ghost, "ghost: second controller"));
+    }
+    out
+}
+
 /// A length's label in m, cm or mm (e.g. "2 m", "50 cm", "5 mm").
 pub fn length_label(metres: f64) -> String {
     if metres >= 1.0 {
@@ -119,7 +151,11 @@ const SAMPLE_W: f32 = 26.0;
 impl Legend {
     /// The legend of `hud`'s scene, its text laid out by `painter`.
     pub(super) fn new(painter: &egui::Painter, hud: &Hud) -> Legend {
-        let entries = legend_entries(&hud.geometry.style, hud.ghost.is_some());
+        let entries = if hud.arm {
+            arm_legend_entries(&hud.geometry.style, hud.ghost.is_some())
+        } else {
+            legend_entries(&hud.geometry.style, hud.ghost.is_some())
+        };
         let galleys: Vec<_> = entries
             .iter()
             .map(|e| painter.layout_no_wrap(e.label.clone(), font(12.0), INK))

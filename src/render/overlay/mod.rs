@@ -31,7 +31,7 @@ pub mod place;
 pub use data::{FrameGeometry, GhostHud, Hud, HudLevel, INSET_TRAIL_S};
 pub use ink::egui_colour;
 pub use insets::step1_plane;
-pub use legend::{LegendEntry, Swatch, legend_entries, length_label};
+pub use legend::{LegendEntry, Swatch, arm_legend_entries, legend_entries, length_label};
 pub use place::{Placement, Wants, place};
 
 use egui::{Rect, Vec2};

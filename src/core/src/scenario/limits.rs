@@ -235,7 +235,9 @@ fn training_starts_outside_the_tube_are_refused_like_the_initial_pose() {
     one_line_with(&e, &["`training.start_offset`", "heading offset"]);
     // The second task of a lifelong run is checked at its own reference.
     assert!(with(&["training.tasks=[0,1]"]).is_ok());
-    for (name, text) in BUILTINS {
+    // The arm does not train (irl-pi and gain-search run it untrained): its `[training]` is the
+    // robot's defaults, whose starts are metres and radians of a pose.
+    for (name, text) in BUILTINS.iter().filter(|(name, _)| *name != "arm") {
         let s = Scenario::from_toml_str(text, &[]).expect(name);
         assert!(check_starts(&s).is_ok(), "{name}");
     }

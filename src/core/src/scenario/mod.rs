@@ -25,12 +25,16 @@ pub const FORGETTING_TOML: &str = include_str!("../../../../assets/scenarios/for
 /// Two tasks whose step-1 optimum differs (`assets/scenarios/reverse-turn.toml`, TRAINING.md).
 pub const REVERSE_TURN_TOML: &str = include_str!("../../../../assets/scenarios/reverse-turn.toml");
 
+/// The two-link planar arm through the same method (`assets/scenarios/arm.toml`, issue 23).
+pub const ARM_TOML: &str = include_str!("../../../../assets/scenarios/arm.toml");
+
 /// Every built-in scenario: its name and its TOML text (the one list).
-pub const BUILTINS: [(&str, &str); 4] = [
+pub const BUILTINS: [(&str, &str); 5] = [
     ("paper", PAPER_TOML),
     ("paper-literal", PAPER_LITERAL_TOML),
     ("forgetting", FORGETTING_TOML),
     ("reverse-turn", REVERSE_TURN_TOML),
+    ("arm", ARM_TOML),
 ];
 
 /// The names of the built-in scenarios, from [`BUILTINS`].
