@@ -220,6 +220,9 @@ fn the_window_opens_the_arm_from_the_picker_and_pushes_its_tip() {
     );
     let notice = h.state().view.notice.clone().unwrap_or_default();
     assert!(notice.contains("scenario arm"), "{notice}");
+    // The Learning panel's LQR is the robot's: refused in one line for the arm, not a panic.
+    let lqr = h.state_mut().lqr_now().map(|_| ()).unwrap_err().to_string();
+    assert!(lqr.contains("plant.kind") && lqr.contains("arm"), "{lqr}");
     h.state_mut().run.step_n(500);
     let mut view = SceneView::new(&rs.device);
     for _ in 0..2 {

@@ -33,6 +33,12 @@ fn with_live(base: &Scenario, live: &Scenario) -> Scenario {
 
 /// The LQR at `live`'s γ1 against the tuned law of `base` (a few frozen evaluation runs).
 pub fn lqr_now(base: &Scenario, live: &Scenario) -> Result<LqrNow, ScenarioError> {
+    if live.plant.kind == crate::scenario::PlantKind::Arm {
+        // The step-1 LQR is of the robot's error dynamics (irl-pi does not train the arm).
+        return Err(ScenarioError(
+            "field `plant.kind` = \"arm\": the step-1 LQR is the robot's; the arm runs irl-pi untrained".into(),
+        ));
+    }
     let s = with_live(base, live);
     let r = training::task_reference(&s, 0)?;
     let tuned_k = LinearGains::nominal(&s.nominal, r.v_r).k;
