@@ -447,8 +447,8 @@ mod tests {
             let l = Lesson::from_toml_str(text).unwrap_or_else(|e| panic!("{name}: {e}"));
             l.scenario().unwrap_or_else(|e| panic!("{name}: {e}"));
         }
-        assert_eq!(builtins().len(), 9);
-        assert_eq!(listing().lines().count(), 9);
+        assert_eq!(builtins().len(), 10);
+        assert_eq!(listing().lines().count(), 10);
         assert!(listing().starts_with("1. "));
     }
 
