@@ -380,7 +380,7 @@ fn at_800_px_wide_no_plot_title_is_wider_than_its_cell() {
 }
 
 /// The first screen, before Play — the window on the paper scenario and every built-in lesson:
-/// the scene holds the robot at the initial pose, the reference point and the constraint disk
+/// the scene holds the robot (lesson 10: the arm and its allowed region) at the initial pose, the reference point and the constraint disk
 /// of radius κ1(0) about it (drawn: robot-blue pixels in the scene view, as the browser test
 /// counts them), the readouts hold the start's margin and κ1, and nothing has run.
 #[test]
@@ -401,6 +401,30 @@ fn every_first_screen_shows_the_robot_and_the_constraint_before_play() {
         assert!(!h.state().run.playing(), "{what}: paused");
         let [w, hh] = h.state().view.scene_size_px;
         let scene = h.state_mut().scene(w as f32 / hh as f32);
+        if let Some(arm) = &scene.arm {
+            // The arm's lesson (10): the arm at the initial joint angles, its reference tip and
+            // the region its joint tube allows at κ1(0).
+            let k = safe_lirl::sim::reference::ArmKinematics::of(
+                scenario.plant.arm.as_ref().expect("an arm"),
+            );
+            let [q1, q2, _] = scenario.initial_pose;
+            let tip = k.tip(&nalgebra::Vector2::new(q1, q2));
+            assert!(
+                (arm.tip - glam::vec2(tip.x as f32, tip.y as f32)).length() < 1e-4,
+                "{what}: the arm at the initial pose"
+            );
+            let region = scene.arm_region.as_ref().expect("the allowed region");
+            assert!(
+                region.rho > 0.0 && region.rho < 1.0,
+                "{what}: ρ = {}",
+                region.rho
+            );
+            assert!(
+                scene.reference_point.is_some() && scene.robot.is_none(),
+                "{what}"
+            );
+            continue;
+        }
         let robot = scene
             .robot
             .as_ref()
@@ -494,5 +518,40 @@ fn every_plot_shown_is_at_least_160_px_high_and_the_scene_keeps_half_the_window(
         );
         let what = format!("{w}×{hgt}");
         common::kittest::assert_overlay_apart(&h.state().view.overlay_boxes, scene, &what);
+    }
+}
+
+/// Lesson 10, the arm: its check fires at the payload's task switch (t = 20 s) with the run's
+/// own numbers (no violation, the worst margin the start's) beside the nominal ghost's.
+#[test]
+fn lesson_10_on_the_arm_fires_at_the_payload_with_both_runs_numbers() {
+    let (mut h, _rs) = harness(lesson_app(10));
+    h.run();
+    assert_eq!(h.state().run.scenario().name, "arm");
+    h.state_mut().run.step_n(19_990);
+    h.run();
+    assert_eq!(fired(&h), None, "not before the switch");
+    h.state_mut().run.step_n(20);
+    h.run();
+    let f = fired(&h).expect("lesson 10 fired");
+    assert!((f.t - 20.0).abs() < 1e-6, "{f:?}");
+    let main = &h.state().run.sim().metrics.whole.totals;
+    let ghost = &h
+        .state()
+        .run
+        .ghost()
+        .expect("the nominal ghost")
+        .metrics
+        .whole
+        .totals;
+    assert_eq!(main.violations, 0);
+    for part in [
+        format!("worst ‖ζ1‖/κ1 so far is {:.2}", main.max_tube_ratio_1),
+        format!(
+            "IAE so far {:.3} rad·s with learning, {:.3}",
+            main.iae, ghost.iae
+        ),
+    ] {
+        assert!(f.text.contains(&part), "`{part}` not in: {}", f.text);
     }
 }

@@ -18,7 +18,7 @@ use serde::Deserialize;
 pub use check::{Check, Fired, Learned, RunChoice};
 
 /// The built-in lessons, in teaching order: file name and TOML text.
-pub const BUILTINS: [(&str, &str); 9] = [
+pub const BUILTINS: [(&str, &str); 10] = [
     ("1-tube", include_str!("../../assets/lessons/1-tube.toml")),
     (
         "2-no-barrier",
@@ -49,6 +49,7 @@ pub const BUILTINS: [(&str, &str); 9] = [
         "9-optimal",
         include_str!("../../assets/lessons/9-optimal.toml"),
     ),
+    ("10-arm", include_str!("../../assets/lessons/10-arm.toml")),
 ];
 
 /// A panel of the window a lesson may open (the others are folded).
@@ -446,8 +447,8 @@ mod tests {
             let l = Lesson::from_toml_str(text).unwrap_or_else(|e| panic!("{name}: {e}"));
             l.scenario().unwrap_or_else(|e| panic!("{name}: {e}"));
         }
-        assert_eq!(builtins().len(), 9);
-        assert_eq!(listing().lines().count(), 9);
+        assert_eq!(builtins().len(), 10);
+        assert_eq!(listing().lines().count(), 10);
         assert!(listing().starts_with("1. "));
     }
 
@@ -479,7 +480,7 @@ mod tests {
         let no_ghost = good.replacen("ghost = \"no-barrier\"\n", "", 1);
         let e = Lesson::from_toml_str(&no_ghost).unwrap_err().to_string();
         assert!(e.contains("check.run"), "{e}");
-        assert!(load("10").unwrap_err().to_string().contains("1 to 9"));
+        assert!(load("11").unwrap_err().to_string().contains("1 to 10"));
         // A lesson file's relative preset scenario is found beside it.
         let dir = std::env::temp_dir().join(format!("safe-lirl-lesson-dir-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
@@ -498,7 +499,7 @@ mod tests {
         assert!(from_fragment("#scenario=paper&seed=3").is_none());
         for bad in [
             "#lesson=0",
-            "#lesson=10",
+            "#lesson=11",
             "#lesson=nope",
             "#lesson=2&seed=3",
         ] {

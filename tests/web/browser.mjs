@@ -195,10 +195,10 @@ async function teacherChecks(context, base, api) {
 
   const bad = await context.newPage();
   listen(bad);
-  await bad.goto(`${base}#lesson=10`);
+  await bad.goto(`${base}#lesson=11`);
   await bad.waitForFunction(() => document.getElementById("message-text").textContent.length > 0, null, { timeout: TIMEOUT });
   const msg = await bad.locator("#message-text").textContent();
-  check(msg.includes("lesson") && msg.includes("10"), `${api}: bad link explained: ${msg}`);
+  check(msg.includes("lesson") && msg.includes("11"), `${api}: bad link explained: ${msg}`);
   const button = bad.locator("#open-default");
   check(await button.isVisible(), `${api}: the bad link offers "Open the default"`);
   const first2 = bad.waitForEvent("console", {
