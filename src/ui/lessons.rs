@@ -352,8 +352,7 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
     let Some((l, _)) = &app.view.lesson.current else {
         ui.label(
             RichText::new(format!(
-                "{} short lessons, from the tube and the barrier to what optimal means and the \
-                 same method on a robot arm.",
+                "{} short lessons, from the tube and the barrier to a robot arm.",
                 crate::lesson::BUILTINS.len()
             ))
             .small(),
