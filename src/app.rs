@@ -13,6 +13,7 @@ use crate::clock::Instant;
 use crate::profile::{FrameTimes, Part, Profile, Stopwatch};
 use crate::render::GpuContext;
 use crate::render::gpu::{encode_egui, upload_egui_textures};
+use crate::render::timestamps::PassTimer;
 use crate::ui::App;
 use crate::ui::scene_view::SceneView;
 use std::sync::Arc;
@@ -73,6 +74,9 @@ pub struct Gfx {
     egui_renderer: egui_wgpu::Renderer,
     egui_state: egui_winit::State,
     scene: SceneView,
+    /// The scene view's pass and egui's pass timed on the GPU while profiling, where the
+    /// adapter has timestamp queries.
+    timer: Option<PassTimer>,
 }
 
 /// The window's event handler on a host `H`.
@@ -246,6 +250,7 @@ impl Gfx {
             Some(gpu.device.limits().max_texture_dimension_2d as usize),
         );
         let scene = SceneView::new(&gpu.device);
+        let timer = PassTimer::new(&gpu.device);
         Ok(Gfx {
             window,
             surface,
@@ -254,6 +259,7 @@ impl Gfx {
             egui_renderer,
             egui_state,
             scene,
+            timer,
         })
     }
 }
@@ -318,6 +324,10 @@ impl<H: Host> Runner<H> {
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("frame"),
         });
+        let mut timer = g.timer.as_mut().filter(|_| profiling);
+        if let Some(t) = timer.as_deref_mut() {
+            t.mark(&mut encoder);
+        }
         g.scene.update(
             device,
             queue,
@@ -326,6 +336,9 @@ impl<H: Host> Runner<H> {
             &mut self.app,
             ppp,
         );
+        if let Some(t) = timer.as_deref_mut() {
+            t.mark(&mut encoder);
+        }
         clock.lap(&mut times, Part::Scene);
         upload_egui_textures(&mut g.egui_renderer, device, queue, &output.textures_delta);
         let screen = egui_wgpu::ScreenDescriptor {
@@ -342,6 +355,7 @@ impl<H: Host> Runner<H> {
             &prims,
             &screen,
         );
+        let timed = timer.as_deref_mut().is_some_and(|t| t.finish(&mut encoder));
         clock.lap(&mut times, Part::Upload);
         queue.submit(user.into_iter().chain([encoder.finish()]));
         g.window.pre_present_notify();
@@ -350,6 +364,9 @@ impl<H: Host> Runner<H> {
             // Only while profiling: the frame's GPU work, finished (it overlaps the next
             // frame's CPU work otherwise).
             let _ = device.poll(wgpu::PollType::wait_indefinitely());
+            if let Some(t) = timer.filter(|_| timed) {
+                times.passes = t.read(device, queue);
+            }
             clock.lap(&mut times, Part::Gpu);
             if self.app.view.frame_breakdown.is_some() {
                 self.app.view.frame_breakdown = Some(times);

@@ -93,6 +93,7 @@ impl UiCapture {
             &deltas,
             output,
             None,
+            None,
         )
     }
 }

@@ -5,7 +5,9 @@
 //!
 //! The GPU part is CPU time around the submit and the wait for the device to finish (the
 //! window waits only while it profiles), so on a software adapter (lavapipe) it is the
-//! rasterization itself.
+//! rasterization itself. Where the adapter has timestamp queries
+//! ([`crate::render::timestamps`]), the GPU time of the scene pass and of the egui pass is
+//! kept beside it ([`FrameTimes::passes`]); the table says when it is not.
 
 use crate::clock::Instant;
 
@@ -54,6 +56,9 @@ impl Part {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FrameTimes {
     ms: [f64; 6],
+    /// The scene pass's and the egui pass's GPU time (ms) from timestamp queries, where the
+    /// adapter has them (part of [`Part::Gpu`], not added to [`FrameTimes::total`]).
+    pub passes: Option<[f64; 2]>,
 }
 
 impl FrameTimes {
@@ -72,13 +77,18 @@ impl FrameTimes {
         self.ms.iter().sum()
     }
 
-    /// One line: each part's time, e.g. for the status bar.
+    /// One line: each part's time, e.g. for the status bar (with the passes' GPU time where
+    /// timestamps gave it).
     pub fn line(&self) -> String {
-        Part::ALL
+        let mut line = Part::ALL
             .iter()
             .map(|p| format!("{} {:.1}", p.name(), self.get(*p)))
             .collect::<Vec<_>>()
-            .join(" · ")
+            .join(" · ");
+        if let Some([scene, egui]) = self.passes {
+            line += &format!(" (scene pass {scene:.1}, egui pass {egui:.1})");
+        }
+        line
     }
 }
 
@@ -134,7 +144,8 @@ impl Profile {
     }
 
     /// A Markdown table: min, median and max (ms) of each part, of their sum, and of the wall
-    /// time between frames when it was recorded.
+    /// time between frames when it was recorded; the GPU part's two passes when every frame
+    /// has them from timestamp queries, else a line saying it is not split.
     pub fn table(&self) -> String {
         let stats = |mut v: Vec<f64>| -> String {
             if v.is_empty() {
@@ -155,6 +166,15 @@ impl Profile {
         for p in Part::ALL {
             let v = self.frames.iter().map(|f| f.get(p)).collect();
             out += &format!("| {} {}\n", p.name(), stats(v));
+            if p == Part::Gpu {
+                let passes: Option<Vec<[f64; 2]>> = self.frames.iter().map(|f| f.passes).collect();
+                if let Some(passes) = passes.filter(|v| !v.is_empty()) {
+                    for (k, name) in ["scene pass", "egui pass"].into_iter().enumerate() {
+                        let v = passes.iter().map(|p| p[k]).collect();
+                        out += &format!("| ↳ {name} (GPU timestamps) {}\n", stats(v));
+                    }
+                }
+            }
         }
         let v = self.frames.iter().map(FrameTimes::total).collect();
         out += &format!("| all parts {}\n", stats(v));
@@ -163,6 +183,9 @@ impl Profile {
                 "| wall time between frames {}\n",
                 stats(self.intervals.clone())
             );
+        }
+        if self.frames.iter().any(|f| f.passes.is_none()) {
+            out += "\nGPU part not split into passes: no timestamp queries on this adapter\n";
         }
         out
     }
@@ -196,5 +219,40 @@ mod tests {
             "{table}"
         );
         assert_eq!(p.len(), 3);
+        assert!(table.contains("not split into passes"), "{table}");
+        assert!(!table.contains("scene pass"), "{table}");
+    }
+
+    #[test]
+    fn timestamps_split_the_gpu_part_into_its_passes() {
+        let mut p = Profile::new();
+        for k in [1.0, 3.0, 2.0] {
+            let mut t = FrameTimes::default();
+            t.add(Part::Gpu, 10.0 * k);
+            t.passes = Some([k, 4.0 * k]);
+            p.push(t, None);
+        }
+        let table = p.table();
+        assert!(
+            table.contains("| ↳ scene pass (GPU timestamps) | 1.00 | 2.00 | 3.00 |"),
+            "{table}"
+        );
+        assert!(
+            table.contains("| ↳ egui pass (GPU timestamps) | 4.00 | 8.00 | 12.00 |"),
+            "{table}"
+        );
+        // The passes are inside the GPU part, not added to the frame's total.
+        assert!(
+            table.contains("| all parts | 10.00 | 20.00 | 30.00 |"),
+            "{table}"
+        );
+        assert!(!table.contains("not split"), "{table}");
+        let mut t = FrameTimes::default();
+        t.passes = Some([1.0, 2.5]);
+        assert!(
+            t.line().ends_with("(scene pass 1.0, egui pass 2.5)"),
+            "{}",
+            t.line()
+        );
     }
 }

@@ -157,6 +157,7 @@ impl FigureRenderer {
             &deltas,
             output,
             None,
+            None,
         )
     }
 

@@ -8,7 +8,9 @@ use bytemuck::{Pod, Zeroable};
 
 use super::mesh::{Mesh, Vertex};
 use super::scene::Scene;
+use super::solid::solid_runs;
 use super::tess::{tessellate, tessellate_magnifier};
+use super::timestamps;
 
 /// Format of [`Offscreen`](super::Offscreen) scene frames.
 pub const SCENE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -83,7 +85,9 @@ pub fn encode_egui(
     prims: &[egui::ClippedPrimitive],
     screen: &egui_wgpu::ScreenDescriptor,
 ) -> Vec<wgpu::CommandBuffer> {
-    let user = renderer.update_buffers(device, queue, encoder, prims, screen);
+    // Solid-colour triangles on a pipeline that samples no texture: the same pixels.
+    let prims = solid_runs(prims);
+    let user = renderer.update_buffers(device, queue, encoder, &prims, screen);
     let mut pass = encoder
         .begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("egui"),
@@ -99,7 +103,7 @@ pub fn encode_egui(
             ..Default::default()
         })
         .forget_lifetime();
-    renderer.render(&mut pass, prims, screen);
+    renderer.render(&mut pass, &prims, screen);
     user
 }
 
@@ -166,10 +170,16 @@ impl GpuContext {
         adapter: wgpu::Adapter,
     ) -> Result<Self, RenderError> {
         let limits = wgpu::Limits::downlevel_webgl2_defaults().using_resolution(adapter.limits());
+        // Timestamp queries for the profile's pass times, only where the adapter offers them.
+        let features = if adapter.features().contains(timestamps::FEATURES) {
+            timestamps::FEATURES
+        } else {
+            wgpu::Features::empty()
+        };
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
                 label: Some("safe-lirl device"),
-                required_features: wgpu::Features::empty(),
+                required_features: features,
                 required_limits: limits,
                 ..Default::default()
             })

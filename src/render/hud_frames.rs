@@ -8,6 +8,7 @@ use super::gpu::{GpuContext, RenderError, SCENE_FORMAT, SceneRenderer};
 use super::offscreen::Offscreen;
 use super::overlay::{self, Hud, HudLevel};
 use super::scene::Scene;
+use super::timestamps::PassTimer;
 use crate::profile::{FrameTimes, Part, Stopwatch};
 
 /// Frame height (px) at which the overlay is drawn at one pixel per point; taller frames
@@ -26,6 +27,9 @@ pub struct HudFrameRenderer {
     ctx: egui::Context,
     target: Offscreen,
     placement: Option<overlay::Placement>,
+    /// The scene and egui passes' GPU time, where the adapter has timestamp queries (used only
+    /// while profiling).
+    timer: Option<PassTimer>,
 }
 
 impl HudFrameRenderer {
@@ -44,6 +48,7 @@ impl HudFrameRenderer {
             ctx,
             target,
             placement: None,
+            timer: PassTimer::new(&gpu.device),
         })
     }
 
@@ -65,7 +70,8 @@ impl HudFrameRenderer {
     /// Draw `scene`, then the overlay of `hud` at `level` (none: the scene alone), and read
     /// the frame back as tightly packed RGBA bytes (sRGB, row 0 on top). With `times`, each
     /// part's time is added to it (the scene's tessellation and recording to its scene part,
-    /// the overlay's egui run to its layout part, and so on).
+    /// the overlay's egui run to its layout part, and so on; the passes' GPU time from
+    /// timestamp queries where the adapter has them).
     pub fn render(
         &mut self,
         gpu: &GpuContext,
@@ -81,6 +87,11 @@ impl HudFrameRenderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("hud frame"),
             });
+        // Timestamps only while profiling.
+        let mut timer = self.timer.as_mut().filter(|_| times.is_some());
+        if let Some(t) = timer.as_deref_mut() {
+            t.mark(&mut encoder);
+        }
         self.scene.draw(
             &gpu.device,
             &gpu.queue,
@@ -89,15 +100,22 @@ impl HudFrameRenderer {
             (w, h),
             scene,
         );
+        if let Some(t) = timer.as_deref_mut() {
+            t.mark(&mut encoder);
+        }
         if let Some(t) = times.as_deref_mut() {
             clock.lap(t, Part::Scene);
         }
         self.placement = None;
         let Some(hud) = hud.filter(|_| level != HudLevel::None) else {
+            let timed = timer.as_deref_mut().is_some_and(|t| t.finish(&mut encoder));
             let rgba = self
                 .target
                 .submit_and_read(&gpu.device, &gpu.queue, encoder, Vec::new());
             if let Some(t) = times {
+                if let Some(timer) = timer.filter(|_| timed) {
+                    t.passes = timer.read(&gpu.device, &gpu.queue);
+                }
                 clock.lap(t, Part::Gpu);
             }
             return rgba;
@@ -138,6 +156,7 @@ impl HudFrameRenderer {
             &deltas,
             output,
             times,
+            timer,
         )
     }
 }

@@ -22,6 +22,10 @@
 //!   target view: window surface, canvas or [`Offscreen`]), [`Offscreen`] (texture + padded readback
 //!   to RGBA bytes), [`FrameRenderer`] (the two together). [`png`] — the one PNG codec
 //!   ([`encode_png`] / [`decode_png`]; figures record their DPI).
+//! - [`solid`] — [`solid::solid_runs`]: egui's solid-colour triangles apart from its textured
+//!   ones, drawn by a pipeline that samples no texture (the same pixels, less work per pixel).
+//! - [`timestamps`] — [`timestamps::PassTimer`]: the scene pass's and the egui pass's GPU time
+//!   from timestamp queries, where the adapter has them (`--profile-frames`).
 //! - [`overlay`] — the egui overlay that explains a frame ([`overlay::Hud`]: time, task,
 //!   controller, κ, margin gauges, legend, bar and mark labels, error-space insets), painted by
 //!   the window over its scene view and by [`hud_frames`] ([`HudFrameRenderer`]: the scene,
@@ -65,7 +69,9 @@ pub mod offscreen;
 pub mod overlay;
 pub mod png;
 pub mod scene;
+pub mod solid;
 pub mod tess;
+pub mod timestamps;
 pub mod view;
 
 pub use gpu::{GpuContext, RenderError, SCENE_FORMAT, SceneRenderer, no_adapter_message};

@@ -8,6 +8,7 @@ use super::gpu::{
     GpuContext, RenderError, SCENE_FORMAT, SceneRenderer, encode_egui, upload_egui_textures,
 };
 use super::scene::Scene;
+use super::timestamps::PassTimer;
 
 /// An off-screen colour target of W×H with a readback buffer; reused frame after frame.
 pub struct Offscreen {
@@ -127,11 +128,13 @@ impl Offscreen {
     /// texture changes `deltas` first, record into `encoder` (which may already hold a scene
     /// pass), submit, read, then free the textures the passes released. With `times`, the
     /// texture uploads and tessellation, the recording and the submit, wait and readback are
-    /// added to its tessellation, upload and GPU parts. The headless figures, overlay frames
-    /// and window captures share it.
+    /// added to its tessellation, upload and GPU parts, and with `timer` (which marked the
+    /// passes before egui's) the passes' GPU times to its [`FrameTimes::passes`]. The headless
+    /// figures, overlay frames and window captures share it.
     #[expect(
         clippy::too_many_arguments,
-        reason = "the egui context, renderer and output, and the pass's encoder and load"
+        reason = "the egui context, renderer and output, the pass's encoder and load, and the \
+                  profile's timers"
     )]
     pub fn draw_egui_and_read(
         &self,
@@ -143,6 +146,7 @@ impl Offscreen {
         deltas: &[egui::TexturesDelta],
         output: egui::FullOutput,
         mut times: Option<&mut FrameTimes>,
+        mut timer: Option<&mut PassTimer>,
     ) -> Result<Vec<u8>, RenderError> {
         let mut clock = Stopwatch::start();
         let mut lap = |times: &mut Option<&mut FrameTimes>, part| {
@@ -170,8 +174,12 @@ impl Offscreen {
             &prims,
             &screen,
         );
+        let timed = timer.as_deref_mut().is_some_and(|t| t.finish(&mut encoder));
         lap(&mut times, Part::Upload);
         let rgba = self.submit_and_read(&gpu.device, &gpu.queue, encoder, user)?;
+        if let (Some(t), Some(timer)) = (times.as_deref_mut(), timer.filter(|_| timed)) {
+            t.passes = timer.read(&gpu.device, &gpu.queue);
+        }
         lap(&mut times, Part::Gpu);
         for d in deltas {
             #[expect(
