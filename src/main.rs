@@ -110,7 +110,8 @@ struct GuiArgs {
     #[arg(long, allow_negative_numbers = true, value_parser = parse_exit_after)]
     exit_after: Option<f64>,
     /// Time the parts of this many frames (simulation, scene, egui layout, egui tessellation,
-    /// upload, GPU), print their min/median/max and close (for benchmarks; the run goes on past
+    /// upload, GPU, and the GPU's scene and egui passes where the adapter has timestamp
+    /// queries), print their min/median/max and close (for benchmarks; the run goes on past
     /// the scenario's duration).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=100_000))]
     profile_frames: Option<u64>,
@@ -168,7 +169,8 @@ struct RenderArgs {
     #[arg(long, default_value = "full")]
     hud: HudArg,
     /// Time the parts of the frames (scene, egui layout, egui tessellation, upload, GPU with
-    /// the readback) after the first two, render only N, print their min/median/max.
+    /// the readback, and the GPU's scene and egui passes where the adapter has timestamp
+    /// queries) after the first two, render only N, print their min/median/max.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=100_000))]
     profile_frames: Option<u64>,
     #[command(flatten)]

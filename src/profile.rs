@@ -247,8 +247,10 @@ mod tests {
             "{table}"
         );
         assert!(!table.contains("not split"), "{table}");
-        let mut t = FrameTimes::default();
-        t.passes = Some([1.0, 2.5]);
+        let t = FrameTimes {
+            passes: Some([1.0, 2.5]),
+            ..FrameTimes::default()
+        };
         assert!(
             t.line().ends_with("(scene pass 1.0, egui pass 2.5)"),
             "{}",

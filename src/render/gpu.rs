@@ -86,7 +86,7 @@ pub fn encode_egui(
     screen: &egui_wgpu::ScreenDescriptor,
 ) -> Vec<wgpu::CommandBuffer> {
     // Solid-colour triangles on a pipeline that samples no texture: the same pixels.
-    let prims = solid_runs(prims);
+    let prims = solid_runs(prims, screen.pixels_per_point);
     let user = renderer.update_buffers(device, queue, encoder, &prims, screen);
     let mut pass = encoder
         .begin_render_pass(&wgpu::RenderPassDescriptor {
