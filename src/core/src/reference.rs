@@ -328,6 +328,16 @@ impl TaskSchedule {
         }
     }
 
+    /// Task `k`'s reference pose at `t` alone (no schedule, no blend): of its path (the
+    /// robot), or of the joint path that puts the arm's tip on it.
+    pub fn task_pose(&self, k: usize, t: f64) -> RefPose {
+        let jet = eval(&self.references[k], t);
+        match &self.kinematics {
+            None => RefPose::from_jet(jet),
+            Some(kin) => RefPose::from_jet(kin.joint_jet(&jet)),
+        }
+    }
+
     fn jet(&self, source: &Source, t: f64) -> Jet {
         match source {
             Source::Task(k) => eval(&self.references[*k], t),
@@ -358,6 +368,46 @@ fn collapse(source: Source, t: f64, blend: f64) -> Source {
         },
         s => s,
     }
+}
+
+/// The least reach margin ([`ArmKinematics::reach_margin`]) an arm's task path may come to: the
+/// inverse kinematics' q_r' = J⁻¹p' grows without bound at the stretched or folded arm.
+pub const MIN_REACH_MARGIN: f64 = 0.01;
+
+/// For an arm, every task's tip path is inside its reach with [`MIN_REACH_MARGIN`] over the
+/// run (sampled every 10 ms on [0, duration]; a blend of two reachable paths is not checked);
+/// nothing to check for the robot. Called by `Scenario::check`.
+pub fn check_reach(s: &Scenario) -> Result<(), crate::config::ScenarioError> {
+    let Some(kin) = s
+        .plant
+        .arm
+        .as_ref()
+        .filter(|_| s.plant.kind == crate::config::PlantKind::Arm)
+        .map(ArmKinematics::of)
+    else {
+        return Ok(());
+    };
+    let samples = (s.duration / 0.01).ceil().clamp(1.0, 1e7) as u64;
+    for (k, task) in s.tasks.iter().enumerate() {
+        for i in 0..=samples {
+            let t = s.duration * i as f64 / samples as f64;
+            let p = eval(&task.reference, t).p;
+            let margin = kin.reach_margin(&p);
+            if margin.is_nan() || margin < MIN_REACH_MARGIN {
+                return Err(crate::config::ScenarioError(format!(
+                    "field `tasks[{k}].reference` = {} at {:?}: the tip path reaches [{:.4}, {:.4}] at t = {t:.2} s, {:.4} m from the base, out of the arm's reach {:.4} to {:.4} m (margin {margin:.4} < {MIN_REACH_MARGIN})",
+                    ReferenceSpec::KINDS[task.reference.kind()],
+                    task.reference.anchor(),
+                    p.x,
+                    p.y,
+                    p.norm(),
+                    (kin.l1 - kin.l2).abs(),
+                    kin.l1 + kin.l2,
+                )));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The tip's kinematics: p = [l1 c1 + l2 c12, l1 s1 + l2 s12], with the inverse on one elbow.

@@ -37,6 +37,16 @@ pub struct Training {
     /// `gain-search`: training starts drawn once per task from the evaluation starts' range
     /// (METHOD.md 1.13); every candidate is scored on all of them.
     pub search_starts: usize,
+    /// `irl-pi`: IRL windows are collected from this time of an episode on (s; 0: from the
+    /// first full window). Each episode starts a fresh identifier, and the arm's f̂ starts at 0
+    /// against gravity: its first fraction of a second is a velocity-loop transient, not the
+    /// step-1 dynamics the quadratic critic fits (TRAINING.md, "The arm").
+    #[serde(skip_serializing_if = "is_zero")]
+    pub warmup: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl Default for Training {
@@ -55,6 +65,7 @@ impl Default for Training {
             learn_step2: false,
             safety_in_improvement: false,
             search_starts: 8,
+            warmup: 0.0,
         }
     }
 }
@@ -85,6 +96,13 @@ impl Training {
         }
         if self.search_starts == 0 {
             return bad("search_starts", "0".into(), "must be at least 1");
+        }
+        if !(self.warmup.is_finite() && 0.0 <= self.warmup && self.warmup < self.episode_length) {
+            return bad(
+                "warmup",
+                self.warmup.to_string(),
+                "must be 0 ≤ warmup < training.episode_length (s)",
+            );
         }
         let [lo, hi] = self.start_offset;
         if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo <= hi) {

@@ -47,10 +47,12 @@ impl Scenario {
         Scenario::from_toml_str(PAPER_TOML, &[]).expect("built-in paper.toml is valid")
     }
 
-    /// Whether this scenario can be run: every field valid ([`Scenario::validate`]) and the start
-    /// strictly inside both tubes (Assumption 3, [`crate::safety::initial_state::check`]).
+    /// Whether this scenario can be run: every field valid ([`Scenario::validate`]), an arm's
+    /// task paths inside its reach ([`crate::reference::check_reach`]) and the start strictly
+    /// inside both tubes (Assumption 3, [`crate::safety::initial_state::check`]).
     pub fn check(&self) -> Result<(), ScenarioError> {
         self.validate()?;
+        crate::reference::check_reach(self)?;
         crate::safety::initial_state::check(self)
     }
 

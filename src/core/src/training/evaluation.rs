@@ -1,22 +1,23 @@
 //! One training episode, and the frozen evaluation of a policy from the fixed starts against
 //! the nominal law and the step-1 LQR.
 
-use crate::config::{ControllerKind, Scenario, ScenarioError, ScheduleSegment};
+use crate::config::{ControllerKind, PlantKind, Scenario, ScenarioError, ScheduleSegment};
 use crate::controller::Controller;
 use crate::controller::irl_pi::lqr;
 use crate::controller::irl_pi::{IrlPi, Policy};
-use crate::reference::{self, RefPose};
+use crate::reference::{RefPose, TaskSchedule};
 use crate::{Simulation, Status};
 use nalgebra::DMatrix;
 use serde::Serialize;
 
-/// The reference pose of task `task` at its t = 0.
+/// The reference pose of task `task` at its t = 0 (the arm's: its joint reference q_r(0)).
 pub fn start_pose(s: &Scenario, task: usize) -> RefPose {
-    RefPose::from_jet(reference::eval(&s.tasks[task].reference, 0.0))
+    TaskSchedule::of(s).task_pose(task, 0.0)
 }
 
 /// The scenario of one episode: task `task` alone for `length` s from the reference pose at
-/// t = 0 offset by `offset` = [Δx, Δy, Δψ], ν(0) = α̂(0), no edits.
+/// t = 0 offset by `offset` = [Δx, Δy, Δψ] (the arm: [Δq1, Δq2] from q_r(0), the third entry
+/// unused and the pose's third 0), ν(0) = α̂(0), no edits.
 pub fn episode_scenario(
     base: &Scenario,
     task: usize,
@@ -33,7 +34,11 @@ pub fn episode_scenario(
     s.initial_pose = [
         r.jet.p.x + offset[0],
         r.jet.p.y + offset[1],
-        r.psi + offset[2],
+        if base.plant.kind == PlantKind::Arm {
+            0.0
+        } else {
+            r.psi + offset[2]
+        },
     ];
     s.schedule.segments = vec![ScheduleSegment {
         task,
@@ -223,13 +228,15 @@ impl Evaluating {
     }
 }
 
-/// A task's references: the nominal law and the step-1 LQR at its (v_r, ω_r).
+/// A task's references: the nominal law and the step-1 LQR of its error model (the robot's at
+/// the task's (v_r, ω_r)). The arm's joint model: P and K 2 × 2, padded with zeros to the
+/// robot's shapes.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TaskReference {
     pub task: usize,
     pub v_r: f64,
     pub omega_r: f64,
-    /// P of the discounted CARE, row-major.
+    /// P of the discounted CARE, row-major (the joint model's in the leading 2 × 2).
     pub lqr_p: [[f64; 3]; 3],
     /// K = R1⁻¹BᵀP, row-major.
     pub lqr_k: [[f64; 3]; 2],
@@ -253,7 +260,7 @@ impl TaskReference {
     }
 }
 
-/// The LQR reference of task `task` (robot-frame error model).
+/// The LQR reference of task `task` (of the scenario's error model).
 pub fn task_reference(s: &Scenario, task: usize) -> Result<TaskReference, ScenarioError> {
     let (mut r, [nominal, lqr]) = reference_laws(s, task)?;
     r.nominal = evaluate(s, task, ControllerKind::Nominal, &nominal);
@@ -268,24 +275,30 @@ pub(super) fn reference_laws(
     task: usize,
 ) -> Result<(TaskReference, [Controller; 2]), ScenarioError> {
     let r = start_pose(s, task);
-    let n = &s.nominal;
-    let k0 = lqr::nominal_gain(n.k1, n.k2, n.k3, r.v);
-    let (p, k) = lqr::step1_lqr(r.v, r.omega, s.step1.q, s.step1.r, s.step1.gamma, &k0)
+    let model = step1_model(s, &r)?;
+    let k0 = model.nominal_gain(&s.nominal, r.v);
+    let (p, k) = model
+        .lqr(s.step1.q, s.step1.r, s.step1.gamma, &k0)
         .map_err(|e| ScenarioError(format!("the LQR reference of task {task}: {e}")))?;
+    let n = model.n;
     let mut lqr_c = IrlPi::new(s);
     // The limit `irl-pi` converges to: the LQR's P1 run as its improved policies run.
     let mut policy = Policy {
         safety_in_improvement: s.training.safety_in_improvement,
         ..Policy::default()
     };
-    policy.set_p1(&DMatrix::from_column_slice(3, 3, p.as_slice()));
+    policy.set_p1(&p);
     lqr_c.set_policy(policy);
     let reference = TaskReference {
         task,
         v_r: r.v,
         omega_r: r.omega,
-        lqr_p: std::array::from_fn(|i| std::array::from_fn(|j| p[(i, j)])),
-        lqr_k: std::array::from_fn(|i| std::array::from_fn(|j| k[(i, j)])),
+        lqr_p: std::array::from_fn(|i| {
+            std::array::from_fn(|j| if i < n && j < n { p[(i, j)] } else { 0.0 })
+        }),
+        lqr_k: std::array::from_fn(|i| {
+            std::array::from_fn(|j| if j < n { k[(i, j)] } else { 0.0 })
+        }),
         nominal: Evaluation::default(),
         lqr: Evaluation::default(),
         optimum: None,
@@ -294,6 +307,17 @@ pub(super) fn reference_laws(
         reference,
         [nominal_controller(s), Controller::IrlPi(Box::new(lqr_c))],
     ))
+}
+
+/// Step 1's linear model of `s`'s error model at the reference pose `r` (the robot's
+/// linearised at its (v_r, ω_r)); refused in one line for an error model without one.
+pub fn step1_model(s: &Scenario, r: &RefPose) -> Result<lqr::Step1Model, ScenarioError> {
+    lqr::Step1Model::of(s.method.error_model, r.v, r.omega).ok_or_else(|| {
+        ScenarioError(format!(
+            "field `method.error_model` = {}: irl-pi and gain-search train on robot_frame (the robot) or joint (the arm)",
+            s.method.error_model.name()
+        ))
+    })
 }
 
 fn nominal_controller(s: &Scenario) -> Controller {

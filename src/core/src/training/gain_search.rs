@@ -23,17 +23,21 @@ use crate::config::{ControllerKind, MAX_TRAINING_STEPS, Scenario, ScenarioError}
 use crate::controller::Controller;
 use crate::controller::irl_pi::PolicyScenario;
 use crate::controller::irl_pi::linear::LinearGains;
+use crate::controller::irl_pi::lqr;
 use argmin::core::{CostFunction, Error, IterState, Problem, Solver, State};
 use argmin::solver::neldermead::NelderMead;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::cell::RefCell;
 
-/// The searched numbers: K (6) and k_velocity.
-const DIM: usize = 7;
+/// The searched numbers for a ζ1 of dimension `n`: K (2 × n) and k_velocity (7 for the
+/// robot-frame errors, 5 for the arm's joint errors).
+fn dim(n: usize) -> usize {
+    2 * n + 1
+}
 /// A Nelder–Mead iteration scores at most this many candidates (reflection, contraction, and a
-/// shrink of the other DIM vertices).
-const CANDIDATES_PER_ITERATION: u64 = DIM as u64 + 2;
+/// shrink of the other dim vertices): the robot's, the larger.
+const CANDIDATES_PER_ITERATION: u64 = 7 + 2;
 
 /// The evaluation starts' range: offsets of length min‖(Δx, Δy)‖ to max‖(Δx, Δy)‖ at any angle,
 /// heading offsets within ±max|Δψ| (the training starts are drawn from it).
@@ -109,8 +113,8 @@ struct Tally {
 struct Objective {
     s: Scenario,
     task: usize,
-    v_r: f64,
-    omega_r: f64,
+    /// Step 1's linear model (the robot's at the task's (v_r, ω_r)): the Hurwitz test's.
+    model: lqr::Step1Model,
     starts: Vec<[f64; 3]>,
     tally: RefCell<Tally>,
     /// Costs scored ahead of the solver asking (the initial simplex, one vertex a step),
@@ -127,10 +131,10 @@ impl CostFunction for Objective {
         if let Some(i) = ahead {
             return Ok(self.scored.borrow_mut().remove(i).1);
         }
-        let gains = LinearGains::from_slice(x);
+        let gains = LinearGains::from_searched(x, self.model.n);
         let mut tally = self.tally.borrow_mut();
         tally.candidates += 1;
-        if !gains.is_hurwitz(self.v_r, self.omega_r) {
+        if !gains.is_hurwitz(&self.model) {
             tally.not_hurwitz += 1;
             return Ok(f64::INFINITY);
         }
@@ -155,13 +159,14 @@ impl CostFunction for Objective {
     }
 }
 
-/// The initial simplex: the start law and DIM vertices each moving one number by ±(0.5 … 1.5)
+/// The initial simplex: the start law and dim vertices each moving one number by ±(0.5 … 1.5)
 /// × its step (0.3 × max(|x|, 1) for K, 0.3 × k_velocity), signs and sizes drawn from `rng`.
-fn simplex(start: &LinearGains, rng: &mut ChaCha8Rng) -> Vec<Vec<f64>> {
-    let x0 = start.to_vec();
+fn simplex(start: &LinearGains, n: usize, rng: &mut ChaCha8Rng) -> Vec<Vec<f64>> {
+    let x0 = start.searched(n);
+    let dim = dim(n);
     let mut out = vec![x0.clone()];
-    for i in 0..DIM {
-        let scale = if i < DIM - 1 {
+    for i in 0..dim {
+        let scale = if i < dim - 1 {
             0.3 * x0[i].abs().max(1.0)
         } else {
             0.3 * x0[i]
@@ -225,6 +230,16 @@ pub(super) struct Search {
     start: Option<Controller>,
     total: usize,
     next: Stage,
+}
+
+/// Step 1's linear model of `s`'s error model at (v_r, ω_r).
+fn step1_model(s: &Scenario, v_r: f64, omega_r: f64) -> Result<lqr::Step1Model, ScenarioError> {
+    lqr::Step1Model::of(s.method.error_model, v_r, omega_r).ok_or_else(|| {
+        ScenarioError(format!(
+            "field `method.error_model` = {}: gain-search searches robot_frame's or joint's gains",
+            s.method.error_model.name()
+        ))
+    })
 }
 
 fn bad(e: &Error) -> ScenarioError {
@@ -356,7 +371,8 @@ impl Search {
                     .ok_or_else(|| {
                         ScenarioError("gain-search: no reference of the first task".into())
                     })?;
-                self.gains = LinearGains::nominal(&self.s.nominal, first.v_r);
+                let model = step1_model(&self.s, first.v_r, first.omega_r)?;
+                self.gains = LinearGains::nominal_of(&model, &self.s.nominal, first.v_r);
                 self.evals = self.evaluate_all();
                 let r = self.record(0, tasks[0]);
                 out.record = Some(r.clone());
@@ -367,7 +383,7 @@ impl Search {
             Stage::BeginTask => {
                 let task = tasks[self.task_index];
                 let refr = self.reference(task)?;
-                let (v_r, omega_r) = (refr.v_r, refr.omega_r);
+                let model = step1_model(&self.s, refr.v_r, refr.omega_r)?;
                 let starts = draw_starts(&self.s, task, &mut self.rng)?;
                 if self.task_index == 0 {
                     out.episodes = self.incumbent_episodes(task, &starts);
@@ -383,13 +399,12 @@ impl Search {
                 let problem = Problem::new(Objective {
                     s: self.s.clone(),
                     task,
-                    v_r,
-                    omega_r,
+                    model: model.clone(),
                     starts,
                     tally,
                     scored: RefCell::new(Vec::new()),
                 });
-                let vertices = simplex(&self.gains, &mut self.rng);
+                let vertices = simplex(&self.gains, model.n, &mut self.rng);
                 self.current = Some(TaskSearch {
                     task,
                     problem,

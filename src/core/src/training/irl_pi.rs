@@ -18,10 +18,10 @@ use crate::config::{ControllerKind, Scenario, ScenarioError};
 use crate::controller::Controller;
 use crate::controller::irl_pi;
 use crate::controller::irl_pi::linear::LinearGains;
+use crate::controller::irl_pi::lqr;
 use crate::controller::irl_pi::quadratic::{
     NormalEquations, TaskAnchor, p_to_weights, weights_to_p,
 };
-use nalgebra::DMatrix;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -187,15 +187,15 @@ impl PolicyIteration {
         if self.in_task == 0
             && ti > 0
             && let (Some(data), Controller::IrlPi(c)) = (&self.last_data, &self.controller)
-            && let Some(p) = c.policy.p1_matrix()
+            && let Some(p) = c.policy.p1_block()
         {
-            let w = p_to_weights(&DMatrix::from_column_slice(3, 3, p.as_slice()));
+            let w = p_to_weights(&p);
             self.anchors.retain(|a| a.task != self.tasks[ti - 1]);
             self.anchors.push(data.anchor(self.tasks[ti - 1], &w));
         }
         self.iteration += 1;
         if let Controller::IrlPi(c) = &mut self.controller {
-            c.data1 = NormalEquations::new(3);
+            c.data1 = NormalEquations::new(c.n1);
             c.data2 = NormalEquations::new(5);
             c.collect = true;
         }
@@ -343,12 +343,14 @@ impl PolicyIteration {
             let (v_r, omega_r) = refr.map_or((f64::NAN, f64::NAN), |r| (r.v_r, r.omega_r));
             c.collect = false;
             let mut policy = c.policy.clone();
-            let verdict = match c.data1.solve(t.ridge, &self.anchors, t.ewc_lambda) {
-                Some(w) => {
-                    let p = weights_to_p(3, &w);
-                    irl_pi::accept_step1(&p, self.s.step1.r, v_r, omega_r).map(|()| p)
+            // The error model has a linear model (checked when training began).
+            let model = lqr::Step1Model::of(self.s.method.error_model, v_r, omega_r);
+            let verdict = match (c.data1.solve(t.ridge, &self.anchors, t.ewc_lambda), model) {
+                (Some(w), Some(model)) => {
+                    let p = weights_to_p(c.n1, &w);
+                    irl_pi::accept_step1(&p, self.s.step1.r, &model).map(|()| p)
                 }
-                None => Err(irl_pi::Rejection::NotPositiveDefinite),
+                _ => Err(irl_pi::Rejection::NotPositiveDefinite),
             };
             match verdict {
                 Ok(p) => {
@@ -415,10 +417,10 @@ impl PolicyIteration {
             ..
         } = self;
         if let (Some(data), Controller::IrlPi(c)) = (&last_data, &mut controller)
-            && let Some(p) = c.policy.p1_matrix()
+            && let Some(p) = c.policy.p1_block()
             && let Some(&last) = tasks.last()
         {
-            let w = p_to_weights(&DMatrix::from_column_slice(3, 3, p.as_slice()));
+            let w = p_to_weights(&p);
             let mut policy = c.policy.clone();
             policy.anchors.retain(|a| a.task != last);
             policy.anchors.push(data.anchor(last, &w));

@@ -139,9 +139,16 @@ impl LandscapeGrid {
         self.k1.n * scan + self.k2.n * self.k3.n + 1
     }
 
-    /// Each axis valid (one line naming its flag and value), the stride at least 1, at most
+    /// The scenario's error model `robot_frame` (the family is the robot's), each axis valid
+    /// (one line naming its flag and value), the stride at least 1, at most
     /// [`MAX_CELLS`] cells and [`MAX_TRAINING_STEPS`] simulated steps, checked before any runs.
     pub fn check(&self, s: &Scenario) -> Result<(), ScenarioError> {
+        if s.method.error_model != crate::config::ErrorModel::RobotFrame {
+            return Err(ScenarioError(format!(
+                "--landscape: maps the robot's nominal family (k1, k2, k3) of robot_frame; method.error_model = {} has one gain (nominal.k_look_ahead) and no landscape",
+                s.method.error_model.name()
+            )));
+        }
         for (flag, a) in [
             ("--landscape-k1", self.k1),
             ("--landscape-k2", self.k2),

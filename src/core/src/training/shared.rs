@@ -3,7 +3,7 @@
 //! references, and the gain-search controller.
 
 use super::evaluation::{Evaluating, Evaluation, TaskReference, episode_scenario, reference_laws};
-use crate::config::{ControllerKind, Scenario, ScenarioError};
+use crate::config::{ControllerKind, ErrorModel, Scenario, ScenarioError};
 use crate::controller::Controller;
 use crate::controller::irl_pi::linear::LinearGains;
 use crate::controller::irl_pi::{IrlPi, Policy};
@@ -53,21 +53,31 @@ pub fn step1_gain(c: &Controller, s: &Scenario, v_r: f64) -> Option<LinearGains>
     let Controller::IrlPi(c) = c else {
         return None;
     };
-    let nominal = LinearGains::nominal(&s.nominal, v_r);
+    let model = s.method.error_model;
+    let nominal = match crate::controller::irl_pi::lqr::Step1Model::of(model, v_r, 0.0) {
+        Some(m) => LinearGains::nominal_of(&m, &s.nominal, v_r),
+        None => LinearGains::nominal(&s.nominal, v_r),
+    };
     Some(match (&c.policy.gains, c.policy.p1) {
         (Some(g), _) => *g,
         (None, Some(p)) => LinearGains {
-            k: p1_gain(&p, s.step1.r),
+            k: p1_gain(&p, s.step1.r, model),
             k_velocity: s.nominal.k_velocity,
         },
         (None, None) => nominal,
     })
 }
 
-/// The step-1 gain K = R1⁻¹BᵀP1 of a quadratic critic P1 (B = g1(0) = [[1, 0], [0, 0], [0, 1]]:
-/// rows 0 and 2 of P1 over r), row-major.
-pub fn p1_gain(p: &[[f64; 3]; 3], r: f64) -> [[f64; 3]; 2] {
-    [p[0].map(|x| x / r), p[2].map(|x| x / r)]
+/// The step-1 gain K = R1⁻¹BᵀP1 of a quadratic critic P1, row-major: for the robot-frame
+/// errors B = g1(0) = [[1, 0], [0, 0], [0, 1]] (rows 0 and 2 of P1 over r); for the joint
+/// errors B = I (rows 0 and 1, the third column 0).
+pub fn p1_gain(p: &[[f64; 3]; 3], r: f64, model: ErrorModel) -> [[f64; 3]; 2] {
+    match model {
+        ErrorModel::Joint => [p[0].map(|x| x / r), p[1].map(|x| x / r)],
+        ErrorModel::RobotFrame | ErrorModel::LookAhead => {
+            [p[0].map(|x| x / r), p[2].map(|x| x / r)]
+        }
+    }
 }
 
 /// One row of the learning curve of `c` on `task`, with the evaluations `evals` of every

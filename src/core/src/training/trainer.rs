@@ -44,7 +44,7 @@ impl Trainer {
         if matches!(kind, ControllerKind::IrlPi | ControllerKind::GainSearch) && !IrlPi::supports(s)
         {
             return Err(ScenarioError(format!(
-                "field `method.error_model` = {}: {kind} needs robot_frame",
+                "field `method.error_model` = {}: {kind} trains on robot_frame (the robot) or joint (the arm)",
                 s.method.error_model.name()
             )));
         }

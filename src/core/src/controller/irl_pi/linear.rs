@@ -8,7 +8,10 @@
 //!
 //! so that at ζ1 = 0 the feedback is α − α_ff ≈ −Kζ1 (ζ1 = −e, the LQR's convention). The nominal
 //! law is K = [[k1, 0, 0], [0, k2 v_r, k3 v_r]] at the task's speed v_r (eq. 33's law; on a
-//! reference of constant speed the two are the same law, bit for bit).
+//! reference of constant speed the two are the same law, bit for bit). For the arm's joint
+//! errors (`error_model = "joint"`, e = q_r − q = −ζ1, no third error) K is 2 × 2, stored with a
+//! zero third column that is not searched, and the nominal law is K = k·I
+//! (`nominal.k_look_ahead`).
 
 use super::lqr;
 use nalgebra::{DMatrix, Vector2};
@@ -18,7 +21,8 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LinearGains {
-    /// K, row-major: row 0 the speed command, row 1 the turn rate; columns e1, e2, sin e3.
+    /// K, row-major: row 0 the speed command, row 1 the turn rate; columns e1, e2, sin e3 (the
+    /// joint model: rows the joints' rate commands, columns e1, e2, the third 0).
     pub k: [[f64; 3]; 2],
     /// Step 2's gain (1/s).
     pub k_velocity: f64,
@@ -34,19 +38,47 @@ impl LinearGains {
         }
     }
 
-    /// The 7 searched numbers: K row-major, then k_velocity.
-    pub fn to_vec(&self) -> Vec<f64> {
-        let mut v: Vec<f64> = self.k.iter().flatten().copied().collect();
+    /// The nominal law's gains of `model` (the robot's at reference speed `v_r`, the joint
+    /// law's k·I), K padded to 2 × 3.
+    pub fn nominal_of(
+        model: &lqr::Step1Model,
+        n: &crate::config::Nominal,
+        v_r: f64,
+    ) -> LinearGains {
+        let k = model.nominal_gain(n, v_r);
+        LinearGains {
+            k: std::array::from_fn(|i| {
+                std::array::from_fn(|j| if j < k.ncols() { k[(i, j)] } else { 0.0 })
+            }),
+            k_velocity: n.k_velocity,
+        }
+    }
+
+    /// The numbers searched for a ζ1 of dimension `n`: K's first `n` columns row-major, then
+    /// k_velocity (7 for the robot, 5 for the joint model).
+    pub fn searched(&self, n: usize) -> Vec<f64> {
+        let mut v: Vec<f64> = self.k.iter().flat_map(|r| r[..n].iter().copied()).collect();
         v.push(self.k_velocity);
         v
     }
 
-    /// The inverse of [`LinearGains::to_vec`] (a slice of 7).
-    pub fn from_slice(x: &[f64]) -> LinearGains {
-        LinearGains {
-            k: [[x[0], x[1], x[2]], [x[3], x[4], x[5]]],
-            k_velocity: x[6],
+    /// The inverse of [`LinearGains::searched`] (a slice of 2n + 1); K's other columns 0.
+    pub fn from_searched(x: &[f64], n: usize) -> LinearGains {
+        let mut k = [[0.0; 3]; 2];
+        for (i, row) in k.iter_mut().enumerate() {
+            row[..n].copy_from_slice(&x[i * n..(i + 1) * n]);
         }
+        LinearGains {
+            k,
+            k_velocity: x[2 * n],
+        }
+    }
+
+    /// The 7 numbers `learning.csv` writes: K row-major (2 × 3), then k_velocity.
+    pub fn to_vec(&self) -> Vec<f64> {
+        let mut v: Vec<f64> = self.k.iter().flatten().copied().collect();
+        v.push(self.k_velocity);
+        v
     }
 
     /// Step 1's feedback K [e1, e2, sin e3]ᵀ, with `sin_e3` as the nominal law computes it.
@@ -79,24 +111,24 @@ impl LinearGains {
         Ok(())
     }
 
-    /// The cascade linearised at ζ = 0 on a reference of constant (v_r, ω_r) with an exact
-    /// identifier and α̂': ζ1' = (A − BK)ζ1 + Bζ2, ζ2' = −k_velocity ζ2 (A, B of
-    /// [`lqr::step1_linearisation`]) is Hurwitz. The barrier's terms are left out (their
-    /// linear part adds damping, (λ/Rκ²)·BᵀJᵀJ).
-    pub fn is_hurwitz(&self, v_r: f64, omega_r: f64) -> bool {
-        let (a, b) = lqr::step1_linearisation(v_r, omega_r);
-        let mut m = DMatrix::<f64>::zeros(5, 5);
-        for i in 0..3 {
-            for j in 0..3 {
+    /// The cascade linearised at ζ = 0 (`model`: the robot's at a reference of constant
+    /// (v_r, ω_r), the joint errors' exactly) with an exact identifier and α̂':
+    /// ζ1' = (A − BK)ζ1 + Bζ2, ζ2' = −k_velocity ζ2 is Hurwitz. The barrier's terms are left
+    /// out (their linear part adds damping, (λ/Rκ²)·BᵀJᵀJ).
+    pub fn is_hurwitz(&self, model: &lqr::Step1Model) -> bool {
+        let (a, b, n) = (&model.a, &model.b, model.n);
+        let mut m = DMatrix::<f64>::zeros(n + 2, n + 2);
+        for i in 0..n {
+            for j in 0..n {
                 let bk: f64 = (0..2).map(|l| b[(i, l)] * self.k[l][j]).sum();
                 m[(i, j)] = a[(i, j)] - bk;
             }
             for l in 0..2 {
-                m[(i, 3 + l)] = b[(i, l)];
+                m[(i, n + l)] = b[(i, l)];
             }
         }
-        m[(3, 3)] = -self.k_velocity;
-        m[(4, 4)] = -self.k_velocity;
+        m[(n, n)] = -self.k_velocity;
+        m[(n + 1, n + 1)] = -self.k_velocity;
         lqr::is_hurwitz(&m)
     }
 }
@@ -108,16 +140,37 @@ mod tests {
     #[test]
     fn the_nominal_gains_are_hurwitz_and_a_wrong_signed_heading_gain_is_not() {
         let n = crate::config::Scenario::paper().nominal;
+        let robot = lqr::Step1Model::of(crate::config::ErrorModel::RobotFrame, 0.5, 0.2)
+            .expect("robot frame");
         let g = LinearGains::nominal(&n, 0.5);
         assert_eq!(g.k, [[2.0, 0.0, 0.0], [0.0, 2.0, 2.0]]);
-        assert!(g.is_hurwitz(0.5, 0.2));
-        assert_eq!(LinearGains::from_slice(&g.to_vec()), g);
+        assert_eq!(LinearGains::nominal_of(&robot, &n, 0.5), g);
+        assert!(g.is_hurwitz(&robot));
+        assert_eq!(g.searched(3), g.to_vec());
+        assert_eq!(LinearGains::from_searched(&g.searched(3), 3), g);
         let mut bad = g;
         bad.k[1][2] = -2.0; // trace(A − BK) = 0: not all eigenvalues in the left half-plane
-        assert!(!bad.is_hurwitz(0.5, 0.2));
+        assert!(!bad.is_hurwitz(&robot));
         let mut slow = g;
         slow.k_velocity = -1.0;
-        assert!(!slow.is_hurwitz(0.5, 0.2));
+        assert!(!slow.is_hurwitz(&robot));
         assert!(slow.check().is_err());
+    }
+
+    #[test]
+    fn the_joint_models_nominal_gains_are_k_times_the_identity_and_hurwitz() {
+        let joint = lqr::Step1Model::of(crate::config::ErrorModel::Joint, 0.0, 0.0).expect("joint");
+        let n = crate::config::Scenario::paper().nominal;
+        let g = LinearGains::nominal_of(&joint, &n, 0.0);
+        let k = n.k_look_ahead;
+        assert_eq!(g.k, [[k, 0.0, 0.0], [0.0, k, 0.0]]);
+        assert_eq!(g.searched(2), vec![k, 0.0, 0.0, k, n.k_velocity]);
+        assert_eq!(LinearGains::from_searched(&g.searched(2), 2), g);
+        assert!(g.is_hurwitz(&joint));
+        // A cross gain that turns one joint's feedback around: K = [[2, 3], [3, 2]] has the
+        // eigenvalue −1, so A − BK = −K is not Hurwitz.
+        let mut bad = g;
+        bad.k = [[2.0, 3.0, 0.0], [3.0, 2.0, 0.0]];
+        assert!(!bad.is_hurwitz(&joint));
     }
 }

@@ -3,6 +3,7 @@
 //! iteration (policy iteration on the model, each step one Lyapunov equation). It is the
 //! physical limit a step-1 learner with a quadratic critic is measured against.
 
+use crate::config::{ErrorModel, Nominal};
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix2x3, Matrix3, Matrix3x2};
 
 /// Why a Riccati or Lyapunov solve failed.
@@ -92,36 +93,82 @@ pub fn step1_linearisation(v_r: f64, omega_r: f64) -> (Matrix3<f64>, Matrix3x2<f
     (a, b)
 }
 
+/// Step 1 of an error model linearised at ζ1 = 0 with an ideal inner loop (ν = α), with the
+/// feedback part u = α − α_ff as input: ζ1' ≈ Aζ1 + Bu (METHOD.md 1.11). The robot's
+/// (`robot_frame`, eq. 33) depends on the reference's (v_r, ω_r); the joint errors' (`joint`,
+/// ζ1 = q − q_r, g1 = I) is exact and the same on every reference: ζ1' = q' − q_r' = u, a pure
+/// integrator per joint (with step 2, a double-integrator-like cascade).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Step1Model {
+    /// The dimension of ζ1 (3 robot frame, 2 joint).
+    pub n: usize,
+    /// A (n × n).
+    pub a: DMatrix<f64>,
+    /// B = g1(0) (n × 2).
+    pub b: DMatrix<f64>,
+}
+
+impl Step1Model {
+    /// The linearisation of `model` on a reference of constant speed `v_r` and turn rate
+    /// `omega_r` (read by `robot_frame` only); `None` for `look_ahead`, whose g1 turns with the
+    /// heading (no constant B: `irl-pi` and `gain-search` do not take it).
+    pub fn of(model: ErrorModel, v_r: f64, omega_r: f64) -> Option<Step1Model> {
+        match model {
+            ErrorModel::RobotFrame => {
+                let (a, b) = step1_linearisation(v_r, omega_r);
+                Some(Step1Model {
+                    n: 3,
+                    a: DMatrix::from_column_slice(3, 3, a.as_slice()),
+                    b: DMatrix::from_column_slice(3, 2, b.as_slice()),
+                })
+            }
+            ErrorModel::Joint => Some(Step1Model {
+                n: 2,
+                a: DMatrix::zeros(2, 2),
+                b: DMatrix::identity(2, 2),
+            }),
+            ErrorModel::LookAhead => None,
+        }
+    }
+
+    /// The nominal law's feedback gain K (2 × n) at ζ1 = 0, α_fb ≈ −Kζ1: the robot's
+    /// [[k1, 0, 0], [0, k2 v_r, k3 v_r]] (METHOD.md 2.1's law, linearised), the joint law's
+    /// k·I (α = q_r' − kζ1, k = `nominal.k_look_ahead`, exactly).
+    pub fn nominal_gain(&self, n: &Nominal, v_r: f64) -> DMatrix<f64> {
+        if self.n == 3 {
+            let k = nominal_gain(n.k1, n.k2, n.k3, v_r);
+            DMatrix::from_column_slice(2, 3, k.as_slice())
+        } else {
+            DMatrix::identity(2, self.n) * n.k_look_ahead
+        }
+    }
+
+    /// The step-1 LQR of this model for Q1 = q·I, R1 = r·I and discount γ1, started from the
+    /// stabilising gain `k0` (2 × n): (P, K), n × n and 2 × n. For the joint model it is
+    /// diagonal: P = p·I, p = r(√(γ²/4 + q/r) − γ/2), K = (p/r)·I.
+    pub fn lqr(
+        &self,
+        q: f64,
+        r: f64,
+        gamma: f64,
+        k0: &DMatrix<f64>,
+    ) -> Result<(DMatrix<f64>, DMatrix<f64>), LqrError> {
+        let sol = discounted_care(
+            &self.a,
+            &self.b,
+            &(DMatrix::identity(self.n, self.n) * q),
+            &DMatrix::from_column_slice(2, 2, (Matrix2::identity() * r).as_slice()),
+            gamma,
+            k0,
+        )?;
+        Ok((sol.p, sol.k))
+    }
+}
+
 /// The nominal kinematic law's feedback gain at ζ1 = 0: α_fb ≈ −K ζ1 with
 /// K = [[k1, 0, 0], [0, k2 v_r, k3 v_r]] (METHOD.md 2.1's law, linearised).
 pub fn nominal_gain(k1: f64, k2: f64, k3: f64, v_r: f64) -> Matrix2x3<f64> {
     Matrix2x3::new(k1, 0.0, 0.0, 0.0, k2 * v_r, k3 * v_r)
-}
-
-/// The step-1 LQR reference at (v_r, ω_r) for Q1 = q·I, R1 = r·I and discount γ1, started
-/// from the nominal gain (which stabilises the linearised loop for positive gains).
-pub fn step1_lqr(
-    v_r: f64,
-    omega_r: f64,
-    q: f64,
-    r: f64,
-    gamma: f64,
-    k_nominal: &Matrix2x3<f64>,
-) -> Result<(Matrix3<f64>, Matrix2x3<f64>), LqrError> {
-    let (a, b) = step1_linearisation(v_r, omega_r);
-    let to_d = |m: &[f64], rows, cols| DMatrix::from_column_slice(rows, cols, m);
-    let sol = discounted_care(
-        &to_d(a.as_slice(), 3, 3),
-        &to_d(b.as_slice(), 3, 2),
-        &(DMatrix::identity(3, 3) * q),
-        &DMatrix::from_column_slice(2, 2, (Matrix2::identity() * r).as_slice()),
-        gamma,
-        &to_d(k_nominal.as_slice(), 2, 3),
-    )?;
-    Ok((
-        Matrix3::from_column_slice(sol.p.as_slice()),
-        Matrix2x3::from_column_slice(sol.k.as_slice()),
-    ))
 }
 
 #[cfg(test)]
@@ -163,6 +210,23 @@ mod tests {
         let want = DMatrix::from_row_slice(2, 2, &[s3, 1.0, 1.0, s3]);
         assert!((&sol.p - want).norm() < 1e-10, "{}", sol.p);
         assert!((sol.k[(0, 0)] - 1.0).abs() < 1e-10 && (sol.k[(0, 1)] - s3).abs() < 1e-10);
+    }
+
+    #[test]
+    fn the_joint_models_lqr_is_the_closed_form_per_joint() {
+        let m = Step1Model::of(ErrorModel::Joint, 0.3, -0.7).expect("joint");
+        let n = crate::config::Scenario::paper().nominal;
+        let k0 = m.nominal_gain(&n, 0.3);
+        assert_eq!(k0, DMatrix::identity(2, 2) * n.k_look_ahead);
+        let (q, r, gamma) = (5.0, 0.4, 0.95);
+        let (p, k) = m.lqr(q, r, gamma, &k0).expect("solves");
+        let want = r * ((gamma * gamma / 4.0 + q / r).sqrt() - gamma / 2.0);
+        assert!((&p - DMatrix::identity(2, 2) * want).norm() < 1e-10, "{p}");
+        assert!(
+            (&k - DMatrix::identity(2, 2) * (want / r)).norm() < 1e-10,
+            "{k}"
+        );
+        assert!(Step1Model::of(ErrorModel::LookAhead, 0.5, 0.2).is_none());
     }
 
     #[test]

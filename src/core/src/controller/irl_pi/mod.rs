@@ -15,7 +15,7 @@ pub mod lqr;
 pub mod quadratic;
 
 use super::{AlphaRate, Command, StepInput};
-use crate::config::{ErrorModel, Scenario};
+use crate::config::Scenario;
 use crate::controller::irl_pi::linear::LinearGains;
 use crate::controller::irl_pi::quadratic::{NormalEquations, TaskAnchor};
 use crate::math::portable;
@@ -89,7 +89,9 @@ pub struct Policy {
     /// The scenario it was trained on (absent in files written before it was recorded).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub scenario: Option<PolicyScenario>,
-    /// P1 of step 1's critic, row-major; absent: the nominal law (policy 0).
+    /// P1 of step 1's critic, row-major; absent: the nominal law (policy 0). 3 × 3 over the
+    /// robot-frame errors; over the arm's 2 joint errors the leading 2 × 2 block, the third row
+    /// and column 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub p1: Option<[[f64; 3]; 3]>,
     /// P2 over [ζ1, ζ2] of the optional step-2 learner, row-major 5 × 5; absent: nominal step 2.
@@ -119,8 +121,28 @@ impl Policy {
             .as_ref()
             .map(|p| DMatrix::from_fn(5, 5, |i, j| p[i][j]))
     }
+    /// Set P1 from an n × n matrix (n = 3, or 2 padded with zeros).
     pub fn set_p1(&mut self, p: &DMatrix<f64>) {
-        self.p1 = Some(std::array::from_fn(|i| std::array::from_fn(|j| p[(i, j)])));
+        let n = p.nrows();
+        self.p1 = Some(std::array::from_fn(|i| {
+            std::array::from_fn(|j| if i < n && j < n { p[(i, j)] } else { 0.0 })
+        }));
+    }
+    /// The dimension of ζ1 P1 is over: 2 when its third row and column are 0, else 3.
+    pub fn p1_dimension(&self) -> Option<usize> {
+        self.p1.map(|p| {
+            if (0..3).all(|i| p[2][i] == 0.0 && p[i][2] == 0.0) {
+                2
+            } else {
+                3
+            }
+        })
+    }
+    /// P1 as its n × n matrix ([`Policy::p1_dimension`]).
+    pub fn p1_block(&self) -> Option<DMatrix<f64>> {
+        let p = self.p1?;
+        let n = self.p1_dimension()?;
+        Some(DMatrix::from_fn(n, n, |i, j| p[i][j]))
     }
     pub fn set_p2(&mut self, p: &DMatrix<f64>) {
         self.p2 = Some(
@@ -129,8 +151,9 @@ impl Policy {
                 .collect(),
         );
     }
-    /// Shapes and values usable: P1 3 × 3, P2 5 × 5, each symmetric and positive definite,
-    /// anchors square and sized, all finite.
+    /// Shapes and values usable: P1 3 × 3 (or its leading 2 × 2 block, the rest 0), P2 5 × 5,
+    /// each symmetric and positive definite, anchors square and sized to P1's monomials (6 or
+    /// 3), all finite.
     pub fn check(&self) -> Result<(), String> {
         let finite = |x: &f64| x.is_finite();
         if let Some(p) = &self.p1
@@ -143,8 +166,8 @@ impl Policy {
         {
             return Err("p2 must be 5 × 5 finite numbers".into());
         }
-        if let Some(p) = self.p1_matrix() {
-            check_spd("p1", &DMatrix::from_column_slice(3, 3, p.as_slice()))?;
+        if let Some(p) = self.p1_block() {
+            check_spd("p1", &p)?;
         }
         if let Some(p) = self.p2_matrix() {
             check_spd("p2", &p)?;
@@ -158,11 +181,12 @@ impl Policy {
             }
             g.check()?;
         }
+        let m = quadratic::monomial_count(self.p1_dimension().unwrap_or(3));
         for a in &self.anchors {
-            let m = a.weights.len();
-            if m != 6 || a.normal.len() != m || a.normal.iter().any(|r| r.len() != m) {
+            if a.weights.len() != m || a.normal.len() != m || a.normal.iter().any(|r| r.len() != m)
+            {
                 return Err(format!(
-                    "anchor of task {}: must be 6 weights, 6 × 6",
+                    "anchor of task {}: must be {m} weights, {m} × {m}",
                     a.task
                 ));
             }
@@ -178,9 +202,32 @@ impl Policy {
         Ok(())
     }
 
-    /// [`Policy::check`], and every anchor names a task of `scenario`.
+    /// [`Policy::check`], P1 over the scenario's ζ1 (3 robot-frame errors, 2 joint errors),
+    /// and every anchor names a task of `scenario`.
     pub fn check_for(&self, scenario: &Scenario) -> Result<(), String> {
         self.check()?;
+        let n = scenario.method.error_model.dim();
+        if let Some(d) = self.p1_dimension()
+            && d != n
+        {
+            return Err(format!(
+                "p1 is over {d} errors; method.error_model = {} has {n}",
+                scenario.method.error_model.name()
+            ));
+        }
+        if self.p1.is_none()
+            && let Some(a) = self
+                .anchors
+                .iter()
+                .find(|a| a.weights.len() != quadratic::monomial_count(n))
+        {
+            return Err(format!(
+                "anchor of task {}: method.error_model = {} needs {} weights",
+                a.task,
+                scenario.method.error_model.name(),
+                quadratic::monomial_count(n)
+            ));
+        }
         let tasks = scenario.tasks.len();
         if let Some(a) = self.anchors.iter().find(|a| a.task >= tasks) {
             return Err(format!(
@@ -217,16 +264,14 @@ pub fn min_eigenvalue(p: &DMatrix<f64>) -> f64 {
     s.symmetric_eigenvalues().min()
 }
 
-/// The acceptance test of step 1: P1 positive definite and A − BR1⁻¹BᵀP1 Hurwitz for the
-/// error dynamics linearised at (v_r, ω_r).
-pub fn accept_step1(p: &DMatrix<f64>, r: f64, v_r: f64, omega_r: f64) -> Result<(), Rejection> {
+/// The acceptance test of step 1: P1 (n × n) positive definite and A − BR1⁻¹BᵀP1 Hurwitz for
+/// the error dynamics of `model` (the robot's linearised at the task's (v_r, ω_r)).
+pub fn accept_step1(p: &DMatrix<f64>, r: f64, model: &lqr::Step1Model) -> Result<(), Rejection> {
     if min_eigenvalue(p) <= 0.0 {
         return Err(Rejection::NotPositiveDefinite);
     }
-    let (a, b) = lqr::step1_linearisation(v_r, omega_r);
-    let a = DMatrix::from_column_slice(3, 3, a.as_slice());
-    let b = DMatrix::from_column_slice(3, 2, b.as_slice());
-    let closed = &a - &b * b.transpose() * p / r;
+    let (a, b) = (&model.a, &model.b);
+    let closed = a - b * b.transpose() * p / r;
     if lqr::is_hurwitz(&closed) {
         Ok(())
     } else {
@@ -249,9 +294,13 @@ pub struct IrlPi {
     pub learn_step2: bool,
     pub data1: NormalEquations,
     pub data2: NormalEquations,
+    /// The dimension of ζ1 of the scenario's error model (3 robot frame, 2 joint).
+    pub n1: usize,
     dt: f64,
     window: usize,
     stride: usize,
+    /// Steps of an episode before its windows are collected (`training.warmup`).
+    warmup: usize,
     alpha_rate: AlphaRate,
     buf1: VecDeque<([f64; 3], f64)>,
     buf2: VecDeque<([f64; 5], f64)>,
@@ -262,6 +311,7 @@ impl IrlPi {
     /// Policy 0 (the nominal law), collecting nothing.
     pub fn new(s: &Scenario) -> IrlPi {
         let window = s.window_steps();
+        let n1 = s.method.error_model.dim();
         IrlPi {
             frame: SafeBackstepping::new(s),
             policy: Policy::default(),
@@ -270,11 +320,13 @@ impl IrlPi {
             gains: None,
             collect: false,
             learn_step2: false,
-            data1: NormalEquations::new(3),
+            data1: NormalEquations::new(n1),
             data2: NormalEquations::new(5),
+            n1,
             dt: s.dt,
             window,
             stride: ((s.training.stride / s.dt).round() as usize).max(1),
+            warmup: (s.training.warmup / s.dt).round() as usize,
             alpha_rate: AlphaRate::default(),
             buf1: VecDeque::with_capacity(window + 1),
             buf2: VecDeque::with_capacity(window + 1),
@@ -282,9 +334,11 @@ impl IrlPi {
         }
     }
 
-    /// `irl-pi` needs the robot-frame error model (its g1 and linearisation are eq. 33's).
+    /// `irl-pi` (and `gain-search`) train on an error model whose step 1 has a constant linear
+    /// model ([`lqr::Step1Model`]): the robot's `robot_frame` and the arm's `joint`, not
+    /// `look_ahead`.
     pub fn supports(s: &Scenario) -> bool {
-        s.method.error_model == ErrorModel::RobotFrame
+        lqr::Step1Model::of(s.method.error_model, 0.0, 0.0).is_some()
     }
 
     /// Run `policy` from now on.
@@ -322,10 +376,10 @@ impl IrlPi {
         kappa1: f64,
     ) -> (super::Step1, [Vector2<f64>; 3]) {
         let (st1, b1, alpha_safety) = self.frame.step1(q, r, kappa1);
-        let z1 = st1.z();
         let learned = match (&self.p1, &self.gains) {
             (Some(p), _) => {
-                let pz = p * Vector3::new(z1[0], z1[1], z1[2]);
+                // ζ1 padded to 3 (the joint errors' third entry 0, P1's third row and column 0).
+                let pz = p * Vector3::new(st1.z[0], st1.z[1], st1.z[2]);
                 let mut greedy = st1.gt_times(pz.as_slice()) * (-1.0 / self.frame.r[0]);
                 if self.policy.safety_in_improvement {
                     // The safety term −(λ1/R1)·gξᵀξ/(κ1² − ‖ξ‖²) is linear near ξ = 0 with
@@ -369,8 +423,8 @@ impl IrlPi {
         let (_, tau_safety) = self.frame.step2(&z2, inp.kappa2, &est.g, inp.dt);
         let gt = est.g.transpose();
         let z1 = st1.z();
-        // ζ1 padded to 3 (a 2-dim ζ1, look-ahead or the arm's, has a zero third entry; only
-        // robot_frame is trained).
+        // ζ1 padded to 3 (a 2-dim ζ1, look-ahead or the arm's, has a zero third entry; the
+        // step-1 fit reads its first n1).
         let z1p = st1.z;
         let zbar = [z1p[0], z1p[1], z1p[2], z2.x, z2.y];
         let tau_learned = match (&self.p2, &self.gains) {
@@ -413,8 +467,8 @@ impl IrlPi {
         }
     }
 
-    /// Push this step's samples; every `stride` steps, once a full window is stored, add the
-    /// window's row to the normal equations.
+    /// Push this step's samples; every `stride` steps, once a full window is stored and the
+    /// episode is past its warm-up, add the window's row to the normal equations.
     fn record(&mut self, z1: &[f64; 3], h1: f64, zbar: &[f64; 5], h2: f64) {
         let w = self.window;
         if self.buf1.len() > w {
@@ -424,14 +478,17 @@ impl IrlPi {
         self.buf1.push_back((*z1, h1));
         self.buf2.push_back((*zbar, h2));
         self.steps += 1;
-        if self.buf1.len() == w + 1 && self.steps.is_multiple_of(self.stride) {
+        if self.buf1.len() == w + 1
+            && self.steps.is_multiple_of(self.stride)
+            && self.steps > self.warmup
+        {
             let t = w as f64 * self.dt;
             let y1 = crate::controller::irl_pi::quadratic::discounted_trapezoid(
                 self.buf1.iter().map(|s| s.1),
                 self.dt,
                 self.frame.gamma[0],
             );
-            let (start, end) = (&self.buf1[0].0, &self.buf1[w].0);
+            let (start, end) = (&self.buf1[0].0[..self.n1], &self.buf1[w].0[..self.n1]);
             self.data1
                 .add_window(start, end, portable::exp(-self.frame.gamma[0] * t), y1);
             if self.learn_step2 {
@@ -472,17 +529,11 @@ mod tests {
 
     #[test]
     fn the_acceptance_test_rejects_an_indefinite_fit() {
-        let lqr = lqr::step1_lqr(
-            0.5,
-            0.2,
-            5.0,
-            0.4,
-            0.95,
-            &lqr::nominal_gain(1.0, 5.0, 2.0, 0.5),
-        )
-        .unwrap();
-        let p = DMatrix::from_column_slice(3, 3, lqr.0.as_slice());
-        assert_eq!(accept_step1(&p, 0.4, 0.5, 0.2), Ok(()));
+        let model = lqr::Step1Model::of(crate::config::ErrorModel::RobotFrame, 0.5, 0.2)
+            .expect("robot frame");
+        let k0 = DMatrix::from_column_slice(2, 3, lqr::nominal_gain(1.0, 5.0, 2.0, 0.5).as_slice());
+        let (p, _) = model.lqr(5.0, 0.4, 0.95, &k0).unwrap();
+        assert_eq!(accept_step1(&p, 0.4, &model), Ok(()));
         // The same P with a wrong-signed cross term large enough to make it indefinite (the
         // failure mode of full-size training starts).
         let mut bad = p.clone();
@@ -490,16 +541,40 @@ mod tests {
         bad[(2, 1)] = bad[(1, 2)];
         assert!(min_eigenvalue(&bad) < 0.0);
         assert_eq!(
-            accept_step1(&bad, 0.4, 0.5, 0.2),
+            accept_step1(&bad, 0.4, &model),
             Err(Rejection::NotPositiveDefinite)
         );
         // Positive definite, but the heading command pulls the wrong way on the lateral
         // error (P23 < 0): the linearised loop is unstable.
         let flat = DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 0.0, 10.0, -2.0, 0.0, -2.0, 1.0]);
         assert!(min_eigenvalue(&flat) > 0.0);
+        assert_eq!(accept_step1(&flat, 0.4, &model), Err(Rejection::NotHurwitz));
+    }
+
+    #[test]
+    fn a_joint_policy_is_a_padded_two_by_two_and_checked_against_the_error_model() {
+        let joint = lqr::Step1Model::of(crate::config::ErrorModel::Joint, 0.0, 0.0).expect("joint");
+        let p = DMatrix::from_row_slice(2, 2, &[1.2, 0.1, 0.1, 0.9]);
+        assert_eq!(accept_step1(&p, 0.4, &joint), Ok(()));
+        // Positive definite and still not Hurwitz is impossible for A = 0, B = I (−P/r); an
+        // indefinite fit is refused.
+        let bad = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
         assert_eq!(
-            accept_step1(&flat, 0.4, 0.5, 0.2),
-            Err(Rejection::NotHurwitz)
+            accept_step1(&bad, 0.4, &joint),
+            Err(Rejection::NotPositiveDefinite)
         );
+        let mut policy = Policy::default();
+        policy.set_p1(&p);
+        assert_eq!(policy.p1_dimension(), Some(2));
+        assert_eq!(policy.p1_block(), Some(p));
+        assert!(policy.check().is_ok());
+        let arm = Scenario::from_toml_str(
+            include_str!("../../../../../assets/scenarios/arm.toml"),
+            &[],
+        )
+        .expect("arm.toml");
+        assert!(policy.check_for(&arm).is_ok());
+        let e = policy.check_for(&Scenario::paper()).expect_err("3 errors");
+        assert!(e.contains("p1") && e.contains("robot_frame"), "{e}");
     }
 }
