@@ -60,8 +60,9 @@ struct SweepArgs {
     #[arg(long, allow_negative_numbers = true)]
     start_fraction: Option<f64>,
     /// A built-in sweep: `claims` (the claims table of assets/docs/RESULTS.md: proposed,
-    /// no-barrier, no-ll, lit and nominal over seeds 1..30 × 20 random starts); explicit flags
-    /// override its parts.
+    /// no-barrier, no-ll, lit and nominal over seeds 1..30 × 20 random starts) or `arm-claims`
+    /// (with --scenario assets/scenarios/arm.toml: proposed, no-barrier, no-ll and lit over seeds 1..5
+    /// × 20 random starts, --vary bounds.enabled=true,false); explicit flags override its parts.
     #[arg(long)]
     preset: Option<String>,
     /// Run only the K-th of N deterministic slices of the rows (row index mod N = K − 1);

@@ -171,8 +171,9 @@ pub fn write_outputs(
     Ok(())
 }
 
-/// The console table of a training run.
-pub fn table(result: &TrainingResult) -> String {
+/// The console table of a training run on `s` (the robot's task lines name the (v_r, ω_r) its
+/// step-1 LQR is linearised at; the arm's joint model has none).
+pub fn table(result: &TrainingResult, s: &Scenario) -> String {
     let mut out = String::from(
         "iter task  eval cost  vs nominal   IAE     viol  accepted  ‖P−P_LQR‖/‖P_LQR‖\n",
     );
@@ -196,17 +197,21 @@ pub fn table(result: &TrainingResult) -> String {
                 .map_or("-".into(), |d| format!("{d:.3}")),
         );
     }
+    let robot = s.method.error_model != crate::sim::config::ErrorModel::Joint;
     for t in &result.references {
         out += &format!(
-            "task {}: nominal {:.4} (IAE {:.4}), LQR {:.4} ({:+.1} %, IAE {:.4}) at v_r = {:.3}, ω_r = {:.3}\n",
+            "task {}: nominal {:.4} (IAE {:.4}), LQR {:.4} ({:+.1} %, IAE {:.4}){}\n",
             t.task,
             t.nominal.cost_feedback,
             t.nominal.iae,
             t.lqr.cost_feedback,
             100.0 * t.lqr_relative(),
             t.lqr.iae,
-            t.v_r,
-            t.omega_r,
+            if robot {
+                format!(" at v_r = {:.3}, ω_r = {:.3}", t.v_r, t.omega_r)
+            } else {
+                " (joint errors: ζ1' = u, the same on every reference)".to_string()
+            },
         );
     }
     out
@@ -237,12 +242,17 @@ pub fn compute_landscape(s: &Scenario, grid: &LandscapeGrid) -> Result<Landscape
 }
 
 /// The figures' data of `result`: the tuned law evaluated on the first trained task (one
-/// evaluation), `optimum` the law of `--optimum`.
+/// evaluation), `optimum` the law of `--optimum`. None for an error model other than
+/// `robot_frame` (the arm's `joint`): the figures draw the robot's nominal family (k1, k2, k3)
+/// and its tuned law; `learning.csv` holds the arm's learning curve.
 pub fn training_figures(
     result: &TrainingResult,
     s: &Scenario,
     optimum: Option<&LinearGains>,
 ) -> Option<TrainingFigures> {
+    if s.method.error_model != crate::sim::config::ErrorModel::RobotFrame {
+        return None;
+    }
     let task = s.training.tasks.first().copied().unwrap_or(0);
     let tuned = landscape::evaluate_gains(s, task, landscape::tuned_gains());
     TrainingFigures::of(result, s, &tuned, optimum)
@@ -400,7 +410,7 @@ pub fn load_policy(path: &Path, scenario: &Scenario) -> Result<LoadedPolicy, Fai
     let policy = parse_policy(&text, scenario).map_err(named)?;
     if !IrlPi::supports(scenario) {
         return Err(bad(
-            "--policy: irl-pi needs method.error_model = robot_frame".into(),
+            "--policy: irl-pi needs method.error_model = robot_frame or joint".into(),
         ));
     }
     let here = crate::sim::controller::irl_pi::PolicyScenario::of(scenario);

@@ -15,7 +15,8 @@ pub struct TrainArgs {
     pub common: CommonArgs,
     /// Controller: irl-pi (IRL policy iteration), gain-search (policy search over the
     /// nominal law's gains, Nelder–Mead), or proposed, no-barrier, no-ll, no-svd, nominal
-    /// (their networks learn online through the episodes). `lit` does not train.
+    /// (their networks learn online through the episodes). `lit` does not train. irl-pi and
+    /// gain-search train on the robot (robot_frame) and the arm (joint errors), not look_ahead.
     #[arg(long, default_value = "irl-pi")]
     pub controller: Trainable,
     /// Iterations per trained task, 1 to 1000: policy-iteration steps (each
@@ -33,7 +34,8 @@ pub struct TrainArgs {
     pub no_figure: bool,
     /// Also map the evaluation cost of the nominal law over k2 × k3 at the best k1 of a coarse
     /// scan (assets/docs/TRAINING.md, "The landscape"; 270 cells by default, about 10 s on
-    /// one core, in parallel on all): DIR/landscape.csv, landscape.png and landscape.svg.
+    /// one core, in parallel on all): DIR/landscape.csv, landscape.png and landscape.svg. The
+    /// robot's family only: refused for the arm (error_model = joint), which also gets no figures.
     #[arg(long)]
     pub landscape: bool,
     /// The landscape's k1 scan: LO:HI:N, N values from LO to HI (default 1:4:4); implies
@@ -207,7 +209,7 @@ pub fn train(args: &TrainArgs) -> Result<u8, Failure> {
         }
     }
     if !args.common.quiet {
-        print!("{}", safe_lirl::train::table(&result));
+        print!("{}", safe_lirl::train::table(&result, &scenario));
         println!(
             "final {:+.1} % vs nominal (mean of the last 3: {:+.1} %), LQR {:+.1} %, {} violations",
             100.0 * summary.final_relative_to_nominal,

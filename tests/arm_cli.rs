@@ -1,9 +1,11 @@
-//! The two-link arm (issue 23) on the command line: `run`, `compare` and `sweep` take
-//! `assets/scenarios/arm.toml` and write their usual outputs; the window and `render`, which
-//! do not draw the arm yet, refuse it in one line (exit 2).
+//! The two-link arm (issue 23) on the command line: `run`, `compare`, `sweep` (and its
+//! `arm-claims` preset) and `train` (`irl-pi`, `gain-search`, then `run --policy`) take
+//! `assets/scenarios/arm.toml` and write their usual outputs; `train --landscape` and the robot's
+//! `claims` preset refuse it, and so do the window and `render`, which do not draw the arm yet,
+//! each in one line (exit 2).
 
 pub mod common;
-use common::fixtures::{refused, succeeds, tmp};
+use common::fixtures::{QUICK_TRAINING, fresh_path, refused, succeeds, tmp};
 
 const ARM: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenarios/arm.toml");
 
@@ -77,4 +79,134 @@ fn the_window_and_render_refuse_the_arm_in_one_line() {
     ] {
         refused(args, &["plant.kind", "arm", "not draw the arm yet"]);
     }
+}
+
+#[test]
+fn train_writes_a_policy_for_each_learner_that_run_takes() {
+    for (kind, iterations) in [("irl-pi", "1"), ("gain-search", "2")] {
+        let d = tmp("arm", &format!("train-{kind}"));
+        let mut args = vec![
+            "train",
+            "--scenario",
+            ARM,
+            "--controller",
+            kind,
+            "--iterations",
+            iterations,
+            "--quiet",
+            "--set",
+            "training.search_starts=1",
+            "--set",
+            "training.warmup=0.25",
+        ];
+        args.extend_from_slice(&QUICK_TRAINING);
+        succeeds(&args, &d);
+        let csv = std::fs::read_to_string(d.join("learning.csv")).expect("learning.csv");
+        assert!(csv.lines().count() >= 2, "{kind}: {csv}");
+        let policy: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(d.join("policy.json")).expect("policy.json"),
+        )
+        .expect("JSON");
+        assert_eq!(policy["scenario"]["name"], "arm", "{kind}: {policy}");
+        // No figures for the arm: they draw the robot's nominal family.
+        assert!(!d.join("learning-curve.png").exists(), "{kind}");
+        let run = tmp("arm", &format!("run-{kind}"));
+        let p = d.join("policy.json");
+        succeeds(
+            &[
+                "run",
+                "--scenario",
+                ARM,
+                "--policy",
+                p.to_str().expect("a UTF-8 path"),
+                "--set",
+                "duration=2",
+                "--quiet",
+            ],
+            &run,
+        );
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(run.join("summary.json")).expect("summary.json"),
+        )
+        .expect("JSON");
+        assert_eq!(summary["violations"], 0, "{kind}: {summary}");
+    }
+}
+
+#[test]
+fn train_landscape_and_the_robots_preset_refuse_the_arm_in_one_line() {
+    let out = fresh_path("arm", "refused");
+    let out = out.to_str().expect("a UTF-8 path");
+    refused(
+        &["train", "--scenario", ARM, "--landscape", "--out", out],
+        &["--landscape", "joint"],
+    );
+    refused(
+        &[
+            "sweep",
+            "--preset",
+            "claims",
+            "--scenario",
+            ARM,
+            "--out",
+            out,
+        ],
+        &["--preset `claims`", "arm", "arm-claims"],
+    );
+    refused(
+        &["sweep", "--preset", "arm-claims", "--out", out],
+        &["--preset `arm-claims`", "robot"],
+    );
+}
+
+/// The `arm-claims` preset parses (its controllers, the bounds axis, random starts over the
+/// joint tube) and a tiny instance of it runs: 1 seed × 2 starts × 4 controllers × 2 points.
+#[test]
+fn the_arm_claims_preset_runs_a_tiny_instance() {
+    let d = tmp("arm", "arm-claims");
+    succeeds(
+        &[
+            "sweep",
+            "--preset",
+            "arm-claims",
+            "--scenario",
+            ARM,
+            "--seeds",
+            "1",
+            "--random-starts",
+            "2",
+            "--set",
+            "duration=1",
+            "--quiet",
+        ],
+        &d,
+    );
+    let mut reader = csv::Reader::from_path(d.join("runs.csv")).expect("runs.csv");
+    let header = reader.headers().expect("a header").clone();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("no column {name} in {header:?}"))
+    };
+    let (controller, bounds, start) = (col("controller"), col("bounds.enabled"), col("start"));
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.expect("a row")).collect();
+    assert_eq!(rows.len(), 2 * 4 * 2, "points × controllers × starts");
+    for (c, b) in [
+        ("proposed", "true"),
+        ("no-barrier", "false"),
+        ("no-ll", "true"),
+        ("lit", "true"),
+    ] {
+        assert_eq!(
+            rows.iter()
+                .filter(|r| &r[controller] == c && &r[bounds] == b)
+                .count(),
+            2,
+            "{c} with bounds.enabled={b}"
+        );
+    }
+    assert!(rows.iter().all(|r| &r[start] == "0" || &r[start] == "1"));
+    let summary = std::fs::read_to_string(d.join("summary.md")).expect("summary.md");
+    assert!(summary.contains("bounds.enabled=false"), "{summary}");
 }

@@ -118,7 +118,9 @@ impl TrainingFigures {
             let cost = cost_of(task, rel);
             let law = match (result.kind, &x.search, &x.p1) {
                 (ControllerKind::GainSearch, Some(g), _) => at(&g.gains.k, cost),
-                (ControllerKind::IrlPi, _, Some(p)) => at(&p1_gain(p, s.step1.r), cost),
+                (ControllerKind::IrlPi, _, Some(p)) => {
+                    at(&p1_gain(p, s.step1.r, s.method.error_model), cost)
+                }
                 (ControllerKind::GainSearch | ControllerKind::IrlPi, _, _) => {
                     nominal_law(start_gains, cost)
                 }

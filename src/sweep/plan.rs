@@ -6,6 +6,7 @@ use super::parse::{
 };
 use crate::exit::Failure;
 use crate::scenario::{self, ControllerKind, Scenario};
+use crate::sim::config::PlantKind;
 use crate::sim::safety::start::random_admissible_pose;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -75,9 +76,43 @@ pub const MAX_ROWS: usize = 1_000_000;
 /// At most this many worker threads (`--threads`, `RAYON_NUM_THREADS`).
 pub const MAX_THREADS: usize = 256;
 
-/// The built-in presets: (name, controllers, seeds, random starts).
-pub const PRESETS: [(&str, &str, &str, usize); 1] =
-    [("claims", "proposed,no-barrier,no-ll,lit,nominal", "30", 20)];
+/// A built-in sweep: its parts, each the default of its flag.
+#[derive(Clone, Copy, Debug)]
+pub struct Preset {
+    pub name: &'static str,
+    /// `--controllers`.
+    pub controllers: &'static str,
+    /// `--seeds`.
+    pub seeds: &'static str,
+    /// `--random-starts`.
+    pub random_starts: usize,
+    /// `--vary` (when none is given).
+    pub vary: &'static [&'static str],
+    /// The plant the scenario must have (`--scenario`; the arm has no built-in name).
+    pub plant: PlantKind,
+}
+
+/// The built-in presets: `claims` (the robot's claims table, RESULTS.md) and `arm-claims` (the
+/// arm's: C1 from random admissible starts over the joint tube, C1' with the paper's unbounded
+/// learning, C2 against `lit`, C3 against `no-ll`, with and without the learning bounds).
+pub const PRESETS: [Preset; 2] = [
+    Preset {
+        name: "claims",
+        controllers: "proposed,no-barrier,no-ll,lit,nominal",
+        seeds: "30",
+        random_starts: 20,
+        vary: &[],
+        plant: PlantKind::Robot,
+    },
+    Preset {
+        name: "arm-claims",
+        controllers: "proposed,no-barrier,no-ll,lit",
+        seeds: "5",
+        random_starts: 20,
+        vary: &["bounds.enabled=true,false"],
+        plant: PlantKind::Arm,
+    },
+];
 
 /// What fixes the rows: equal specs give equal rows (checked by `--resume` and `merge`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -141,15 +176,19 @@ pub fn rayon_threads_env() -> Result<(), Failure> {
 fn apply_preset(opts: &SweepOptions) -> Result<SweepOptions, Failure> {
     let mut o = opts.clone();
     if let Some(name) = &opts.preset {
-        let Some((_, controllers, seeds, starts)) = PRESETS.iter().find(|p| p.0 == name) else {
+        let Some(p) = PRESETS.iter().find(|p| p.name == name) else {
             return Err(Failure::BadInput(format!(
                 "--preset `{name}`: must be one of {}",
-                PRESETS.map(|p| p.0).join(", ")
+                PRESETS.map(|p| p.name).join(", ")
             )));
         };
-        o.controllers.get_or_insert_with(|| controllers.to_string());
-        o.seeds.get_or_insert_with(|| seeds.to_string());
-        o.random_starts.get_or_insert(*starts);
+        o.controllers
+            .get_or_insert_with(|| p.controllers.to_string());
+        o.seeds.get_or_insert_with(|| p.seeds.to_string());
+        o.random_starts.get_or_insert(p.random_starts);
+        if o.vary.is_empty() {
+            o.vary = p.vary.iter().map(|v| v.to_string()).collect();
+        }
     }
     Ok(o)
 }
@@ -210,6 +249,21 @@ pub fn plan(opts: &SweepOptions) -> Result<Plan, Failure> {
     }
     rayon_threads_env()?;
     let base = load_base(&opts)?;
+    if let Some(p) = PRESETS
+        .iter()
+        .find(|p| Some(p.name) == opts.preset.as_deref())
+        && p.plant != base.plant.kind
+    {
+        let other = PRESETS.iter().find(|q| q.plant == base.plant.kind);
+        return Err(Failure::BadInput(format!(
+            "--preset `{}` with --scenario `{}`: the preset is the {}'s, the scenario's plant is the {}{}",
+            p.name,
+            opts.scenario,
+            p.plant.name(),
+            base.plant.kind.name(),
+            other.map_or_else(String::new, |q| format!(" (use --preset {})", q.name))
+        )));
+    }
     let seeds = match &opts.seeds {
         Some(text) => parse_seeds(text).map_err(Failure::BadInput)?,
         None => vec![base.seed],
