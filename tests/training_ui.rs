@@ -183,3 +183,47 @@ fn irl_pi_trains_in_bounded_frame_slices_as_in_the_browser() {
         "longest frame {longest} s of {busy} s"
     );
 }
+
+/// The arm trains in the window as `train` trains it (irl-pi and gain-search on the joint
+/// error model, the browser's per-frame slices): the job ends with its iterations, its
+/// episodes replayed in the scene, and "Run policy" runs the trained law on the arm, beside a
+/// ghost of the start law.
+#[test]
+fn the_arm_trains_in_the_window_and_runs_its_policy() {
+    use safe_lirl::ui::training::Runner;
+    let arm = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenarios/arm.toml");
+    for (kind, iterations) in [(ControllerKind::IrlPi, 1), (ControllerKind::GainSearch, 2)] {
+        let s = safe_lirl::scenario::Scenario::from_file(
+            std::path::Path::new(arm),
+            &["training.search_starts=1".to_string()],
+        )
+        .expect("the arm scenario");
+        let (mut h, _rs) = harness(App::new(s, ControllerKind::Nominal));
+        h.run();
+        h.state_mut()
+            .start_training_in(kind, iterations, Runner::Frames)
+            .expect("starts");
+        let mut frames = 0;
+        while h.state().training().is_some() {
+            assert!(frames < 200_000, "{kind:?}: training never ended");
+            frames += 1;
+            frame(&mut h);
+        }
+        let summary = h.state().trained_summary().expect("a summary");
+        assert_eq!(summary.iterations, iterations, "{kind:?}");
+        h.state_mut()
+            .run_trained_policy_with_ghost()
+            .expect("runs the policy");
+        for _ in 0..30 {
+            frame(&mut h);
+        }
+        let app = h.state();
+        assert_eq!(app.run.scenario().name, "arm");
+        assert!(app.run.sim().step_index > 0 && app.run.ghost().is_some());
+        assert_eq!(
+            app.run.sim().status,
+            safe_lirl::sim::Status::Running,
+            "{kind:?}"
+        );
+    }
+}

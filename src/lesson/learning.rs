@@ -34,9 +34,9 @@ fn with_live(base: &Scenario, live: &Scenario) -> Scenario {
 /// The LQR at `live`'s γ1 against the tuned law of `base` (a few frozen evaluation runs).
 pub fn lqr_now(base: &Scenario, live: &Scenario) -> Result<LqrNow, ScenarioError> {
     if live.plant.kind == crate::scenario::PlantKind::Arm {
-        // The step-1 LQR is of the robot's error dynamics (irl-pi does not train the arm).
+        // The panel's LQR is set against the robot's tuned gain family (`train` has the arm's).
         return Err(ScenarioError(
-            "field `plant.kind` = \"arm\": the step-1 LQR is the robot's; the arm runs irl-pi untrained".into(),
+            "field `plant.kind` = \"arm\": the panel's LQR is against the robot's gain family; `safe-lirl train --scenario arm` gives the arm's".into(),
         ));
     }
     let s = with_live(base, live);
