@@ -23,6 +23,7 @@ fn trace(label: &str, k: f64, n: usize) -> Trace {
     Trace {
         label: label.into(),
         task_switches: vec![10.0],
+        plant: Default::default(),
         samples: (0..n)
             .map(|i| {
                 let t = i as f64 * 0.05;

@@ -251,6 +251,7 @@ fn synthetic_trace(label: &str, k: f64, n: usize) -> Trace {
         label: label.to_owned(),
         samples,
         task_switches: vec![10.0],
+        ..Default::default()
     }
 }
 

@@ -234,6 +234,10 @@ fn with_transient(panel: Panel) -> Vec<(f32, Panel)> {
 /// plot grid) keeps a transient in the panel (zoom in to see the rest).
 pub fn layout(fig: Figure, traces: &[&Trace], budget: usize, compact: bool) -> Layout {
     let switches = switch_times(traces);
+    // The arm's errors are its joints' (rad, rad/s; no heading error) and its torques τ1, τ2.
+    let arm = traces
+        .first()
+        .is_some_and(|t| t.plant == crate::sim::config::PlantKind::Arm);
     let mut legend = controllers_legend(traces);
     let rows = match fig {
         Figure::Path => {
@@ -284,29 +288,35 @@ pub fn layout(fig: Figure, traces: &[&Trace], budget: usize, compact: bool) -> L
         }
         Figure::TrackingErrors => {
             legend_bound(&mut legend, "±κ1");
-            time_rows(
-                traces,
+            let joints = [q("e1", "rad", |s| s.e1), q("e2", "rad", |s| s.e2)];
+            let position = [q("e1", "m", |s| s.e1), q("e2", "m", |s| s.e2)];
+            let heading = [q("e3", "rad", |s| s.e3)];
+            let groups: &[(&[Quantity], Option<Value>)] = if arm {
+                &[(&joints, Some(|s| s.kappa1))]
+            } else {
                 &[
-                    (
-                        &[q("e1", "m", |s| s.e1), q("e2", "m", |s| s.e2)],
-                        Some(|s| s.kappa1),
-                    ),
-                    (&[q("e3", "rad", |s| s.e3)], Some(|s| s.kappa1)),
-                ],
-                &switches,
-                budget,
-                false,
-                &mut legend,
-            )
+                    (&position, Some(|s| s.kappa1)),
+                    (&heading, Some(|s| s.kappa1)),
+                ]
+            };
+            time_rows(traces, groups, &switches, budget, false, &mut legend)
         }
         Figure::VelocityErrors => {
             legend_bound(&mut legend, "±κ2");
+            let (first, second) = if arm {
+                (
+                    [q("ζ2,1", "rad/s", |s| s.z2_v)],
+                    [q("ζ2,2", "rad/s", |s| s.z2_omega)],
+                )
+            } else {
+                (
+                    [q("ζ2,v", "m/s", |s| s.z2_v)],
+                    [q("ζ2,ω", "rad/s", |s| s.z2_omega)],
+                )
+            };
             time_rows(
                 traces,
-                &[
-                    (&[q("ζ2,v", "m/s", |s| s.z2_v)], Some(|s| s.kappa2)),
-                    (&[q("ζ2,ω", "rad/s", |s| s.z2_omega)], Some(|s| s.kappa2)),
-                ],
+                &[(&first, Some(|s| s.kappa2)), (&second, Some(|s| s.kappa2))],
                 &switches,
                 budget,
                 false,
@@ -316,7 +326,11 @@ pub fn layout(fig: Figure, traces: &[&Trace], budget: usize, compact: bool) -> L
         Figure::Torques => time_rows(
             traces,
             &[(
-                &[q("τr", "N·m", |s| s.tau_r), q("τl", "N·m", |s| s.tau_l)],
+                &if arm {
+                    [q("τ1", "N·m", |s| s.tau_r), q("τ2", "N·m", |s| s.tau_l)]
+                } else {
+                    [q("τr", "N·m", |s| s.tau_r), q("τl", "N·m", |s| s.tau_l)]
+                },
                 None,
             )],
             &switches,
@@ -326,7 +340,12 @@ pub fn layout(fig: Figure, traces: &[&Trace], budget: usize, compact: bool) -> L
         ),
         Figure::Iae => time_rows(
             traces,
-            &[(&[q("IAE of ζ1", "m·s", |s| s.iae)], None)],
+            &[(
+                &[q("IAE of ζ1", if arm { "rad·s" } else { "m·s" }, |s| {
+                    s.iae
+                })],
+                None,
+            )],
             &switches,
             budget,
             false,
@@ -434,6 +453,40 @@ mod tests {
                 .collect(),
             ..Default::default()
         }
+    }
+
+    /// The arm's figures say joint units: e1, e2 in rad (no heading error row), ζ2 per joint in
+    /// rad/s, τ1 and τ2, IAE in rad·s; the robot's keep metres.
+    #[test]
+    fn the_arms_figures_label_its_joints_in_radians() {
+        let robot = trace("proposed", 50, false);
+        let arm = Trace {
+            plant: crate::sim::config::PlantKind::Arm,
+            ..robot.clone()
+        };
+        let labels = |fig, t: &Trace| -> Vec<String> {
+            layout(fig, &[t], 1000, false)
+                .rows
+                .iter()
+                .flat_map(|r| r.iter().map(|(_, p)| p.y_label.clone()))
+                .collect()
+        };
+        assert_eq!(labels(Figure::TrackingErrors, &arm), ["e1, e2 (rad)"]);
+        assert_eq!(
+            labels(Figure::TrackingErrors, &robot),
+            ["e1, e2 (m)", "e3 (rad)"]
+        );
+        assert_eq!(
+            labels(Figure::VelocityErrors, &arm),
+            ["ζ2,1 (rad/s)", "ζ2,2 (rad/s)"]
+        );
+        assert_eq!(
+            labels(Figure::VelocityErrors, &robot),
+            ["ζ2,v (m/s)", "ζ2,ω (rad/s)"]
+        );
+        assert_eq!(labels(Figure::Torques, &arm), ["τ1, τ2 (N·m)"]);
+        assert_eq!(labels(Figure::Iae, &arm), ["IAE of ζ1 (rad·s)"]);
+        assert_eq!(labels(Figure::Iae, &robot), ["IAE of ζ1 (m·s)"]);
     }
 
     #[test]

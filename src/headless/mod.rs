@@ -238,6 +238,7 @@ impl<'a> FrameSource<'a> {
             label: sim.trace.label.clone(),
             samples: sim.trace.samples.iter().take(1).copied().collect(),
             task_switches: Vec::new(),
+            plant: sim.trace.plant,
         };
         FrameSource {
             sim,
@@ -265,6 +266,7 @@ impl<'a> FrameSource<'a> {
                 label: g.trace.label.clone(),
                 samples: vec![*gs],
                 task_switches: Vec::new(),
+                plant: g.trace.plant,
             })
         });
         let hud = Hud::from_trace(

@@ -10,6 +10,9 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
     let sim = app.run.shown();
     let last = &sim.last;
     let c = &last.command;
+    // The arm's errors are joint angles (rad) and its inputs the joints' rates and torques.
+    let arm = app.run.scenario().plant.kind == crate::scenario::PlantKind::Arm;
+    let length = if arm { "rad" } else { "m" };
     let z1: f64 = c.step1.z().iter().map(|x| x * x).sum::<f64>().sqrt();
     let (r1, r2) = if last.kappa1 > 0.0 {
         (z1 / last.kappa1, c.z2.norm() / last.kappa2)
@@ -20,7 +23,8 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
         ui.label("‖ζ1‖/κ1")
             .on_hover_text("Position-error margin: 1 is the tube wall (eq. 3)");
         ui.label(
-            RichText::new(format!("{r1:.3}  (κ1 = {:.3} m)", last.kappa1)).color(ratio_colour(r1)),
+            RichText::new(format!("{r1:.3}  (κ1 = {:.3} {length})", last.kappa1))
+                .color(ratio_colour(r1)),
         );
         ui.end_row();
         ui.label("‖ζ2‖/κ2")
@@ -36,7 +40,7 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
         ui.end_row();
         ui.label("IAE, cost");
         ui.label(format!(
-            "{:.3} m·s, {:.2} (feedback {:.2})",
+            "{:.3} {length}·s, {:.2} (feedback {:.2})",
             m.totals.iae, m.totals.cumulative_cost, m.totals.cumulative_cost_feedback
         ));
         ui.end_row();
@@ -64,9 +68,14 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
                 ui.label(format!("{:+.3}", c.alpha_safety[i]));
                 ui.end_row();
             };
-            row(ui, "v (m/s)", 0);
-            row(ui, "ω (rad/s)", 1);
-            for (name, i) in [("τr (N·m)", 0), ("τl (N·m)", 1)] {
+            let (inputs, torques) = if arm {
+                (["q1' (rad/s)", "q2' (rad/s)"], ["τ1 (N·m)", "τ2 (N·m)"])
+            } else {
+                (["v (m/s)", "ω (rad/s)"], ["τr (N·m)", "τl (N·m)"])
+            };
+            row(ui, inputs[0], 0);
+            row(ui, inputs[1], 1);
+            for (i, name) in torques.into_iter().enumerate() {
                 ui.label(name);
                 ui.label(format!("{:+.3}", c.tau_nominal[i]));
                 ui.label(format!("{:+.3}", c.tau_learned[i]));

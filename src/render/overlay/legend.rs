@@ -34,13 +34,18 @@ pub struct LegendEntry {
     pub label: String,
 }
 
-/// What each colour, arrow and marker of the scene means, in `style`'s colours.
-pub fn legend_entries(style: &Style, ghost: bool) -> Vec<LegendEntry> {
-    let e = |swatch, colour: Colour, label: &str| LegendEntry {
+/// One legend line: its swatch in `colour`, then `label`.
+fn entry(swatch: Swatch, colour: Colour, label: &str) -> LegendEntry {
+    LegendEntry {
         swatch,
         colour: egui_colour(colour),
         label: label.to_string(),
-    };
+    }
+}
+
+/// What each colour, arrow and marker of the scene means, in `style`'s colours.
+pub fn legend_entries(style: &Style, ghost: bool) -> Vec<LegendEntry> {
+    let e = entry;
     let mut out = vec![
         e(
             Swatch::Body,
@@ -86,11 +91,7 @@ pub fn legend_entries(style: &Style, ghost: bool) -> Vec<LegendEntry> {
 
 /// What each colour and marker of the arm's scene means, in `style`'s colours.
 pub fn arm_legend_entries(style: &Style, ghost: bool) -> Vec<LegendEntry> {
-    let e = |swatch, colour: Colour, label: &str| LegendEntry {
-        swatch,
-        colour: egui_colour(colour),
-        label: label.to_string(),
-    };
+    let e = entry;
     let mut out = vec![
         e(
             Swatch::Body,

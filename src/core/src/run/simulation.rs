@@ -100,6 +100,7 @@ impl Simulation {
                 label: kind.name().to_string(),
                 samples: Vec::with_capacity((total_steps / s.record_every + 1).min(TRACE_RESERVE)),
                 task_switches: Vec::new(),
+                plant: s.plant.kind,
             },
             scenario: s,
             kind,

@@ -88,4 +88,6 @@ pub struct Trace {
     pub samples: Vec<Sample>,
     /// Times at which the active task changed (s).
     pub task_switches: Vec<f64>,
+    /// The plant that ran (SPEC's robot or the two-link arm): the views' units follow it.
+    pub plant: crate::config::PlantKind,
 }
