@@ -96,7 +96,7 @@ async function open(context, url, beforeGoto = () => {}) {
 
 function colourStats(png) {
   const { width, height, data } = png;
-  let tube = 0, robot = 0, amber = 0, arm = 0, tip = 0;
+  let tube = 0, robot = 0, amber = 0;
   const distinct = new Set();
   for (let i = 0; i < width * height * 4; i += 4) {
     const [r, g, b] = [data[i], data[i + 1], data[i + 2]];
@@ -109,13 +109,9 @@ function colourStats(png) {
     // The amber of a margin ‖ζ1‖/κ1 between 0.35 and 0.7 (the constraint disk, its inset and
     // its gauge at the default start, ρ = 0.6).
     if (r - b > 40 && g - b > 25) amber++;
-    // The arm's link outlines, the robot's body colour rgb(40, 90, 200) untinted, and its
-    // tip, the robot's nose colour rgb(250, 200, 40).
-    if (Math.abs(r - 40) < 12 && Math.abs(g - 90) < 12 && Math.abs(b - 200) < 12) arm++;
-    if (Math.abs(r - 250) < 10 && Math.abs(g - 200) < 10 && Math.abs(b - 40) < 10) tip++;
     distinct.add((r << 16) | (g << 8) | b);
   }
-  return { tube, robot, amber, arm, tip, distinct: distinct.size, pixels: width * height };
+  return { tube, robot, amber, distinct: distinct.size, pixels: width * height };
 }
 
 /// The app canvas's size (CSS pixels, the app's points at a device pixel ratio of 1).
@@ -381,11 +377,27 @@ try {
   // it (the links' outline and the tip's colour on the canvas).
   const pa = (await open(context, `${base}#scenario=arm`)).page;
   s = await waitStatus(pa, (s) => s.frame >= 3, "frames of #scenario=arm");
-  const armShot = colourStats(PNG.sync.read(await pa.locator("#safe-lirl").screenshot()));
+  const armPng = await pa.locator("#safe-lirl").screenshot();
+  writeFileSync(join(dirname(shotPath), "browser-arm.png"), armPng);
+  const armShot = colourStats(PNG.sync.read(armPng));
   check(s.scenario === "arm" && s.task_name === "circle" && !s.diverged,
     `#scenario=arm runs the arm (scenario ${s.scenario}, task ${s.task_name}, t = ${s.t})`);
-  check(armShot.arm > 40 && armShot.tip > 20 && armShot.distinct > 200,
-    `#scenario=arm draws the arm (${armShot.arm} link-outline, ${armShot.tip} tip pixels, ` +
+  // Inside the scene's rectangle (the plots below have blue lines too): the links, blue over
+  // the light ground (blue well above red and green), and the tip's yellow-orange disc. The
+  // exact colours are not the native ones on SwiftShader, so these are classes, not values.
+  const armImage = PNG.sync.read(armPng);
+  const [ax0, ay0, ax1, ay1] = s.scene_rect.map(Math.round);
+  let links = 0, tips = 0;
+  for (let y = Math.max(ay0, 0); y < Math.min(ay1, armImage.height); y++) {
+    for (let x = Math.max(ax0, 0); x < Math.min(ax1, armImage.width); x++) {
+      const i = (y * armImage.width + x) * 4;
+      const [r, g, b] = [armImage.data[i], armImage.data[i + 1], armImage.data[i + 2]];
+      if (b > 120 && b > r + 60 && b > g + 40) links++;
+      if (r > 200 && g > 120 && g < 215 && b < 90) tips++;
+    }
+  }
+  check(links > 200 && tips > 20 && armShot.distinct > 200,
+    `#scenario=arm draws the arm (${links} link-blue and ${tips} tip pixels in the scene, ` +
     `${armShot.distinct} distinct colours)`);
   await pa.close();
 
