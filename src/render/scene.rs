@@ -1,4 +1,6 @@
 //! What to draw, in world units (metres): a pure-data [`Scene`] and its [`Camera`].
+//! One concept over 600 lines: every drawn thing's data (the robot's and the arm's) and the
+//! style that colours it.
 //!
 //! Nothing here knows about wgpu; [`crate::render::tessellate`] turns a `Scene` into triangles
 //! and [`crate::render::SceneRenderer`] draws them.

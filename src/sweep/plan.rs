@@ -1,5 +1,7 @@
 //! The sweep's plan: the options, the presets, and every row fixed (scenario, controller,
 //! seed, start) before any run. The options' parsers are [`super::parse`]'s.
+//! One concept over 600 lines: the presets (the robot's and the arm's claims) are rows of the
+//! plan and are checked against its options here.
 
 use super::parse::{
     Axis, MAX_AXIS_VALUES, MAX_SEEDS, parse_axis, parse_controllers, parse_seeds, parse_shard,

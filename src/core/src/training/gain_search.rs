@@ -1,9 +1,11 @@
 //! `gain-search` (METHOD.md 1.13): episodic policy search over the linear feedback the nominal
-//! law parametrises, the full step-1 gain matrix K (2 × 3, robot-frame errors) and k_velocity
+//! law parametrises, the full step-1 gain matrix K (2 × 3 on robot-frame errors, 2 × 2 on the
+//! arm's joint errors) and k_velocity
 //! ([`LinearGains`]), started from the scenario's nominal law. Each candidate is scored with
 //! exactly the cost the evaluation reports ([`evaluate_from`]: the undiscounted feedback cost of
 //! both steps, the safety terms in the loop) on `training.search_starts` training starts drawn
 //! once per task from the evaluation starts' range; the evaluation starts stay held out.
+//! One concept over 600 lines: the search, its safety rules and their tests.
 //!
 //! Safe by construction: a candidate runs only if the cascade linearised at ζ = 0 is Hurwitz
 //! ([`LinearGains::is_hurwitz`]); a candidate one of whose episodes touches a tube (‖ζ‖/κ ≥ 1)
