@@ -1,4 +1,4 @@
-//! The reference kinds in one table (METHOD.md 2.1, `reference.rs` for r_d(t)): each kind's name,
+//! The reference kinds in one table (METHOD.md 2.1, `reference/` for r_d(t)): each kind's name,
 //! its default shape, and its numeric parameters — key, label with unit, and how it is
 //! checked. Validation and the window's reference editor both read it.
 
