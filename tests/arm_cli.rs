@@ -4,8 +4,7 @@
 //! figures, GIF, `--at`) and the window takes it; `train --landscape` and the robot's `claims`
 //! preset refuse it, each in one line (exit 2).
 
-pub mod common;
-use common::fixtures::{QUICK_TRAINING, fresh_path, refused, succeeds, tmp};
+use crate::common::fixtures::{QUICK_TRAINING, fresh_path, refused, succeeds, tmp};
 
 const ARM: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenarios/arm.toml");
 
@@ -122,7 +121,7 @@ fn render_and_the_window_take_the_arm() {
     for t in ["t0.500.png", "t1.000.png"] {
         assert!(d.join("frames").join(t).exists(), "{t}");
     }
-    let out = common::fixtures::bin()
+    let out = crate::common::fixtures::bin()
         .args(["gui", "--scenario", ARM])
         .env_remove("DISPLAY")
         .env_remove("WAYLAND_DISPLAY")

@@ -4,11 +4,10 @@
 //! pixel at FK of the trace's q, and the window opening the arm scenario from the picker and
 //! drawing it (the tip grabbed, a push of the tip shoving the joints).
 //!
-//! Run: `cargo test --release --test arm_scene` (lavapipe is enough). Regenerate the goldens
-//! after looking at them: `UPDATE_SNAPSHOTS=1 cargo test --release --test arm_scene`.
+//! Run: `cargo test --release --test integration arm_scene::` (lavapipe is enough). Regenerate the goldens
+//! after looking at them: `UPDATE_SNAPSHOTS=1 cargo test --release --test integration arm_scene::`.
 
-pub mod common;
-use common::gpu::gpu;
+use crate::common::gpu::gpu;
 
 use glam::Vec2;
 use nalgebra::Vector2;
@@ -65,7 +64,7 @@ fn dist(a: [u8; 3], b: [u8; 3]) -> u32 {
 
 /// The frame of `sim` at time `t` through the whole-run fit, with its layout and sample.
 fn frame(fr: &mut FrameRenderer, sim: &Simulation, t: f64) -> (Vec<u8>, Scene, Sample) {
-    let gpu = common::gpu::context();
+    let gpu = crate::common::gpu::context();
     let (w, h) = fr.size();
     let rs = RunScene::new(&sim.scenario, &sim.trace, w as f32 / h as f32);
     let i = nearest_index(&sim.trace, t).expect("a sample");
@@ -83,7 +82,7 @@ fn frame(fr: &mut FrameRenderer, sim: &Simulation, t: f64) -> (Vec<u8>, Scene, S
 /// they lie at least 3 px beyond the boundary's outline and in the frame; the boundary itself
 /// is always in the frame). Returns the margin ρ.
 fn check_arm_geometry(name: &str, fr: &mut FrameRenderer, sim: &Simulation, t: f64) -> f64 {
-    let gpu = common::gpu::context();
+    let gpu = crate::common::gpu::context();
     let (w, h) = fr.size();
     let k = kinematics(sim);
     let (rgba, scene, s) = frame(fr, sim, t);
@@ -176,7 +175,7 @@ fn check_arm_geometry(name: &str, fr: &mut FrameRenderer, sim: &Simulation, t: f
         checked >= 60,
         "{name}: only {checked} of 72 directions far enough from the edge"
     );
-    common::golden::check_golden(name, w, h, &rgba);
+    crate::common::golden::check_golden(name, w, h, &rgba);
     rho
 }
 
@@ -203,7 +202,7 @@ fn arm_frames_show_the_allowed_region_as_the_forward_kinematics_maps_it() {
 /// and a drag of the tip pushes the joint angles (a push edit in rad).
 #[test]
 fn the_window_opens_the_arm_from_the_picker_and_pushes_its_tip() {
-    use common::kittest::{draw_scene, harness};
+    use crate::common::kittest::{draw_scene, harness};
     use egui_kittest::kittest::Queryable;
     use safe_lirl::ui::App;
     use safe_lirl::ui::scene_view::SceneView;

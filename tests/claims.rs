@@ -2,8 +2,7 @@
 //! determinism properties. Each run is a whole 50 s simulation: run in release
 //! (`cargo test --release`).
 
-pub mod common;
-use common::fixtures::paper;
+use crate::common::fixtures::paper;
 use safe_lirl::output::Summary;
 use safe_lirl::scenario::{self, ControllerKind, Scenario};
 use safe_lirl::sim::{Simulation, Status};

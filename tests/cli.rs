@@ -1,8 +1,7 @@
 //! The command line as a user meets it: outputs, bad input refused with one-line errors naming
 //! field and value (exit 2, no panic), reproducible digests.
 
-pub mod common;
-use common::fixtures::{QUICK_TRAINING, bin, refused, succeeds, tmp};
+use crate::common::fixtures::{QUICK_TRAINING, bin, refused, succeeds, tmp};
 
 fn scenario_file(dir: &std::path::Path, edit: impl Fn(String) -> String) -> String {
     let text = edit(safe_lirl::scenario::PAPER_TOML.to_string());

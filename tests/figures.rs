@@ -3,11 +3,10 @@
 //! `render`'s figure flags (bad values refused with one line, exit 2; SVG written without a
 //! GPU).
 //!
-//! Run: `cargo test --release --test figures` (the PNG test needs a wgpu adapter: lavapipe
+//! Run: `cargo test --release --test integration figures::` (the PNG test needs a wgpu adapter: lavapipe
 //! with `WGPU_BACKEND=vulkan`).
 
-pub mod common;
-use common::fixtures::bin;
+use crate::common::fixtures::bin;
 use std::collections::BTreeMap;
 
 use quick_xml::events::Event;

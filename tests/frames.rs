@@ -2,13 +2,12 @@
 //! every glyph present), `--hud none` giving the scene alone, `render --at` frames equal to a
 //! whole-run render's, `render --ui` capturing the window's panels, bad `--at` refused.
 //!
-//! Run: `WGPU_BACKEND=vulkan cargo test --release --test frames` (lavapipe is enough).
+//! Run: `WGPU_BACKEND=vulkan cargo test --release --test integration frames::` (lavapipe is enough).
 //! Regenerate the golden after looking at it: `UPDATE_SNAPSHOTS=1 cargo test --release --test
 //! frames`.
 
-pub mod common;
-use common::fixtures::{bin, tmp};
-use common::gpu::gpu;
+use crate::common::fixtures::{bin, tmp};
+use crate::common::gpu::gpu;
 
 use glam::Vec2;
 use safe_lirl::headless::FrameSource;
@@ -109,7 +108,7 @@ fn full_hud_golden_and_its_geometry_in_pixels() {
     let rgba = fr
         .render(gpu, &scene, Some(&hud), HudLevel::Full, None)
         .expect("render");
-    common::golden::check_golden("hud-full", W, H, &rgba);
+    crate::common::golden::check_golden("hud-full", W, H, &rgba);
     let placement = fr.placement().expect("the overlay was placed").clone();
     assert_apart(&placement, "hud-full");
     let none = fr
@@ -438,7 +437,8 @@ fn bad_instants_are_refused_before_any_work() {
 
 /// Benchmark (ignored by default): median time to render and read back a 1280×720 frame of
 /// the paper run at t = 16 s with each overlay level, on this adapter. Run with
-/// `WGPU_BACKEND=vulkan cargo test --release --test frames -- --ignored --nocapture bench`.
+/// `WGPU_BACKEND=vulkan cargo test --release --test integration -- --ignored --nocapture
+/// frames::bench`.
 #[test]
 #[ignore = "a benchmark; run it on purpose"]
 fn bench_overlay_levels() {

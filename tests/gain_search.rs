@@ -2,8 +2,7 @@
 //! (assets/docs/TRAINING.md, METHOD.md 1.11, 1.13): outputs, `run --policy`, `--optimum`, and
 //! γ = 0 taken or refused per controller with one-line errors (exit 2).
 
-pub mod common;
-use common::fixtures::{QUICK_TRAINING, refused, succeeds, tmp};
+use crate::common::fixtures::{QUICK_TRAINING, refused, succeeds, tmp};
 
 /// `train --controller gain-search`: its learning.csv has a row per generation with the
 /// incumbent's gains, policy.json holds `gains`, `run --policy` runs it as gain-search (and

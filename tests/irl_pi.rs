@@ -1,8 +1,7 @@
 //! IRL policy iteration (`irl-pi`) and episodic training on the built-in scenarios. Each
 //! training run is 5 iterations of 8 episodes of 4 s plus evaluations (about 0.4 s in release).
 
-pub mod common;
-use common::fixtures::paper;
+use crate::common::fixtures::paper;
 use safe_lirl::scenario::{self, ControllerKind, Scenario};
 use safe_lirl::sim::training::{self, TrainingResult};
 

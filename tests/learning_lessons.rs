@@ -5,9 +5,7 @@
 //! the main run and the ghost; lesson 9's LQR follows γ1 when the slider moves, its check
 //! fires with the LQR at the new γ1, and "Run the LQR at this γ1" runs it.
 
-pub mod common;
-
-use common::kittest::harness;
+use crate::common::kittest::harness;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use safe_lirl::lesson;

@@ -5,10 +5,8 @@
 //! value panel's heat map is the core's V̂, at 800 px wide no plot title wraps, and every
 //! first screen shows the robot and its constraint before Play.
 
-pub mod common;
-
-use common::fixtures::{fresh_path, paper};
-use common::kittest::{draw_scene, harness, harness_sized};
+use crate::common::fixtures::{fresh_path, paper};
+use crate::common::kittest::{draw_scene, harness, harness_sized};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use safe_lirl::lesson;
@@ -517,7 +515,7 @@ fn every_plot_shown_is_at_least_160_px_high_and_the_scene_keeps_half_the_window(
             scene.height()
         );
         let what = format!("{w}×{hgt}");
-        common::kittest::assert_overlay_apart(&h.state().view.overlay_boxes, scene, &what);
+        crate::common::kittest::assert_overlay_apart(&h.state().view.overlay_boxes, scene, &what);
     }
 }
 

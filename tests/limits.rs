@@ -2,8 +2,7 @@
 //! line well under a second under a 4 GB address-space limit, output paths checked before the
 //! run, `run`'s memory flat in the run's length, divergence reported with reason and step.
 
-pub mod common;
-use common::fixtures::{QUICK_TRAINING, paper, tmp};
+use crate::common::fixtures::{QUICK_TRAINING, paper, tmp};
 use safe_lirl::batch;
 use safe_lirl::output;
 use safe_lirl::scenario::ControllerKind;

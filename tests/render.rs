@@ -1,7 +1,7 @@
 //! Renderer tests: golden images, pixel geometry, determinism — headless, on any wgpu adapter
 //! (lavapipe, Mesa's software Vulkan, on CI and dev machines without a GPU).
 //!
-//! Run: `cargo test --release --test render`
+//! Run: `cargo test --release --test integration render::`
 //!
 //! **Golden images** live in `tests/golden/*.png` and compare through egui_kittest's snapshot
 //! options with the per-image thresholds of `tests/golden/thresholds.toml` (module `common`,
@@ -11,19 +11,18 @@
 //! **Updating the references** after an intended visual change:
 //!
 //! ```text
-//! UPDATE_SNAPSHOTS=1 cargo test --release --test render
+//! UPDATE_SNAPSHOTS=1 cargo test --release --test integration render::
 //! ```
 //!
 //! rewrites every reference from the current output; look at the new PNGs before committing.
 //!
-//! Benchmark (ignored by default): `cargo test --release --test render -- --ignored --nocapture
-//! bench` (add `WGPU_BACKEND=vulkan` for lavapipe). It prints, for 1280×720 frames, the median
+//! Benchmark (ignored by default): `cargo test --release --test integration -- --ignored --nocapture
+//! render::bench` (add `WGPU_BACKEND=vulkan` for lavapipe). It prints, for 1280×720 frames, the median
 //! render+readback time, then the same split into tessellation, draw + GPU wait and readback,
 //! and the PNG encode time on its own. The whole CLI render of the default run is timed with
 //! `time safe-lirl render --out DIR --size 1280x720 --fps 30 --quiet` (1500 frames).
 
-pub mod common;
-use common::gpu::gpu;
+use crate::common::gpu::gpu;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -282,7 +281,7 @@ fn golden_frames() {
         ("frame-violation-follow", scene_violation(aspect)),
     ] {
         let rgba = fr.render(gpu, &scene).expect("render");
-        common::golden::check_golden(name, FW, FH, &rgba);
+        crate::common::golden::check_golden(name, FW, FH, &rgba);
     }
 }
 
@@ -298,7 +297,7 @@ fn the_image_tolerance_still_sees_a_one_pixel_shift_and_a_faint_patch() {
     let image = image::RgbaImage::from_raw(FW, FH, rgba).expect("an RGBA frame");
     let within = |img: &image::RgbaImage| {
         let (failing, allowed) =
-            common::golden::failing_and_allowed("frame-safe", img).expect("the reference");
+            crate::common::golden::failing_and_allowed("frame-safe", img).expect("the reference");
         usize::try_from(failing).is_ok_and(|f| f <= allowed)
     };
     assert!(within(&image), "the frame as rendered is within tolerance");
@@ -327,7 +326,7 @@ fn golden_figures() {
         let rgba = fr
             .render_rgba(gpu, fig, &[&a, &b], 480, 320)
             .expect("figure");
-        common::golden::check_golden(fig.stem(), 480, 320, &rgba);
+        crate::common::golden::check_golden(fig.stem(), 480, 320, &rgba);
     }
 }
 
@@ -729,7 +728,7 @@ fn constraint_frames_no_barrier_lagging_and_proposed_inside() {
         apart > r_px + 5.0,
         "no-barrier: the robot {apart:.1} px from the reference point, outside the {r_px:.1} px disk"
     );
-    common::golden::check_golden("frame-no-barrier-lag-t5", w, h, &rgba);
+    crate::common::golden::check_golden("frame-no-barrier-lag-t5", w, h, &rgba);
     let sim = scenario_run("paper-literal", ControllerKind::Proposed);
     let (rgba, layout, s) = run_frame(&mut fr, gpu, &sim, 5.0, 3.0);
     let rho = s.z1_norm / s.kappa1;
@@ -740,7 +739,7 @@ fn constraint_frames_no_barrier_lagging_and_proposed_inside() {
         apart < r_px,
         "proposed: the robot {apart:.1} px from the reference point, inside the {r_px:.1} px disk"
     );
-    common::golden::check_golden("frame-proposed-inside-t5", w, h, &rgba);
+    crate::common::golden::check_golden("frame-proposed-inside-t5", w, h, &rgba);
     let sim = paper_run(ControllerKind::Proposed);
     let (rgba, layout, s) = run_frame(&mut fr, gpu, &sim, 16.0, 6.0);
     assert!(
@@ -749,7 +748,7 @@ fn constraint_frames_no_barrier_lagging_and_proposed_inside() {
     );
     assert!(layout.magnifier.is_some(), "the magnifier is shown");
     check_constraint_geometry("proposed t=16 (magnifier)", &rgba, &layout, &s);
-    common::golden::check_golden("frame-proposed-magnifier-t16", w, h, &rgba);
+    crate::common::golden::check_golden("frame-proposed-magnifier-t16", w, h, &rgba);
 }
 
 #[test]
@@ -822,7 +821,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 /// Timing of the pieces the CLI's `render` command uses. Run with
-/// `cargo test --release --test render -- --ignored --nocapture bench`.
+/// `cargo test --release --test integration -- --ignored --nocapture render::bench`.
 #[test]
 #[ignore = "benchmark; run explicitly"]
 fn bench_frame_png_and_figures() {
@@ -981,7 +980,7 @@ fn no_adapter_error_names_the_driver_to_install() {
     let out = std::process::Command::new(exe)
         .args([
             "--exact",
-            "no_adapter_child",
+            "render::no_adapter_child",
             "--include-ignored",
             "--nocapture",
         ])

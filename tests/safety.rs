@@ -3,8 +3,7 @@
 //! starts; with both fixes switched off the mechanism of the failure is reproduced; with the
 //! projection no weight norm exceeds its bound. Run in release (`cargo test --release`).
 
-pub mod common;
-use common::fixtures::paper;
+use crate::common::fixtures::paper;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;

@@ -2,8 +2,7 @@
 //! shards, `--resume` finishes an interrupted sweep without re-running its rows, bad input is
 //! refused before any run, and the figures render headless. Short runs (2-3 s simulated).
 
-pub mod common;
-use common::fixtures::fresh_path;
+use crate::common::fixtures::fresh_path;
 use safe_lirl::exit::Failure;
 use safe_lirl::scenario::{ControllerKind, PAPER_TOML, Scenario};
 use safe_lirl::sim::Simulation;

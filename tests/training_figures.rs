@@ -4,11 +4,10 @@
 //! as text), the Learning panel's figures after a real training run (the Landscape button), and
 //! `train --landscape`'s files and refusals.
 //!
-//! Run: `cargo test --release --test training_figures` (the PNG tests need a wgpu adapter:
+//! Run: `cargo test --release --test integration training_figures::` (the PNG tests need a wgpu adapter:
 //! lavapipe with `WGPU_BACKEND=vulkan`).
 
-pub mod common;
-use common::fixtures::{QUICK_TRAINING, bin, fresh_path, paper, refused};
+use crate::common::fixtures::{QUICK_TRAINING, bin, fresh_path, paper, refused};
 use egui_kittest::kittest::Queryable;
 
 use safe_lirl::figures::export::{FigureFormat, FigureOptions, FigureWriter, ui_svg};
@@ -111,7 +110,7 @@ fn synthetic_run() -> TrainingFigures {
 const SIZE: (u32, u32) = (640, 420);
 
 fn png_rgba(draw: &dyn Fn(&mut egui::Ui)) -> Vec<u8> {
-    let (_g, gpu) = common::gpu::gpu();
+    let (_g, gpu) = crate::common::gpu::gpu();
     let opts = FigureOptions {
         size_px: SIZE,
         ..FigureOptions::default()
@@ -134,9 +133,9 @@ fn golden_landscape_and_learning_curve() {
         .filter(|p| p[..3] == [UNSAFE_COLOUR.r(), UNSAFE_COLOUR.g(), UNSAFE_COLOUR.b()])
         .count();
     assert!(grey > 1000, "{grey} grey pixels for the 4 unsafe cells");
-    common::golden::check_golden("landscape", SIZE.0, SIZE.1, &rgba);
+    crate::common::golden::check_golden("landscape", SIZE.0, SIZE.1, &rgba);
     let rgba = png_rgba(&|ui| show_learning_curve(ui, &f, Some(&l)));
-    common::golden::check_golden("learning-curve", SIZE.0, SIZE.1, &rgba);
+    crate::common::golden::check_golden("learning-curve", SIZE.0, SIZE.1, &rgba);
 }
 
 /// The texts of every `<text>` of `svg`, and its `<rect>`s.

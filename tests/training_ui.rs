@@ -3,10 +3,8 @@
 //! natively), the progress bar, the replay of the training episodes, and "Run policy" beside a
 //! ghost of the start law.
 
-pub mod common;
-
-use common::fixtures::paper;
-use common::kittest::harness;
+use crate::common::fixtures::paper;
+use crate::common::kittest::harness;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
 use safe_lirl::scenario::ControllerKind;

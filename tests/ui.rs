@@ -5,12 +5,10 @@
 //! `tests/snapshots/*.png` at its thresholds in `tests/golden/thresholds.toml` (module
 //! `common`, the one image-comparison policy); on failure kittest writes `<name>.new.png` and
 //! `<name>.diff.png` beside it. Regenerate with `UPDATE_SNAPSHOTS=1 cargo test --release
-//! --test ui` after looking at the new image.
+//! --test integration ui::` after looking at the new image.
 
-pub mod common;
-
-use common::fixtures::paper;
-use common::kittest::{draw_scene, harness};
+use crate::common::fixtures::paper;
+use crate::common::kittest::{draw_scene, harness};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use safe_lirl::scenario::{ControllerKind, LiveEdit, Scenario};
@@ -220,12 +218,12 @@ fn whole_ui_snapshot_at_t12_seed1() {
     h.run();
     let image = h.render().expect("the UI renders on the software adapter");
     let (w, ht) = image.dimensions();
-    common::golden::check_golden("ui-paper-t12-seed1", w, ht, image.as_raw());
+    crate::common::golden::check_golden("ui-paper-t12-seed1", w, ht, image.as_raw());
     // The overlay's boxes as drawn, read back: the info box, the insets, the magnifier, the
     // scale bar and the arrows' legend all shown, inside the scene view, none over another.
     let view = &h.state().view;
     let scene = view.scene_rect.expect("the scene view was laid out");
-    common::kittest::assert_overlay_apart(&view.overlay_boxes, scene, "1280×720");
+    crate::common::kittest::assert_overlay_apart(&view.overlay_boxes, scene, "1280×720");
     let names: Vec<&str> = view.overlay_boxes.iter().map(|(n, _)| *n).collect();
     for want in [
         "magnifier",
