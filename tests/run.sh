@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Every test of safe-lirl. Installs what the tests need when it is missing (Mesa's software
 # Vulkan driver for the headless renderer and the UI tests, Chromium and the npm packages of the
-# browser test, the wasm target and wasm-bindgen-cli), then runs the module-boundary checks,
-# formatting, lints (native and wasm), the test suite in release mode (the claims tests simulate
-# whole 50 s runs), builds the browser version into dist/ and tests it in headless Chromium.
+# browser test, the wasm target and wasm-bindgen-cli), then runs the module-boundary checks and
+# formatting, builds and runs the test suite in release mode (the claims tests simulate whole
+# 50 s runs), builds the browser version into dist/ and tests it in headless Chromium; clippy
+# lints both builds (native and wasm) as they compile.
 #
 # Every stage runs whatever failed before it (cargo's --no-fail-fast too), so one failing suite
 # hides nothing. The closing line counts every check: each Rust test, each browser check, and
@@ -65,13 +66,27 @@ boundaries() {
 }
 stage "module boundaries" boundaries
 stage "cargo fmt --check" cargo fmt --check
-stage "clippy (native)" cargo clippy --release --workspace --all-targets --locked -- -D warnings
-# (with the browser build's SIMD, tests/web/build.sh, so it checks what ships)
-stage "clippy (wasm)" env CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUSTFLAGS="-C target-feature=+simd128" \
-  cargo clippy --release --workspace --lib --locked --target wasm32-unknown-unknown -- -D warnings
 
-# Library, binary and integration tests (doc-tests: none; benches: `cargo bench`).
+# Clippy lints the workspace's crates while they are built: clippy-driver is the rustc of the
+# workspace's members (RUSTC_WORKSPACE_WRAPPER, which is what `cargo clippy` sets), so the
+# dependencies are compiled once, for the tests and the browser build, instead of once more in
+# check mode for each of the two clippy runs. Their lint warnings are not made errors (that
+# would stop the build and hide the tests): a clippy stage fails when its build printed any
+# warning, and shows it. (Clippy builds without MIR optimizations; the speeds in the docs are
+# measured on a plain `cargo build --release`.)
+export RUSTC_WORKSPACE_WRAPPER=clippy-driver
+# A build's warnings: cargo prints each, and replays those of a crate built earlier.
+lint_clean() {
+  if grep -E '^(warning|error)(\[|:)' "$1" | grep -v -E '^warning: .*generated [0-9]+ warnings?'; then
+    echo "$2: the lines above are lint warnings or errors (the build above shows where)"; return 1
+  fi
+}
+
+# Library, binary and integration tests (doc-tests: none; benches: `cargo bench`). Every target
+# is built first (benches and examples too, for the lints), then the tests run.
 log=$(mktemp)
+cargo test --release --locked --workspace --all-targets --no-run 2>&1 | tee "$log"
+stage "clippy (native)" lint_clean "$log" "clippy (native)"
 cargo test --release --locked --no-fail-fast --workspace --lib --bins --tests --examples 2>&1 | tee "$log"
 test_status=${PIPESTATUS[0]}
 p=$(grep -E '^test result:' "$log" | grep -Eo '[0-9]+ passed' | awk '{s += $1} END {print s + 0}')
@@ -85,11 +100,18 @@ if [ "$test_status" -ne 0 ] && [ "$f" -eq 0 ]; then
 fi
 
 # The browser build and its headless-Chromium test.
+# (its lints for the wasm target are clippy's too, on what ships: the browser build's SIMD)
+wasm_log=$(mktemp)
 browser_build() {
-  ./tests/web/build.sh || return 1
+  ./tests/web/build.sh 2>&1 | tee "$wasm_log"
+  [ "${PIPESTATUS[0]}" -eq 0 ] || return 1
   [ -d tests/web/node_modules/playwright-core ] || npm ci --prefix tests/web --no-audit --no-fund
 }
 stage "browser build" browser_build
+# (what the build of the module printed, after wasm-bindgen-cli's install if there was one)
+sed -i -n '/^web: building the wasm module$/,$p' "$wasm_log"
+stage "clippy (wasm)" lint_clean "$wasm_log" "clippy (wasm)"
+rm -f "$wasm_log"
 if [ -f dist/index.html ] && [ -d tests/web/node_modules/playwright-core ]; then
   mkdir -p tests/output
   node tests/web/browser.mjs dist tests/output/browser.png 2>&1 | tee "$log"
@@ -109,7 +131,7 @@ if [ ${#failures[@]} -gt 0 ]; then
   echo "failed:"
   printf '  %s\n' "${failures[@]}"
   shopt -s nullglob
-  images=(tests/golden/*.new.png tests/golden/*.diff.png tests/snapshots/*.new.png tests/snapshots/*.diff.png tests/golden/digests.new.tsv)
+  images=(tests/golden/*.new.png tests/golden/*.diff.png tests/snapshots/*.new.png tests/snapshots/*.diff.png tests/golden/digests.new.ts[v])
   if [ ${#images[@]} -gt 0 ]; then
     echo "what the failing comparisons produced (actual and diff beside each reference):"
     printf '  %s\n' "${images[@]}"

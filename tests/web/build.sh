@@ -15,7 +15,8 @@ want=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); print
 have=$(wasm-bindgen --version 2>/dev/null | awk '{ print $2 }' || true)
 if [ "$have" != "$want" ]; then
     echo "web: installing wasm-bindgen-cli $want (found: ${have:-none})"
-    cargo install wasm-bindgen-cli --version "$want"
+    # (a tool, not ours: not through the test command's lints, tests/run.sh)
+    env -u RUSTC_WORKSPACE_WRAPPER cargo install wasm-bindgen-cli --version "$want"
 fi
 
 # WebAssembly SIMD (simd128, in every current browser; the page checks for it before loading):
@@ -25,6 +26,7 @@ fi
 if [ "${WASM_SIMD:-1}" != 0 ]; then
     export CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUSTFLAGS="${CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUSTFLAGS:-} -C target-feature=+simd128"
 fi
+echo "web: building the wasm module"
 cargo rustc --locked --profile web --lib --target wasm32-unknown-unknown --crate-type cdylib
 wasm=target/wasm32-unknown-unknown/web/safe_lirl.wasm
 rm -rf dist
