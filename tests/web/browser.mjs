@@ -320,8 +320,12 @@ try {
   // drawing frames, each frame's share of it bounded; then the scene replays its episodes.
   await page.evaluate(async () => (await import("./safe_lirl.js")).start_training("irl-pi", 2));
   const during = [];
+  // The replay starts with the training and may be over when the training is (each episode
+  // is half a second): every label seen from the start counts.
+  const replays = new Set();
   s = await waitStatus(page, (s) => {
     if (s.training !== null) during.push(s);
+    if (s.replay !== null) replays.add(s.replay);
     return s.training === null && (during.length > 0 || s.trained_iterations !== null);
   }, "irl-pi training in the page");
   const frames = during.length ? during[during.length - 1].frame - during[0].frame : 0;
@@ -332,10 +336,14 @@ try {
     `while it trained, progress ${during.map((d) => d.training.toFixed(2)).join(" ")}; ` +
     `longest frame share ${longest.toFixed(1)} ms; ${s.notice})`);
   const end = s.frame;
-  s = await waitStatus(page, (s) => s.replay !== null || s.frame > end + 50,
-    "the replay of the training episodes");
-  check(s.replay !== null && s.replay.startsWith("replay: training episode"),
-    `the scene replays the training episodes (${s.replay})`);
+  s = await waitStatus(page, (s) => {
+    if (s.replay !== null) replays.add(s.replay);
+    return replays.size > 0 || s.frame > end + 50 || !s.playing;
+  }, "the replay of the training episodes");
+  const seen = [...replays];
+  check(seen.length > 0 && seen.every((r) => r.startsWith("replay: training episode")),
+    `the scene replays the training episodes (${seen.length} labels seen: ${seen.slice(0, 3).join("; ")}` +
+    `${seen.length > 3 ? "; …" : ""}; then: ${s.notice})`);
 
   // The page's core against the native one: every controller's default `paper` run has the
   // pinned native trace digest; then its speed, interleaved with the native binary's (same
