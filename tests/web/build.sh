@@ -15,8 +15,11 @@ want=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); print
 have=$(wasm-bindgen --version 2>/dev/null | awk '{ print $2 }' || true)
 if [ "$have" != "$want" ]; then
     echo "web: installing wasm-bindgen-cli $want (found: ${have:-none})"
-    # (a tool, not ours: not through the test command's lints, tests/run.sh)
-    env -u RUSTC_WORKSPACE_WRAPPER cargo install wasm-bindgen-cli --version "$want"
+    # (a tool, not ours: not through the test command's lints, tests/run.sh). Only the
+    # `wasm-bindgen` binary, without the default TLS feature (its test runner's downloads, and
+    # the C build of aws-lc-sys): 3 min 42 s of a cold 2-core run instead of 6 min 3 s.
+    env -u RUSTC_WORKSPACE_WRAPPER cargo install wasm-bindgen-cli --version "$want" \
+        --no-default-features --bin wasm-bindgen
 fi
 
 # WebAssembly SIMD (simd128, in every current browser; the page checks for it before loading):
