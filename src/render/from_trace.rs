@@ -6,7 +6,7 @@
 use super::scene::{
     ArmPose, ArmRegion, Arrow, Camera, Constraint, Grid, Robot, Scene, TaskMark, Tube,
 };
-use crate::scenario::{PlantKind, ReferenceSpec, Scenario};
+use crate::scenario::{ReferenceSpec, Scenario};
 use crate::sim::config::ErrorModel;
 use crate::sim::reference::{self, ArmKinematics};
 use crate::sim::run::trace::{Sample, Trace};
@@ -155,12 +155,7 @@ impl RunScene {
             .collect();
         let mut all: Vec<Vec2> = paths.iter().flatten().copied().collect();
         all.extend(trace.samples.iter().map(|s| vec2(s.x as f32, s.y as f32)));
-        let arm = scenario
-            .plant
-            .arm
-            .as_ref()
-            .filter(|_| scenario.plant.kind == PlantKind::Arm)
-            .map(ArmKinematics::of);
+        let arm = ArmKinematics::of_plant(&scenario.plant);
         let tube = &scenario.constraints.tube1;
         let kappa_max = tube.initial.max(tube.r#final);
         if let Some(k) = &arm {

@@ -7,7 +7,7 @@
 //! through the same push edit (in rad), bounded the same way.
 
 use super::App;
-use crate::scenario::{LiveEdit, MAX_PUSH, PlantKind};
+use crate::scenario::{LiveEdit, MAX_PUSH};
 use crate::sim::Simulation;
 use crate::sim::reference::ArmKinematics;
 use egui::{Color32, Pos2, Rect, Stroke};
@@ -59,12 +59,7 @@ pub fn random_kick(sim: &Simulation) -> Option<[f64; 2]> {
 
 /// The arm's kinematics when `sim`'s plant is the two-link arm.
 pub fn arm_kinematics(sim: &Simulation) -> Option<ArmKinematics> {
-    let plant = &sim.scenario.plant;
-    plant
-        .arm
-        .as_ref()
-        .filter(|_| plant.kind == PlantKind::Arm)
-        .map(ArmKinematics::of)
+    ArmKinematics::of_plant(&sim.scenario.plant)
 }
 
 /// Where a drag grabs the plant (world m): the robot's position, the arm's tip.

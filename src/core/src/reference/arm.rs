@@ -4,7 +4,7 @@
 //! scenario's tip paths ([`check_reach`]).
 
 use super::{Jet, eval};
-use crate::config::{Arm, ReferenceSpec, Scenario};
+use crate::config::{Arm, Plant, PlantKind, ReferenceSpec, Scenario};
 use crate::math::portable;
 use nalgebra::{Matrix2, Vector2};
 
@@ -16,13 +16,7 @@ pub const MIN_REACH_MARGIN: f64 = 0.01;
 /// run (sampled every 10 ms on [0, duration]; a blend of two reachable paths is not checked);
 /// nothing to check for the robot. Called by `Scenario::check`.
 pub fn check_reach(s: &Scenario) -> Result<(), crate::config::ScenarioError> {
-    let Some(kin) = s
-        .plant
-        .arm
-        .as_ref()
-        .filter(|_| s.plant.kind == crate::config::PlantKind::Arm)
-        .map(ArmKinematics::of)
-    else {
+    let Some(kin) = ArmKinematics::of_plant(&s.plant) else {
         return Ok(());
     };
     let samples = (s.duration / 0.01).ceil().clamp(1.0, 1e7) as u64;
@@ -58,6 +52,15 @@ pub struct ArmKinematics {
 }
 
 impl ArmKinematics {
+    /// The kinematics of a scenario's plant when it is the two-link arm (`None`: the robot).
+    pub fn of_plant(plant: &Plant) -> Option<ArmKinematics> {
+        plant
+            .arm
+            .as_ref()
+            .filter(|_| plant.kind == PlantKind::Arm)
+            .map(ArmKinematics::of)
+    }
+
     pub fn of(arm: &Arm) -> ArmKinematics {
         ArmKinematics {
             l1: arm.lengths[0],

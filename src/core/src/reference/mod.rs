@@ -245,12 +245,7 @@ impl TaskSchedule {
             s.tasks.iter().map(|t| t.reference.clone()).collect(),
             &s.schedule,
         );
-        schedule.kinematics = s
-            .plant
-            .arm
-            .as_ref()
-            .filter(|_| s.plant.kind == crate::config::PlantKind::Arm)
-            .map(ArmKinematics::of);
+        schedule.kinematics = ArmKinematics::of_plant(&s.plant);
         schedule
     }
 
