@@ -45,74 +45,80 @@ fn entry(swatch: Swatch, colour: Colour, label: &str) -> LegendEntry {
 
 /// What each colour, arrow and marker of the scene means, in `style`'s colours.
 pub fn legend_entries(style: &Style, ghost: bool) -> Vec<LegendEntry> {
-    let e = entry;
     let mut out = vec![
-        e(
+        entry(
             Swatch::Body,
             style.robot_body,
             "robot, real size (nose: heading)",
         ),
-        e(
+        entry(
             Swatch::Outline,
             style.target,
             "target: the reference pose now",
         ),
-        e(
+        entry(
             Swatch::Band,
             MARGIN_SAFE,
             "allowed region ‖ζ1‖ < κ1: green, amber, red",
         ),
-        e(
+        entry(
             Swatch::Arrow,
             style.error_vector,
             "error: reference point to robot",
         ),
-        e(Swatch::Line, style.reference, "current task's path"),
-        e(Swatch::Line, style.other_reference, "other tasks' paths"),
-        e(Swatch::Line, style.trail, "trail in this task"),
-        e(Swatch::Line, style.past_trail, "trail in earlier tasks"),
-        e(
+        entry(Swatch::Line, style.reference, "current task's path"),
+        entry(Swatch::Line, style.other_reference, "other tasks' paths"),
+        entry(Swatch::Line, style.trail, "trail in this task"),
+        entry(Swatch::Line, style.past_trail, "trail in earlier tasks"),
+        entry(
             Swatch::Arrow,
             style.nominal_arrow,
             "command: nominal + learned (1 s)",
         ),
-        e(
+        entry(
             Swatch::Arrow,
             style.safety_arrow,
             "barrier's safety push (1 s)",
         ),
-        e(Swatch::Dot, style.task_switch, "task switch (once reached)"),
+        entry(Swatch::Dot, style.task_switch, "task switch (once reached)"),
     ];
     if ghost {
-        out.push(e(Swatch::Outline, style.ghost, "ghost: second controller"));
+        out.push(entry(
+            Swatch::Outline,
+            style.ghost,
+            "ghost: second controller",
+        ));
     }
     out
 }
 
 /// What each colour and marker of the arm's scene means, in `style`'s colours.
 pub fn arm_legend_entries(style: &Style, ghost: bool) -> Vec<LegendEntry> {
-    let e = entry;
     let mut out = vec![
-        e(
+        entry(
             Swatch::Body,
             style.robot_body,
             "arm, real size (tip: yellow)",
         ),
-        e(Swatch::Outline, style.target, "reference pose q_r now"),
-        e(
+        entry(Swatch::Outline, style.target, "reference pose q_r now"),
+        entry(
             Swatch::Band,
             MARGIN_SAFE,
             "tip positions ‖q − q_r‖ < κ1 allows",
         ),
-        e(Swatch::Dot, style.reference_point, "reference tip"),
-        e(Swatch::Line, style.reference, "current task's tip path"),
-        e(Swatch::Line, style.other_reference, "other tasks' paths"),
-        e(Swatch::Line, style.trail, "tip trail in this task"),
-        e(Swatch::Line, style.past_trail, "tip trail in earlier tasks"),
-        e(Swatch::Dot, style.task_switch, "task switch (once reached)"),
+        entry(Swatch::Dot, style.reference_point, "reference tip"),
+        entry(Swatch::Line, style.reference, "current task's tip path"),
+        entry(Swatch::Line, style.other_reference, "other tasks' paths"),
+        entry(Swatch::Line, style.trail, "tip trail in this task"),
+        entry(Swatch::Line, style.past_trail, "tip trail in earlier tasks"),
+        entry(Swatch::Dot, style.task_switch, "task switch (once reached)"),
     ];
     if ghost {
-        out.push(e(Swatch::Outline, style.ghost, "ghost: second controller"));
+        out.push(entry(
+            Swatch::Outline,
+            style.ghost,
+            "ghost: second controller",
+        ));
     }
     out
 }
