@@ -1,6 +1,6 @@
 //! The winit application around [`crate::ui::App`], written once for every platform. Each
-//! frame: advance the simulation clock, run the egui panels, draw the scene into its texture,
-//! draw egui onto the surface, present.
+//! frame: advance the simulation clock, run the egui panels, draw the scene straight into its
+//! rectangle of the surface, draw egui over it (the panels around, the overlay on top), present.
 //!
 //! What differs between the native window and the browser canvas is a [`Host`] (as eframe
 //! keeps its native and browser runners behind one app trait): the window's attributes, how the
@@ -155,10 +155,11 @@ impl<H: Host> Runner<H> {
         }
         ft.sort_by(f64::total_cmp);
         let mean = ft.iter().sum::<f64>() / ft.len() as f64;
-        let p95 = ft[((ft.len() as f64 * 0.95) as usize).min(ft.len() - 1)];
+        let at = |q: f64| ft[((ft.len() as f64 * q) as usize).min(ft.len() - 1)];
+        let (median, p95) = (at(0.5), at(0.95));
         let wall = opened.elapsed().as_secs_f64();
         Some(format!(
-            "frames: {} in {wall:.1} s, frame time mean {mean:.1} ms, p95 {p95:.1} ms; simulated {:.1} s → {:.1} s ({:.2}× real time); {}",
+            "frames: {} in {wall:.1} s, frame time median {median:.1} ms, mean {mean:.1} ms, p95 {p95:.1} ms; simulated {:.1} s → {:.1} s ({:.2}× real time); {}",
             ft.len(),
             self.sim_start,
             self.app.run.sim().time(),
@@ -249,7 +250,7 @@ impl Gfx {
             window.theme(),
             Some(gpu.device.limits().max_texture_dimension_2d as usize),
         );
-        let scene = SceneView::new(&gpu.device);
+        let scene = SceneView::with_format(&gpu.device, format);
         let timer = PassTimer::new(&gpu.device);
         Ok(Gfx {
             window,
@@ -328,11 +329,13 @@ impl<H: Host> Runner<H> {
         if let Some(t) = timer.as_deref_mut() {
             t.mark(&mut encoder);
         }
-        g.scene.update(
+        let surface_size = [g.config.width, g.config.height];
+        let drawn = g.scene.draw_on_surface(
             device,
             queue,
             &mut encoder,
-            &mut g.egui_renderer,
+            &view,
+            surface_size,
             &mut self.app,
             ppp,
         );
@@ -342,8 +345,14 @@ impl<H: Host> Runner<H> {
         clock.lap(&mut times, Part::Scene);
         upload_egui_textures(&mut g.egui_renderer, device, queue, &output.textures_delta);
         let screen = egui_wgpu::ScreenDescriptor {
-            size_in_pixels: [g.config.width, g.config.height],
+            size_in_pixels: surface_size,
             pixels_per_point: ppp,
+        };
+        // egui's pass draws over the scene where the scene pass drew (and cleared) the surface.
+        let load = if drawn {
+            wgpu::LoadOp::Load
+        } else {
+            wgpu::LoadOp::Clear(wgpu::Color::BLACK)
         };
         let user = encode_egui(
             &mut g.egui_renderer,
@@ -351,7 +360,7 @@ impl<H: Host> Runner<H> {
             queue,
             &mut encoder,
             &view,
-            wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+            load,
             &prims,
             &screen,
         );

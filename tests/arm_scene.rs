@@ -239,7 +239,10 @@ fn the_window_opens_the_arm_from_the_picker_and_pushes_its_tip() {
     let s = *h.state().run.sim().trace.samples.last().expect("samples");
     assert!((arm.tip - Vec2::new(s.x as f32, s.y as f32)).length() < 1e-5);
     // The scene texture was drawn and the overlay laid out its insets.
-    assert!(h.state().view.scene_texture.is_some());
+    assert!(matches!(
+        h.state().view.scene_image,
+        safe_lirl::ui::scene_view::SceneImage::Texture(_)
+    ));
     let hud = safe_lirl::ui::hud::hud(h.state()).expect("the overlay");
     assert!(hud.arm, "the overlay speaks of joint errors (rad)");
     // The tip is grabbed; a drag of it shoves the joints.

@@ -372,7 +372,28 @@ impl SceneRenderer {
         size: (u32, u32),
         scene: &Scene,
     ) {
+        self.draw_at(device, queue, encoder, target_view, (0, 0), size, scene);
+    }
+
+    /// [`Self::draw`] into the `size` rectangle at pixel `origin` of a larger `target_view`
+    /// (the window's surface, under egui's pass): the whole target is cleared to the scene's
+    /// background, and the scene is drawn inside the rectangle only (viewport and scissor).
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the target, its rectangle and the scene are each needed; `draw` is the short form"
+    )]
+    pub fn draw_at(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        target_view: &wgpu::TextureView,
+        origin: (u32, u32),
+        size: (u32, u32),
+        scene: &Scene,
+    ) {
         let (w, h) = (size.0.max(1), size.1.max(1));
+        let (x0, y0) = origin;
         tessellate(&mut self.mesh, scene, w, h);
         let inset = tessellate_magnifier(&mut self.inset_mesh, scene, w, h);
         let n = self.mesh.vertices.len() as u64;
@@ -443,6 +464,8 @@ impl SceneRenderer {
             pass.set_pipeline(&self.pipeline);
             pass.set_vertex_buffer(0, self.vertices.slice(0..(n + n_inset) * stride));
         }
+        pass.set_viewport(x0 as f32, y0 as f32, w as f32, h as f32, 0.0, 1.0);
+        pass.set_scissor_rect(x0, y0, w, h);
         if n > 0 {
             pass.set_bind_group(0, &self.bind_group, &[]);
             pass.draw(0..n as u32, 0..1);
@@ -452,6 +475,7 @@ impl SceneRenderer {
             let side = m.side_px.min(w).min(h);
             let x = (m.min_px.x.max(0.0) as u32).min(w - side);
             let y = (m.min_px.y.max(0.0) as u32).min(h - side);
+            let (x, y) = (x0 + x, y0 + y);
             pass.set_viewport(x as f32, y as f32, side as f32, side as f32, 0.0, 1.0);
             pass.set_scissor_rect(x, y, side, side);
             pass.set_bind_group(0, &self.inset_bind_group, &[]);

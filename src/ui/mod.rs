@@ -79,8 +79,8 @@ pub struct ViewState {
     pub frame_breakdown: Option<crate::profile::FrameTimes>,
     /// A one-line message for the user (an applied reset, a refused edit, an export).
     pub notice: Option<String>,
-    /// The scene texture the window registered, and its size in pixels.
-    pub scene_texture: Option<(egui::TextureId, [u32; 2])>,
+    /// How the scene view's pixels are drawn: none yet, an egui texture, or the window's surface.
+    pub scene_image: scene_view::SceneImage,
     /// The scene view's size in pixels, as the last layout wanted it.
     pub scene_size_px: [u32; 2],
     /// Where the scene view was laid out last (egui points), for pointer input and overlays.
@@ -148,7 +148,7 @@ impl App {
                 frame_ms: None,
                 frame_breakdown: None,
                 notice,
-                scene_texture: None,
+                scene_image: scene_view::SceneImage::Waiting,
                 scene_size_px: [1, 1],
                 scene_rect: None,
                 requests: Vec::new(),

@@ -129,7 +129,38 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
         .default_size(300.0_f32.min(plots_max))
         .max_size(plots_max)
         .show(ui, |ui| super::plots::panel(app, ui));
-    egui::CentralPanel::default().show(ui, |ui| scene_panel(app, ui));
+    // The central panel's fill is painted around the scene view only (`scene_panel`): beneath
+    // it, the window's scene is already on the surface (`SceneImage::Surface`).
+    let frame = egui::Frame::central_panel(ui.style());
+    let fill = frame.fill;
+    egui::CentralPanel::default()
+        .frame(frame.fill(Color32::TRANSPARENT))
+        .show(ui, |ui| {
+            let outer = ui.max_rect() + frame.inner_margin;
+            paint_around(ui, outer, ui.max_rect(), fill);
+            scene_panel(app, ui);
+        });
+}
+
+/// Fill the frame between `outer` and `inner` (four strips), leaving `inner` unpainted.
+fn paint_around(ui: &egui::Ui, outer: egui::Rect, inner: egui::Rect, fill: Color32) {
+    use egui::{Rect, pos2};
+    let painter = ui.painter().with_clip_rect(outer);
+    let strips = [
+        Rect::from_min_max(outer.min, pos2(outer.max.x, inner.min.y)),
+        Rect::from_min_max(pos2(outer.min.x, inner.max.y), outer.max),
+        Rect::from_min_max(
+            pos2(outer.min.x, inner.min.y),
+            pos2(inner.min.x, inner.max.y),
+        ),
+        Rect::from_min_max(
+            pos2(inner.max.x, inner.min.y),
+            pos2(outer.max.x, inner.max.y),
+        ),
+    ];
+    for strip in strips.into_iter().filter(|r| r.is_positive()) {
+        painter.rect_filled(strip, 0.0, fill);
+    }
 }
 
 /// The run's status in a few words.

@@ -27,11 +27,12 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
     app.view.scene_size_px = px;
     let (rect, response) = ui.allocate_exact_size(size, egui::Sense::click_and_drag());
     app.view.scene_rect = Some(rect);
-    match app.view.scene_texture {
-        Some((id, _)) => {
+    match app.view.scene_image {
+        SceneImage::Texture(id) => {
             egui::Image::new(egui::load::SizedTexture::new(id, size)).paint_at(ui, rect);
         }
-        None => {
+        SceneImage::Surface => {}
+        SceneImage::Waiting => {
             ui.painter().text(
                 rect.center(),
                 egui::Align2::CENTER_CENTER,
@@ -74,24 +75,93 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
     }
 }
 
+/// How the scene view's pixels reach the screen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SceneImage {
+    /// No scene drawn yet: the view says it waits for the renderer.
+    Waiting,
+    /// An egui texture, shown as an image (the UI tests' frames; [`SceneView::update`]).
+    Texture(egui::TextureId),
+    /// Drawn straight into the window's surface before egui's pass, which loads it and paints
+    /// nothing over the view but the overlay ([`SceneView::draw_on_surface`]): no texture to
+    /// sample and no panel fill beneath it, a layer of the window's pixels fewer.
+    Surface,
+}
+
 struct Target {
     view: wgpu::TextureView,
     size: [u32; 2],
     id: egui::TextureId,
 }
 
-/// The scene renderer and its egui texture.
+/// The scene renderer and, drawing into a texture, its egui texture.
 pub struct SceneView {
     renderer: SceneRenderer,
     target: Option<Target>,
 }
 
 impl SceneView {
+    /// A scene view that draws into an egui texture ([`Self::update`]).
     pub fn new(device: &wgpu::Device) -> SceneView {
+        Self::with_format(device, SCENE_FORMAT)
+    }
+
+    /// A scene view that draws straight into a window surface of `format`
+    /// ([`Self::draw_on_surface`]).
+    pub fn with_format(device: &wgpu::Device, format: wgpu::TextureFormat) -> SceneView {
         SceneView {
-            renderer: SceneRenderer::new(device, SCENE_FORMAT),
+            renderer: SceneRenderer::new(device, format),
             target: None,
         }
+    }
+
+    /// Draw the app's scene into the scene view's rectangle of the window's `surface` (of
+    /// `surface_size` pixels) as its last layout placed it, clearing the rest of the surface:
+    /// egui's pass then loads the surface and draws the panels around it and the overlay over
+    /// it. False (nothing recorded) before the first layout, or when the view lies outside the
+    /// surface; egui's pass must clear then.
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the device, the frame's encoder, the surface and its size, the app and the scale"
+    )]
+    pub fn draw_on_surface(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        surface: &wgpu::TextureView,
+        surface_size: [u32; 2],
+        app: &mut App,
+        pixels_per_point: f32,
+    ) -> bool {
+        let Some(rect) = app.view.scene_rect else {
+            return false;
+        };
+        let origin = [
+            (rect.min.x * pixels_per_point).round().max(0.0) as u32,
+            (rect.min.y * pixels_per_point).round().max(0.0) as u32,
+        ];
+        let fits = |k: usize| origin[k] < surface_size[k];
+        if !fits(0) || !fits(1) {
+            return false;
+        }
+        let size = [
+            app.view.scene_size_px[0].clamp(1, surface_size[0] - origin[0]),
+            app.view.scene_size_px[1].clamp(1, surface_size[1] - origin[1]),
+        ];
+        draw(
+            &mut self.renderer,
+            device,
+            queue,
+            encoder,
+            surface,
+            origin,
+            size,
+            app,
+            pixels_per_point,
+        );
+        app.view.scene_image = SceneImage::Surface;
+        true
     }
 
     /// Draw the app's scene at the size its last layout asked for into `encoder`, (re)register
@@ -146,20 +216,18 @@ impl SceneView {
         let Some(target) = &self.target else {
             return;
         };
-        let mut scene = app.scene(size[0] as f32 / size[1] as f32);
-        scene.style.scale_widths(pixels_per_point);
-        self.renderer.draw(
+        draw(
+            &mut self.renderer,
             device,
             queue,
             encoder,
             &target.view,
-            (size[0], size[1]),
-            &scene,
+            [0, 0],
+            size,
+            app,
+            pixels_per_point,
         );
-        app.view.scene_geometry = Some(crate::render::overlay::FrameGeometry::of(
-            &scene, size[0], size[1],
-        ));
-        app.view.scene_texture = Some((target.id, size));
+        app.view.scene_image = SceneImage::Texture(target.id);
     }
 
     /// Render the app's scene off-screen at the view's size (at least 2×2) as PNG bytes.
@@ -171,4 +239,36 @@ impl SceneView {
         let rgba = frames.render(gpu, &scene)?;
         Ok(encode_png(w, h, &rgba)?)
     }
+}
+
+/// The app's scene, `size` pixels at `origin` of `view`, and the geometry the overlay reads.
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the common part of `SceneView::update` and `SceneView::draw_on_surface`"
+)]
+fn draw(
+    renderer: &mut SceneRenderer,
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    encoder: &mut wgpu::CommandEncoder,
+    view: &wgpu::TextureView,
+    origin: [u32; 2],
+    size: [u32; 2],
+    app: &mut App,
+    pixels_per_point: f32,
+) {
+    let mut scene = app.scene(size[0] as f32 / size[1] as f32);
+    scene.style.scale_widths(pixels_per_point);
+    renderer.draw_at(
+        device,
+        queue,
+        encoder,
+        view,
+        (origin[0], origin[1]),
+        (size[0], size[1]),
+        &scene,
+    );
+    app.view.scene_geometry = Some(crate::render::overlay::FrameGeometry::of(
+        &scene, size[0], size[1],
+    ));
 }
