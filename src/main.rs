@@ -523,8 +523,23 @@ fn ignore_file_size_signal() {
     }
 }
 
+/// glibc hands the freed top of a thread's heap back to the system past its trim threshold
+/// (128 KiB by default), and Mesa's lavapipe frees a ~4 MiB block on its queue thread every
+/// frame: each frame of the window then faulted ~1000 pages back in (~10 % of its CPU samples,
+/// `perf stat -e page-faults`). A 64 MiB threshold keeps the block. Runs first in `main`.
+fn keep_freed_heap_blocks() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only sets an allocator parameter; called first in `main`, while the
+    // process has one thread.
+    #[expect(unsafe_code, reason = "mallopt(3) has no safe wrapper in std")]
+    unsafe {
+        libc::mallopt(libc::M_TRIM_THRESHOLD, 64 << 20);
+    }
+}
+
 fn main() -> ExitCode {
     ignore_file_size_signal();
+    keep_freed_heap_blocks();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => match flag_failure(&e) {
