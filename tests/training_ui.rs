@@ -124,27 +124,24 @@ fn gain_search_trains_in_bounded_frame_slices_as_in_the_browser() {
     h.state_mut()
         .start_training_in(ControllerKind::GainSearch, 10, Runner::Frames)
         .expect("starts");
-    let (mut frames, mut seen, mut spent) = (0, Vec::new(), (0.0, 0.0));
+    let (mut frames, mut seen, mut spent) = (0, Vec::new(), (0.0, 0.0, 0.0));
     while let Some(job) = h.state().training() {
         assert!(frames < 100_000, "training never ended");
         seen.push(job.iteration.0);
-        spent = (job.longest_frame_s, job.busy_s);
+        spent = (job.longest_frame_s, job.busy_s, job.longest_step_s);
         frames += 1;
         frame(&mut h);
     }
     // Each frame did a bounded share: one step at most past the 8 ms budget, never the run.
-    let (longest, busy) = spent;
+    let (longest, busy, step) = spent;
     eprintln!(
-        "gain-search in frames: {frames} frames, longest share {longest:.4} s of {busy:.4} s"
+        "gain-search in frames: {frames} frames, longest share {longest:.4} s of {busy:.4} s, \
+         longest step {step:.4} s"
     );
-    assert!(
-        longest * 3.0 < busy,
-        "longest frame {longest} s of {busy} s"
-    );
+    assert_bounded_share(longest, busy, step);
     let r = h.state().training_result().expect("trained");
     assert_eq!(r.records.len(), 11);
     assert!(seen.windows(2).all(|w| w[0] <= w[1]), "{seen:?}");
-    assert!(frames >= 10, "{frames} frames");
     let episodes = h.state().view.learning.episodes.len();
     assert!(
         episodes > 0,
@@ -162,23 +159,40 @@ fn irl_pi_trains_in_bounded_frame_slices_as_in_the_browser() {
     h.state_mut()
         .start_training_in(ControllerKind::IrlPi, 2, Runner::Frames)
         .expect("starts");
-    let (mut frames, mut spent) = (0, (0.0, 0.0));
+    let (mut frames, mut spent) = (0, (0.0, 0.0, 0.0));
     while let Some(job) = h.state().training() {
         assert!(frames < 100_000, "training never ended");
-        spent = (job.longest_frame_s, job.busy_s);
+        spent = (job.longest_frame_s, job.busy_s, job.longest_step_s);
         frames += 1;
         frame(&mut h);
     }
-    let (longest, busy) = spent;
-    eprintln!("irl-pi in frames: {frames} frames, longest share {longest:.4} s of {busy:.4} s");
+    let (longest, busy, step) = spent;
+    eprintln!(
+        "irl-pi in frames: {frames} frames, longest share {longest:.4} s of {busy:.4} s, \
+         longest step {step:.4} s"
+    );
     assert_eq!(h.state().trained_summary().map(|t| t.iterations), Some(2));
     // A frame steps until its 8 ms are spent, a step at most 500 simulation steps (the
     // references, an episode and an evaluation run each over several): the work spreads over
-    // many frames, none doing a fifth of it (measured: 16 ms of 207 ms, 22 frames).
-    assert!(frames >= 10, "{frames} frames");
+    // many frames (measured: 16 ms of 207 ms, 22 frames on one machine; 8 frames on one ~3×
+    // faster, which is why the bound is on the share, not on a count of frames).
+    assert_bounded_share(longest, busy, step);
+}
+
+/// A frame's share of the training is the 8 ms budget and at most one step more (twice that,
+/// for a preempted thread on a loaded machine) — on any machine, however fast: a run that did
+/// all its work in one frame fails as soon as the work is more than twice that bound.
+fn assert_bounded_share(longest: f64, busy: f64, step: f64) {
+    use safe_lirl::ui::training::TRAIN_BUDGET_S;
+    let bound = 2.0 * (TRAIN_BUDGET_S + step);
     assert!(
-        longest * 5.0 < busy,
-        "longest frame {longest} s of {busy} s"
+        longest < bound,
+        "longest frame {longest} s of {busy} s, above {bound} s (the 8 ms budget and a step of \
+         {step} s, twice)"
+    );
+    assert!(
+        busy > longest,
+        "the training ran in one frame: {busy} s (bound {bound} s)"
     );
 }
 

@@ -89,6 +89,9 @@ pub struct TrainingJob {
     /// The longest a frame spent stepping it, and all frames together (s; 0 on a thread).
     pub longest_frame_s: f64,
     pub busy_s: f64,
+    /// The longest one step took (s; 0 on a thread): a frame's share is at most the budget
+    /// and one step more.
+    pub longest_step_s: f64,
     work: Work,
 }
 
@@ -135,6 +138,7 @@ impl TrainingJob {
             frames: 0,
             longest_frame_s: 0.0,
             busy_s: 0.0,
+            longest_step_s: 0.0,
             work,
         })
     }
@@ -211,7 +215,11 @@ impl TrainingJob {
                         outcome = slot.take().map(|t| t.finish().map_err(|e| e.0));
                         break;
                     }
-                    match t.step() {
+                    let step_began = Instant::now();
+                    let stepped = t.step();
+                    self.longest_step_s =
+                        self.longest_step_s.max(step_began.elapsed().as_secs_f64());
+                    match stepped {
                         Ok(step) => updates.push(update(t, step, &mut start_sent)),
                         Err(e) => {
                             outcome = Some(Err(e.0));
