@@ -524,16 +524,20 @@ fn ignore_file_size_signal() {
 }
 
 /// glibc hands the freed top of a thread's heap back to the system past its trim threshold
-/// (128 KiB by default), and Mesa's lavapipe frees a ~4 MiB block on its queue thread every
+/// (128 KiB at first), and Mesa's lavapipe frees a ~4 MiB block on its queue thread every
 /// frame: each frame of the window then faulted ~1000 pages back in (~10 % of its CPU samples,
-/// `perf stat -e page-faults`). A 64 MiB threshold keeps the block. Runs first in `main`.
+/// `perf stat -e page-faults`). A 64 MiB trim threshold keeps the block. Setting it stops
+/// glibc raising its mmap threshold by itself, so that is set too (32 MiB, its largest): else
+/// every frame's ~3.7 MB read-back in `render` is a fresh mapping, faulted in and unmapped.
+/// Runs first in `main`.
 fn keep_freed_heap_blocks() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    // SAFETY: mallopt only sets an allocator parameter; called first in `main`, while the
+    // SAFETY: mallopt only sets allocator parameters; called first in `main`, while the
     // process has one thread.
     #[expect(unsafe_code, reason = "mallopt(3) has no safe wrapper in std")]
     unsafe {
         libc::mallopt(libc::M_TRIM_THRESHOLD, 64 << 20);
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 32 << 20);
     }
 }
 
