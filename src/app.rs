@@ -1,6 +1,7 @@
 //! The winit application around [`crate::ui::App`], written once for every platform. Each
 //! frame: advance the simulation clock, run the egui panels, draw the scene straight into its
-//! rectangle of the surface, draw egui over it (the panels around, the overlay on top), present.
+//! rectangle of the surface (through an sRGB view; into a texture where there is none), draw
+//! egui over it (the panels around, the overlay on top), present.
 //!
 //! What differs between the native window and the browser canvas is a [`Host`] (as eframe
 //! keeps its native and browser runners behind one app trait): the window's attributes, how the
@@ -74,6 +75,11 @@ pub struct Gfx {
     egui_renderer: egui_wgpu::Renderer,
     egui_state: egui_winit::State,
     scene: SceneView,
+    /// The sRGB view of the surface the scene is drawn into, under egui's pass; `None` where
+    /// the adapter cannot view the surface so (WebGL2), and the scene goes through a texture.
+    /// (Drawn into the surface's own, non-sRGB format, the scene's translucent shapes would
+    /// blend in gamma space: other colours than the texture's and `render`'s.)
+    scene_format: Option<wgpu::TextureFormat>,
     /// The scene view's pass and egui's pass timed on the GPU while profiling, where the
     /// adapter has timestamp queries.
     timer: Option<PassTimer>,
@@ -229,7 +235,15 @@ impl Gfx {
                 GfxError::Other("the surface is not supported by this adapter".to_string())
             })?;
         config.format = format;
-        config.view_formats = vec![format];
+        let srgb = format.add_srgb_suffix();
+        let scene_format = (srgb != format
+            && gpu
+                .adapter
+                .get_downlevel_capabilities()
+                .flags
+                .contains(wgpu::DownlevelFlags::SURFACE_VIEW_FORMATS))
+        .then_some(srgb);
+        config.view_formats = std::iter::once(format).chain(scene_format).collect();
         config.present_mode = wgpu::PresentMode::AutoVsync;
         surface.configure(&gpu.device, &config);
         let egui_renderer =
@@ -250,7 +264,10 @@ impl Gfx {
             window.theme(),
             Some(gpu.device.limits().max_texture_dimension_2d as usize),
         );
-        let scene = SceneView::with_format(&gpu.device, format);
+        let scene = match scene_format {
+            Some(f) => SceneView::with_format(&gpu.device, f),
+            None => SceneView::new(&gpu.device),
+        };
         let timer = PassTimer::new(&gpu.device);
         Ok(Gfx {
             window,
@@ -260,6 +277,7 @@ impl Gfx {
             egui_renderer,
             egui_state,
             scene,
+            scene_format,
             timer,
         })
     }
@@ -330,15 +348,34 @@ impl<H: Host> Runner<H> {
             t.mark(&mut encoder);
         }
         let surface_size = [g.config.width, g.config.height];
-        let drawn = g.scene.draw_on_surface(
-            device,
-            queue,
-            &mut encoder,
-            &view,
-            surface_size,
-            &mut self.app,
-            ppp,
-        );
+        let drawn = match g.scene_format {
+            Some(format) => {
+                let srgb_view = frame.texture.create_view(&wgpu::TextureViewDescriptor {
+                    format: Some(format),
+                    ..Default::default()
+                });
+                g.scene.draw_on_surface(
+                    device,
+                    queue,
+                    &mut encoder,
+                    &srgb_view,
+                    surface_size,
+                    &mut self.app,
+                    ppp,
+                )
+            }
+            None => {
+                g.scene.update(
+                    device,
+                    queue,
+                    &mut encoder,
+                    &mut g.egui_renderer,
+                    &mut self.app,
+                    ppp,
+                );
+                false
+            }
+        };
         if let Some(t) = timer.as_deref_mut() {
             t.mark(&mut encoder);
         }

@@ -241,7 +241,7 @@ fn the_window_opens_the_arm_from_the_picker_and_pushes_its_tip() {
     // The scene texture was drawn and the overlay laid out its insets.
     assert!(matches!(
         h.state().view.scene_image,
-        safe_lirl::ui::scene_view::SceneImage::Texture(_)
+        safe_lirl::ui::state::scene::SceneImage::Texture(_)
     ));
     let hud = safe_lirl::ui::hud::hud(h.state()).expect("the overlay");
     assert!(hud.arm, "the overlay speaks of joint errors (rad)");

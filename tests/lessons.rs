@@ -462,12 +462,15 @@ fn every_first_screen_shows_the_robot_and_the_constraint_before_play() {
             .enumerate_pixels()
             .filter(|(x, y, _)| rect.contains(egui::pos2(*x as f32, *y as f32)))
             .filter(|(_, _, p)| {
+                // The robot's body, rgb(40, 90, 200), bare or under the constraint disk's and
+                // the ghost's tints: blue above red and green, green not below red, some red
+                // (the arrows' cyan, the ghost's purple and the neutral tube band are not).
                 let [r, g, b, _] = p.0.map(i32::from);
-                b > r + 50 && b > g + 25 && g < 80 && b > 70 && b < 150
+                r >= 30 && b > r + 30 && b > g + 30 && g + 8 >= r && b >= 140
             })
             .count();
-        // (A ghost starts on the robot and covers most of it: lesson 2 shows 17 such pixels, a
-        // lesson without a ghost over a hundred, an empty scene none.)
+        // (A ghost starts on the robot and covers most of it: lesson 2 shows 82 such pixels, a
+        // lesson without a ghost 310, an empty scene none.)
         assert!(
             blue > 10,
             "{what}: {blue} robot-blue pixels in the scene view"

@@ -80,7 +80,7 @@ pub struct ViewState {
     /// A one-line message for the user (an applied reset, a refused edit, an export).
     pub notice: Option<String>,
     /// How the scene view's pixels are drawn: none yet, an egui texture, or the window's surface.
-    pub scene_image: scene_view::SceneImage,
+    pub scene_image: state::scene::SceneImage,
     /// The scene view's size in pixels, as the last layout wanted it.
     pub scene_size_px: [u32; 2],
     /// Where the scene view was laid out last (egui points), for pointer input and overlays.
@@ -148,7 +148,7 @@ impl App {
                 frame_ms: None,
                 frame_breakdown: None,
                 notice,
-                scene_image: scene_view::SceneImage::Waiting,
+                scene_image: state::scene::SceneImage::Waiting,
                 scene_size_px: [1, 1],
                 scene_rect: None,
                 requests: Vec::new(),

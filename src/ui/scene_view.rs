@@ -1,6 +1,7 @@
-//! The wgpu scene as an egui texture: the [`SceneRenderer`] draws the app's [`Scene`] into a
-//! texture of the scene view's size, which egui-wgpu shows as an image. The native window, the
-//! browser canvas and the UI tests all go through this; [`show`] lays the image out and turns
+//! The wgpu scene in the scene view: the [`SceneRenderer`] draws the app's [`Scene`] at the
+//! view's size either straight into its rectangle of the window's surface, under egui's pass
+//! (the native window and the browser canvas, [`SceneView::draw_on_surface`]), or into a texture
+//! that egui-wgpu shows as an image (the UI tests, [`SceneView::update`]). [`show`] lays the view out and turns
 //! the pointer into camera moves: scroll (or pinch, ctrl-scroll) zooms about the cursor, a drag
 //! on empty space pans, a double click goes back to the fit or follow view. A drag that starts
 //! on the robot ([`App::hit_robot`]) does not pan: it is reserved for pushing the robot
@@ -9,14 +10,15 @@
 //! [`Scene`]: crate::render::Scene
 
 use super::App;
+use super::state::scene::SceneImage;
 use crate::render::{FrameRenderer, GpuContext, SCENE_FORMAT, SceneRenderer, encode_png};
 use glam::Vec2;
 
 /// Zoom per point of scroll (a mouse wheel's notch is about 50 points: ×1.16).
 const ZOOM_PER_POINT: f32 = 0.003;
 
-/// The scene view in the central panel: the scene texture (once the window has drawn one) and
-/// its pointer input.
+/// The scene view in the central panel: its rectangle, the scene's texture where it is one
+/// (nothing where the scene is on the surface beneath), and its pointer input.
 pub fn show(app: &mut App, ui: &mut egui::Ui) {
     let size = ui.available_size();
     let ppp = ui.ctx().pixels_per_point();
@@ -75,21 +77,9 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
     }
 }
 
-/// How the scene view's pixels reach the screen.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SceneImage {
-    /// No scene drawn yet: the view says it waits for the renderer.
-    Waiting,
-    /// An egui texture, shown as an image (the UI tests' frames; [`SceneView::update`]).
-    Texture(egui::TextureId),
-    /// Drawn straight into the window's surface before egui's pass, which loads it and paints
-    /// nothing over the view but the overlay ([`SceneView::draw_on_surface`]): no texture to
-    /// sample and no panel fill beneath it, a layer of the window's pixels fewer.
-    Surface,
-}
-
 struct Target {
-    view: wgpu::TextureView,
+    /// The view the scene is drawn through (egui holds the texture's own view).
+    draw_view: wgpu::TextureView,
     size: [u32; 2],
     id: egui::TextureId,
 }
@@ -101,9 +91,20 @@ pub struct SceneView {
 }
 
 impl SceneView {
-    /// A scene view that draws into an egui texture ([`Self::update`]).
+    /// A scene view that draws into an egui texture ([`Self::update`]). egui reads a texture's
+    /// bytes as sRGB-encoded values, so the texture is stored as `Rgba8Unorm` and, where the
+    /// backend has view formats (all but GL, wgpu's `DownlevelFlags::VIEW_FORMATS`), drawn
+    /// through an `Rgba8UnormSrgb` view: blended in linear light and encoded on store, the
+    /// pixels of `render`'s frames. On GL (WebGL2) the scene's shader encodes them itself, so
+    /// only the translucent shapes blend differently (in gamma space). (An sRGB texture, as
+    /// before, was decoded by the sampler and shown as if still encoded: every colour darker.)
     pub fn new(device: &wgpu::Device) -> SceneView {
-        Self::with_format(device, SCENE_FORMAT)
+        let format = if texture_view_formats(device) {
+            SCENE_FORMAT
+        } else {
+            SCENE_FORMAT.remove_srgb_suffix()
+        };
+        Self::with_format(device, format)
     }
 
     /// A scene view that draws straight into a window surface of `format`
@@ -191,12 +192,17 @@ impl SceneView {
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
-                format: SCENE_FORMAT,
+                format: SCENE_FORMAT.remove_srgb_suffix(),
                 usage: wgpu::TextureUsages::RENDER_ATTACHMENT
                     | wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
+                view_formats: &[self.renderer.format()],
             });
+            // egui samples the stored bytes; the scene is drawn through a view of its format.
             let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+            let draw_view = texture.create_view(&wgpu::TextureViewDescriptor {
+                format: Some(self.renderer.format()),
+                ..Default::default()
+            });
             let id = match &self.target {
                 Some(old) => {
                     egui_renderer.update_egui_texture_from_wgpu_texture(
@@ -211,7 +217,11 @@ impl SceneView {
                     egui_renderer.register_native_texture(device, &view, wgpu::FilterMode::Linear)
                 }
             };
-            self.target = Some(Target { view, size, id });
+            self.target = Some(Target {
+                draw_view,
+                size,
+                id,
+            });
         }
         let Some(target) = &self.target else {
             return;
@@ -221,7 +231,7 @@ impl SceneView {
             device,
             queue,
             encoder,
-            &target.view,
+            &target.draw_view,
             [0, 0],
             size,
             app,
@@ -271,4 +281,10 @@ fn draw(
     app.view.scene_geometry = Some(crate::render::overlay::FrameGeometry::of(
         &scene, size[0], size[1],
     ));
+}
+
+/// Whether textures on `device` may be viewed in another format than their own (the sRGB
+/// variant): wgpu's `DownlevelFlags::VIEW_FORMATS`, which only the GL backends lack.
+fn texture_view_formats(device: &wgpu::Device) -> bool {
+    device.adapter_info().backend != wgpu::Backend::Gl
 }

@@ -103,9 +103,11 @@ function colourStats(png) {
     // The tube's edge lines, rgb(200, 204, 214) (the scene's neutral tube; the margin colour
     // is on the step-1 disk only).
     if (Math.abs(r - 200) < 8 && Math.abs(g - 204) < 8 && Math.abs(b - 214) < 8 && b > r + 8) tube++;
-    // The robot's body, rgb(40, 90, 200) under the constraint disk's tint: a dark blue no
-    // plot line has (the plot's blue is rgb(0, 114, 178)).
-    if (b > r + 50 && b > g + 25 && g < 80 && b > 70 && b < 150) robot++;
+    // The robot's body, rgb(40, 90, 200), bare or under the constraint disk's tint: blue above
+    // red and green, green not below red, some red and not much green (the plots' blue
+    // rgb(0, 114, 178), the arrows' cyan, the ghost's purple and the light blue of a selected
+    // button are not counted).
+    if (r >= 30 && g < 140 && b > r + 30 && b > g + 30 && g + 8 >= r && b >= 140) robot++;
     // The amber of a margin ‖ζ1‖/κ1 between 0.35 and 0.7 (the constraint disk, its inset and
     // its gauge at the default start, ρ = 0.6).
     if (r - b > 40 && g - b > 25) amber++;
@@ -301,7 +303,9 @@ try {
   writeFileSync(shotPath, shot);
   const png = PNG.sync.read(shot);
   const st = colourStats(png);
-  check(st.tube > 1500, `tube present (${st.tube} tube-edge pixels)`);
+  // (987 on WebGL2 at 1280×720 with the scene in its true colours; the 1500 this asked for
+  // before was counted on the darker scene of an sRGB texture shown as if encoded.)
+  check(st.tube > 500, `tube present (${st.tube} tube-edge pixels)`);
   check(st.robot > 40, `robot present (${st.robot} robot-blue pixels)`);
   check(st.distinct > 200, `canvas not blank (${st.distinct} distinct colours)`);
   check(s.task === 0, `starts in task 1 (task index ${s.task})`);

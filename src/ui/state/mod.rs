@@ -8,5 +8,6 @@ pub mod lesson;
 pub mod picker;
 pub mod plots;
 pub mod push;
+pub mod scene;
 pub mod training;
 pub mod value;
