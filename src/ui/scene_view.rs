@@ -1,11 +1,12 @@
 //! The wgpu scene in the scene view: the [`SceneRenderer`] draws the app's [`Scene`] at the
 //! view's size either straight into its rectangle of the window's surface, under egui's pass
-//! (the native window and the browser canvas, [`SceneView::draw_on_surface`]), or into a texture
-//! that egui-wgpu shows as an image (the UI tests, [`SceneView::update`]). [`show`] lays the view out and turns
-//! the pointer into camera moves: scroll (or pinch, ctrl-scroll) zooms about the cursor, a drag
-//! on empty space pans, a double click goes back to the fit or follow view. A drag that starts
-//! on the robot ([`App::hit_robot`]) does not pan: it is reserved for pushing the robot
-//! ([`crate::ui::ViewState::robot_drag`] is set while it lasts).
+//! (the native window and the WebGPU canvas, [`SceneView::draw_on_surface`]), or into a
+//! texture that egui-wgpu shows as an image (the UI tests and WebGL2, [`SceneView::update`]).
+//! [`show`] lays the view out and turns the pointer into camera moves: scroll (or pinch,
+//! ctrl-scroll) zooms about the cursor, a drag on empty space pans, a double click goes back to
+//! the fit or follow view. A drag that starts on the robot ([`App::hit_robot`]) does not pan: it
+//! is reserved for pushing the robot ([`crate::ui::ViewState::robot_drag`] is set while it
+//! lasts).
 //!
 //! [`Scene`]: crate::render::Scene
 
@@ -107,8 +108,8 @@ impl SceneView {
         Self::with_format(device, format)
     }
 
-    /// A scene view that draws straight into a window surface of `format`
-    /// ([`Self::draw_on_surface`]).
+    /// A scene view that draws through views of `format`: for [`Self::draw_on_surface`], the
+    /// sRGB view of the window's surface.
     pub fn with_format(device: &wgpu::Device, format: wgpu::TextureFormat) -> SceneView {
         SceneView {
             renderer: SceneRenderer::new(device, format),
