@@ -266,7 +266,7 @@ impl Gfx {
         );
         let scene = match scene_format {
             Some(f) => SceneView::with_format(&gpu.device, f),
-            None => SceneView::new(&gpu.device),
+            None => SceneView::new(&gpu.adapter, &gpu.device),
         };
         let timer = PassTimer::new(&gpu.device);
         Ok(Gfx {

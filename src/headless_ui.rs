@@ -39,7 +39,7 @@ impl UiCapture {
                 UI_FORMAT,
                 egui_wgpu::RendererOptions::PREDICTABLE,
             ),
-            scene: SceneView::new(&gpu.device),
+            scene: SceneView::new(&gpu.adapter, &gpu.device),
             target: Offscreen::new(&gpu.device, width, height, UI_FORMAT)?,
         })
     }

@@ -223,7 +223,7 @@ fn the_window_opens_the_arm_from_the_picker_and_pushes_its_tip() {
     let lqr = h.state_mut().lqr_now().map(|_| ()).unwrap_err().to_string();
     assert!(lqr.contains("plant.kind") && lqr.contains("arm"), "{lqr}");
     h.state_mut().run.step_n(500);
-    let mut view = SceneView::new(&rs.device);
+    let mut view = SceneView::new(&rs.adapter, &rs.device);
     for _ in 0..2 {
         draw_scene(&mut h, &rs, &mut view);
         h.run();

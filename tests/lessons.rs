@@ -248,7 +248,7 @@ fn a_drag_on_the_robot_pushes_it_and_the_export_replays_the_push() {
     let mut twin = App::new(paper(&["duration=3", "seed=7"]), ControllerKind::Proposed);
     twin.run.step_n(600);
     let (mut h, rs) = harness(app);
-    let mut view = SceneView::new(&rs.device);
+    let mut view = SceneView::new(&rs.adapter, &rs.device);
     h.run();
     draw_scene(&mut h, &rs, &mut view);
     h.run();
@@ -391,7 +391,7 @@ fn every_first_screen_shows_the_robot_and_the_constraint_before_play() {
     for (what, app) in apps {
         let scenario = app.run.scenario().clone();
         let (mut h, rs) = harness(app);
-        let mut view = SceneView::new(&rs.device);
+        let mut view = SceneView::new(&rs.adapter, &rs.device);
         h.run();
         draw_scene(&mut h, &rs, &mut view);
         h.run();
@@ -488,7 +488,7 @@ fn every_plot_shown_is_at_least_160_px_high_and_the_scene_keeps_half_the_window(
         let mut app = App::new(Scenario::paper(), ControllerKind::Proposed);
         app.run.step_n(3000);
         let (mut h, rs) = harness_sized(app, egui::vec2(w, hgt));
-        let mut view = SceneView::new(&rs.device);
+        let mut view = SceneView::new(&rs.adapter, &rs.device);
         h.run();
         draw_scene(&mut h, &rs, &mut view);
         h.run();

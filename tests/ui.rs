@@ -212,7 +212,7 @@ fn whole_ui_snapshot_at_t12_seed1() {
     app.run.set_ghost(Some(ControllerKind::Lit));
     app.run.step_n(12_000);
     let (mut h, rs) = harness(app);
-    let mut view = SceneView::new(&rs.device);
+    let mut view = SceneView::new(&rs.adapter, &rs.device);
     h.run();
     draw_scene(&mut h, &rs, &mut view);
     h.run();

@@ -94,13 +94,17 @@ pub struct SceneView {
 impl SceneView {
     /// A scene view that draws into an egui texture ([`Self::update`]). egui reads a texture's
     /// bytes as sRGB-encoded values, so the texture is stored as `Rgba8Unorm` and, where the
-    /// backend has view formats (all but GL, wgpu's `DownlevelFlags::VIEW_FORMATS`), drawn
+    /// adapter has texture view formats (`DownlevelFlags::VIEW_FORMATS`: all but GL), drawn
     /// through an `Rgba8UnormSrgb` view: blended in linear light and encoded on store, the
     /// pixels of `render`'s frames. On GL (WebGL2) the scene's shader encodes them itself, so
     /// only the translucent shapes blend differently (in gamma space). (An sRGB texture, as
     /// before, was decoded by the sampler and shown as if still encoded: every colour darker.)
-    pub fn new(device: &wgpu::Device) -> SceneView {
-        let format = if texture_view_formats(device) {
+    pub fn new(adapter: &wgpu::Adapter, device: &wgpu::Device) -> SceneView {
+        let view_formats = adapter
+            .get_downlevel_capabilities()
+            .flags
+            .contains(wgpu::DownlevelFlags::VIEW_FORMATS);
+        let format = if view_formats {
             SCENE_FORMAT
         } else {
             SCENE_FORMAT.remove_srgb_suffix()
@@ -282,10 +286,4 @@ fn draw(
     app.view.scene_geometry = Some(crate::render::overlay::FrameGeometry::of(
         &scene, size[0], size[1],
     ));
-}
-
-/// Whether textures on `device` may be viewed in another format than their own (the sRGB
-/// variant): wgpu's `DownlevelFlags::VIEW_FORMATS`, which only the GL backends lack.
-fn texture_view_formats(device: &wgpu::Device) -> bool {
-    device.adapter_info().backend != wgpu::Backend::Gl
 }
