@@ -38,7 +38,7 @@ const AA_HALF_PX: f32 = 0.5;
 
 /// Polyline points closer than this (px) to the previous kept point are dropped: dense
 /// sub-pixel samples (a robot trail) would only add triangles and noisy join normals.
-const MIN_SPACING_PX: f32 = 0.5;
+pub(super) const MIN_SPACING_PX: f32 = 0.5;
 
 /// Farthest (px) a simplified polyline may stray from the points it replaces: a long chord
 /// makes fat triangles, which a CPU rasteriser fills much faster than slivers.
@@ -227,7 +227,7 @@ fn dedup(points: &[Vec2]) -> Vec<Vec2> {
 
 /// The finite points of `points` at least `min_dist` apart (consecutively); the last finite
 /// point is always kept (it replaces a kept point closer than `min_dist` to it).
-fn thin(points: &[Vec2], min_dist: f32) -> Vec<Vec2> {
+pub(super) fn thin(points: &[Vec2], min_dist: f32) -> Vec<Vec2> {
     let min2 = (min_dist * min_dist).max(1e-14);
     let mut out: Vec<Vec2> = Vec::with_capacity(points.len());
     let mut last = None;

@@ -12,7 +12,7 @@
 # `ssse3` and `sse2` narrow further) and one rasteriser thread (LP_NUM_THREADS=1). Together they
 # stand for the x86-64 CPUs a user may have: with or without AVX2/FMA, 128- or 256-bit vectors.
 #
-#   tests/golden/spread.sh [OUT.tsv]      (default tests/output/spread.tsv; ~15 min on 2 cores)
+#   tests/golden/spread.sh [OUT.tsv]      (default tests/output/spread.tsv; ~2 min on 2 cores)
 #
 # assets/docs/TESTING.md says how the thresholds follow from the table.
 set -euo pipefail
@@ -30,8 +30,9 @@ variants=(
   "sse2|GALLIUM_OVERRIDE_CPU_CAPS=sse2"
   "threads-1|LP_NUM_THREADS=1"
 )
-suites=(--test render --test frames --test ui --test training_figures --test arm_scene)
-cargo test --release --locked --no-run "${suites[@]}" 2>&1 | tail -n 1
+# The image tests are modules of the one integration test binary (tests/main.rs).
+filters=(render:: frames:: ui:: training_figures:: arm_scene::)
+cargo test --release --locked --no-run --test integration 2>&1 | tail -n 1
 status=0
 for v in "${variants[@]}"; do
   name="${v%%|*}"
@@ -39,7 +40,7 @@ for v in "${variants[@]}"; do
   echo "== $name ${vars:-(this CPU as it is)}"
   # shellcheck disable=SC2086 # the variables are words on purpose
   if ! env $vars SAFE_LIRL_IMAGE_SPREAD="$out" SAFE_LIRL_IMAGE_VARIANT="$name" \
-    cargo test --release --locked -q --no-fail-fast "${suites[@]}" >"$out.$name.log" 2>&1; then
+    cargo test --release --locked -q --test integration -- "${filters[@]}" >"$out.$name.log" 2>&1; then
     echo "   some test failed on this code path (a geometry check?): see $out.$name.log"
     status=1
   fi

@@ -5,6 +5,7 @@
 
 use super::data::Hud;
 use super::ink::{INK, MUTED, PANEL, PANEL_EDGE, egui_colour, font, margin32, rgba};
+use crate::render::mesh::{MIN_SPACING_PX, SIMPLIFY_TOLERANCE_PX, simplify, thin};
 use egui::{Align2, Color32, Pos2, Rect, Stroke, StrokeKind, pos2, vec2};
 
 /// Draw the two error-space insets at `rects` ((e1, e2), then ζ2).
@@ -124,27 +125,25 @@ fn error_plane(painter: &egui::Painter, r: Rect, p: &ErrorPlane<'_>) {
     plane.line_segment([pos2(plot.min.x, c.y), pos2(plot.max.x, c.y)], axis);
     plane.line_segment([pos2(c.x, plot.min.y), pos2(c.x, plot.max.y)], axis);
     let colour = margin32(p.rho);
+    let ppp = painter.pixels_per_point();
     if let Some(d) = p.disk {
-        let rad = (d * k) as f32;
-        plane.circle_filled(c, rad, rgba(colour, 90));
-        plane.circle_stroke(c, rad, Stroke::new(1.5, colour));
+        let ring = circle_points(c, (d * k) as f32, ppp);
+        plane.add(egui::Shape::convex_polygon(
+            ring.clone(),
+            rgba(colour, 90),
+            Stroke::NONE,
+        ));
+        plane.add(egui::Shape::closed_line(ring, Stroke::new(1.5, colour)));
     }
     if p.kappa_then > p.kappa * 1.01 {
-        plane.circle_stroke(
-            c,
-            (p.kappa_then * k) as f32,
+        plane.add(egui::Shape::closed_line(
+            circle_points(c, (p.kappa_then * k) as f32, ppp),
             Stroke::new(1.0, Color32::from_rgb(175, 178, 186)),
-        );
+        ));
     }
-    let rk = (p.kappa * k) as f32;
-    let circle: Vec<Pos2> = (0..=96)
-        .map(|i| {
-            let a = i as f32 / 96.0 * std::f32::consts::TAU;
-            c + vec2(a.cos(), a.sin()) * rk
-        })
-        .collect();
-    plane.extend(egui::Shape::dashed_line(
-        &circle,
+    plane.extend(dashed_circle(
+        c,
+        (p.kappa * k) as f32,
         Stroke::new(1.0, INK),
         4.0,
         3.0,
@@ -155,6 +154,7 @@ fn error_plane(painter: &egui::Painter, r: Rect, p: &ErrorPlane<'_>) {
         .filter(|q| q[0].is_finite() && q[1].is_finite())
         .map(|q| to(*q))
         .collect();
+    let trail = drawn_points(&trail, ppp);
     if trail.len() >= 2 {
         plane.line(trail, Stroke::new(1.5, p.trail_colour));
     }
@@ -172,6 +172,57 @@ fn error_plane(painter: &egui::Painter, r: Rect, p: &ErrorPlane<'_>) {
     );
 }
 
+/// A circle about `c` of radius `r` (points) as a closed polygon whose sides stray at most
+/// [`SIMPLIFY_TOLERANCE_PX`] from it at `ppp` pixels per point: egui's own circles take 128
+/// points from a radius of 50 points, and a CPU rasteriser pays for every feathered side.
+fn circle_points(c: Pos2, r: f32, ppp: f32) -> Vec<Pos2> {
+    let r_px = (r * ppp).max(0.0);
+    let sides = if r_px > SIMPLIFY_TOLERANCE_PX {
+        (std::f32::consts::PI / (1.0 - SIMPLIFY_TOLERANCE_PX / r_px).acos()).ceil()
+    } else {
+        0.0
+    };
+    let n = (sides as usize).clamp(8, 128);
+    (0..n)
+        .map(|i| {
+            let a = i as f32 / n as f32 * std::f32::consts::TAU;
+            c + vec2(a.cos(), a.sin()) * r
+        })
+        .collect()
+}
+
+/// A dashed circle about `c` of radius `r`: dashes `dash` long with `gap` between them
+/// (points, along the circle from angle 0), each dash one chord (a 4-point dash on a circle of
+/// 60 points strays 0.03 points from it; egui's dashes over a polygon break at its corners).
+fn dashed_circle(c: Pos2, r: f32, stroke: Stroke, dash: f32, gap: f32) -> Vec<egui::Shape> {
+    let length = std::f32::consts::TAU * r;
+    if !(length.is_finite() && length > 0.0 && dash > 0.0 && gap >= 0.0) {
+        return Vec::new();
+    }
+    let at = |s: f32| c + vec2((s / r).cos(), (s / r).sin()) * r;
+    let mut shapes = Vec::new();
+    let mut start = 0.0;
+    while start < length {
+        let end = (start + dash).min(length);
+        shapes.push(egui::Shape::line_segment([at(start), at(end)], stroke));
+        start += dash + gap;
+    }
+    shapes
+}
+
+/// `points` (points) as drawn: consecutive points closer than the scene's minimum spacing
+/// dropped and the rest simplified to its tolerance, both in pixels at `ppp` (a trail that
+/// rests on one spot is a few hundred copies of it).
+fn drawn_points(points: &[Pos2], ppp: f32) -> Vec<Pos2> {
+    let v: Vec<glam::Vec2> = points.iter().map(|p| glam::vec2(p.x, p.y)).collect();
+    let per_px = 1.0 / ppp.max(f32::EPSILON);
+    let v = thin(&v, MIN_SPACING_PX * per_px);
+    simplify(&[&v], SIMPLIFY_TOLERANCE_PX * per_px)
+        .into_iter()
+        .map(|i| pos2(v[i].x, v[i].y))
+        .collect()
+}
+
 /// Three significant digits.
 fn trim_sig(x: f64) -> String {
     if x >= 1.0 {
@@ -180,5 +231,82 @@ fn trim_sig(x: f64) -> String {
         format!("{x:.3}")
     } else {
         format!("{x:.4}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn circle_polygons_stay_within_the_tolerance_with_fewer_sides_than_egui() {
+        for (r, ppp) in [
+            (60.0_f32, 1.0_f32),
+            (48.9, 1.0),
+            (4.0, 1.0),
+            (60.0, 1.5),
+            (30.0, 0.5),
+        ] {
+            let c = pos2(100.0, 50.0);
+            let ring = circle_points(c, r, ppp);
+            for (i, a) in ring.iter().enumerate() {
+                let b = ring[(i + 1) % ring.len()];
+                assert!(
+                    ((*a - c).length() - r).abs() < 1e-3,
+                    "vertex off the circle"
+                );
+                // The sagitta: how far the side's middle is inside the circle, in pixels.
+                let inside_px = (r - (a.lerp(b, 0.5) - c).length()) * ppp;
+                assert!(
+                    inside_px <= SIMPLIFY_TOLERANCE_PX + 1e-4,
+                    "r {r} ppp {ppp}: {inside_px}"
+                );
+            }
+            if r * ppp >= 50.0 {
+                assert!(ring.len() < 64, "r {r} ppp {ppp}: {} sides", ring.len());
+            }
+        }
+        assert_eq!(circle_points(pos2(0.0, 0.0), f32::NAN, 1.0).len(), 8);
+    }
+
+    #[test]
+    fn dashes_are_chords_on_the_circle_at_the_pattern_s_period() {
+        let (c, r) = (pos2(10.0, 20.0), 60.0_f32);
+        let shapes = dashed_circle(c, r, Stroke::new(1.0, INK), 4.0, 3.0);
+        let period = 7.0;
+        let expected = (std::f32::consts::TAU * r / period).ceil() as usize;
+        assert_eq!(shapes.len(), expected);
+        for s in &shapes {
+            let egui::Shape::LineSegment { points, .. } = s else {
+                panic!("a dash is one segment: {s:?}");
+            };
+            for p in points {
+                assert!(((*p - c).length() - r).abs() < 1e-3);
+            }
+            assert!((points[1] - points[0]).length() <= 4.0 + 1e-3);
+        }
+        assert!(dashed_circle(c, f32::NAN, Stroke::new(1.0, INK), 4.0, 3.0).is_empty());
+        assert!(dashed_circle(c, 0.0, Stroke::new(1.0, INK), 4.0, 3.0).is_empty());
+    }
+
+    #[test]
+    fn a_trail_resting_on_one_spot_is_drawn_as_one_short_line() {
+        let trail = vec![pos2(886.0, 629.7); 300];
+        assert!(drawn_points(&trail, 1.0).len() <= 2);
+        // A moving trail keeps its ends and its shape.
+        let arc: Vec<Pos2> = (0..300)
+            .map(|i| {
+                let a = i as f32 * 0.01;
+                pos2(700.0 + 40.0 * a.cos(), 600.0 + 40.0 * a.sin())
+            })
+            .collect();
+        let drawn = drawn_points(&arc, 1.0);
+        assert_eq!(drawn.first(), arc.first());
+        assert_eq!(drawn.last(), arc.last());
+        assert!(
+            drawn.len() > 5 && drawn.len() < 100,
+            "{} points",
+            drawn.len()
+        );
     }
 }
