@@ -319,6 +319,12 @@ impl<H: Host> Runner<H> {
             .get(&egui::ViewportId::ROOT)
             .and_then(|v| now.checked_add(v.repaint_delay));
         let ppp = output.pixels_per_point;
+        // The page's status reports text drawn over text, for its layout test.
+        #[cfg(target_arch = "wasm32")]
+        {
+            use crate::ui::text_readback::{overlapping_texts, visible_texts};
+            self.app.view.text_overlaps = overlapping_texts(&visible_texts(&output.shapes));
+        }
         clock.lap(&mut times, Part::Layout);
         let prims = self.ctx.tessellate(output.shapes, ppp);
         clock.lap(&mut times, Part::Tessellate);

@@ -132,6 +132,7 @@ fn after_frame(app: &mut App, frames: u64) {
             .iter()
             .map(|(name, r)| (name, corners(*r)))
             .collect::<Vec<_>>(),
+        "text_overlaps": app.view.text_overlaps,
         "training": app.training_progress(),
         "training_iteration": app.training().map(|j| j.iteration),
         "training_frames": app.training().map(|j| j.frames),

@@ -245,6 +245,8 @@ fn the_window_opens_the_arm_from_the_picker_and_pushes_its_tip() {
     ));
     let hud = safe_lirl::ui::hud::hud(h.state()).expect("the overlay");
     assert!(hud.arm, "the overlay speaks of joint errors (rad)");
+    // The joints' arrow labels, the τ legend and the overlay's words: no text over another.
+    crate::common::kittest::assert_texts_apart(h.output(), "the arm at 1280×720");
     // The tip is grabbed; a drag of it shoves the joints.
     let rect = h.state().view.scene_rect.expect("scene laid out");
     let cam = h.state_mut().camera(w as f32 / hh as f32);

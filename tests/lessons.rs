@@ -480,8 +480,9 @@ fn every_first_screen_shows_the_robot_and_the_constraint_before_play() {
 
 /// At 1280×720 (a lab PC, a projector), 800×900 and 1920×1080, with every plot ticked: each plot
 /// panel shown has a data area at least 160 px high (fewer plots at a time, not smaller ones),
-/// no two panels overlap, the scene keeps at least half the window's width and height, and no
-/// overlay box over the scene (read back as drawn) covers another or leaves the scene.
+/// no two panels overlap, the scene keeps at least half the window's width and height, no
+/// overlay box over the scene (read back as drawn) covers another or leaves the scene, and no
+/// two pieces of text drawn (tick labels, titles, the overlay's and the arrows' words) overlap.
 #[test]
 fn every_plot_shown_is_at_least_160_px_high_and_the_scene_keeps_half_the_window() {
     for (w, hgt) in [(1280.0, 720.0), (800.0, 900.0), (1920.0, 1080.0)] {
@@ -519,6 +520,7 @@ fn every_plot_shown_is_at_least_160_px_high_and_the_scene_keeps_half_the_window(
         );
         let what = format!("{w}×{hgt}");
         crate::common::kittest::assert_overlay_apart(&h.state().view.overlay_boxes, scene, &what);
+        crate::common::kittest::assert_texts_apart(h.output(), &what);
     }
 }
 

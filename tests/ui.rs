@@ -235,6 +235,7 @@ fn whole_ui_snapshot_at_t12_seed1() {
     ] {
         assert!(names.contains(&want), "{want} not shown: {names:?}");
     }
+    crate::common::kittest::assert_texts_apart(h.output(), "1280×720, t = 12 s");
 }
 
 #[test]

@@ -227,9 +227,8 @@ pub fn show_layout(
 ) -> Vec<Rect> {
     if !layout.legend.is_empty() && !compact {
         show_legend(ui, &layout.legend);
-        // Room for the top tick label, which egui_plot writes above the frame.
-        ui.add_space(6.0);
     }
+    ui.add_space(TOP_TICK_ROOM);
     let area = ui.available_rect_before_wrap();
     ui.allocate_rect(area, Sense::hover());
     // `one_row`: every panel side by side, each keeping its share of its own row.
@@ -278,6 +277,9 @@ pub fn show_layout(
 
 /// The gap between the panels of a compact figure (points).
 pub const COMPACT_GAP: f32 = 2.0;
+/// Room above the panels for their top tick labels, which egui_plot centres on the frame's top
+/// edge, half outside it (points): without it they run into the title or the legend above.
+pub const TOP_TICK_ROOM: f32 = 6.0;
 
 /// The legend: a wrapped row of line samples and names.
 pub fn show_legend(ui: &mut egui::Ui, entries: &[LegendEntry]) {

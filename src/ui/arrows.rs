@@ -76,16 +76,18 @@ pub fn parts(app: &App) -> ([Vector2<f64>; 3], [Vector2<f64>; 3]) {
     )
 }
 
-/// Draw three parts from `origin` with forward along `fwd` (a unit screen vector); their
-/// factors, for the legend.
+/// Draw three parts from `origin` with forward along `fwd` (a unit screen vector), each named
+/// past its tip when `labelled`; their factors, for the legend.
 fn draw_parts(
     painter: &egui::Painter,
     origin: Pos2,
     fwd: egui::Vec2,
     parts: &[Vector2<f64>; 3],
+    labelled: bool,
 ) -> [Option<f64>; 3] {
     let left = vec2(fwd.y, -fwd.x);
     let mut factors = [None; 3];
+    let mut labels = Vec::new();
     for (k, p) in parts.iter().enumerate() {
         let Some(f) = factor(p.norm()) else {
             continue;
@@ -94,13 +96,16 @@ fn draw_parts(
         let s = (f * f64::from(BASE_PX_PER_UNIT)) as f32;
         let d = fwd * (p.x as f32 * s) + left * (p.y as f32 * s);
         painter.arrow(origin, d, Stroke::new(2.5, COLOURS[k]));
-        painter.text(
-            origin + d + d.normalized() * 12.0,
-            egui::Align2::CENTER_CENTER,
-            NAMES[k],
-            egui::FontId::proportional(11.0),
-            COLOURS[k],
-        );
+        if labelled {
+            label(
+                painter,
+                &mut labels,
+                origin + d,
+                d,
+                NAMES[k].to_string(),
+                COLOURS[k],
+            );
+        }
     }
     factors
 }
@@ -117,6 +122,7 @@ fn draw_joint_parts(
     parts: &[Vector2<f64>; 3],
 ) -> [Option<f64>; 3] {
     let mut factors = [None; 3];
+    let mut labels = Vec::new();
     for (k, p) in parts.iter().enumerate() {
         let Some(f) = factor(p.norm()) else {
             continue;
@@ -131,20 +137,73 @@ fn draw_joint_parts(
                 continue;
             }
             painter.arrow(joints[j], d, Stroke::new(2.5, COLOURS[k]));
-            painter.text(
-                joints[j] + d + d.normalized() * 12.0,
-                egui::Align2::CENTER_CENTER,
-                format!("{} q{}'", NAMES[k], j + 1),
-                egui::FontId::proportional(11.0),
-                COLOURS[k],
-            );
+            let text = format!("{} q{}'", NAMES[k], j + 1);
+            label(painter, &mut labels, joints[j] + d, d, text, COLOURS[k]);
         }
     }
     factors
 }
 
-/// The size of the arrows' legend, the τ inset (points).
-pub const LEGEND_SIZE: egui::Vec2 = vec2(190.0, 170.0);
+/// How far past an arrow's tip its label is centred (points), at the nearest.
+const LABEL_OFFSET: f32 = 12.0;
+/// How much farther out along its arrow a label moves while it would cover an earlier one
+/// (points), and how many times at most; then it tries beside those places.
+const LABEL_STEP: f32 = 10.0;
+const LABEL_TRIES: usize = 4;
+
+/// Write an arrow's label `text` past its `tip` along its direction `d`: the nearest place out
+/// along the arrow (then beside it) that is inside the painter's clip and covers none of the
+/// `placed` labels; failing that the nearest inside the clip. Adds it to `placed`.
+fn label(
+    painter: &egui::Painter,
+    placed: &mut Vec<Rect>,
+    tip: Pos2,
+    d: egui::Vec2,
+    text: String,
+    colour: Color32,
+) {
+    let galley = painter.layout_no_wrap(text, egui::FontId::proportional(11.0), colour);
+    let size = galley.size();
+    let along = d.normalized();
+    let side = along.rot90() * (size.y + 2.0);
+    let nearest = Rect::from_center_size(tip + along * LABEL_OFFSET, size);
+    let candidates = [0.0, 1.0, -1.0].into_iter().flat_map(|beside| {
+        (0..LABEL_TRIES).map(move |i| {
+            Rect::from_center_size(
+                tip + along * (LABEL_OFFSET + LABEL_STEP * i as f32) + side * beside,
+                size,
+            )
+        })
+    });
+    let inside: Vec<Rect> = candidates
+        .filter(|r| painter.clip_rect().contains_rect(*r))
+        .collect();
+    let rect = inside
+        .iter()
+        .find(|r| placed.iter().all(|p| !p.intersects(**r)))
+        .or(inside.first())
+        .copied()
+        .unwrap_or(nearest);
+    placed.push(rect);
+    painter.galley(rect.min, galley, colour);
+}
+/// How far the τ inset's arrows reach from their origin (points): the longest arrow and its
+/// stroke. The inset's arrows carry no labels: its lines below them name each part in its
+/// colour.
+const INSET_REACH: f32 = TARGET_PX + 2.0;
+/// The τ inset's line spacing and margin (points).
+const INSET_LINE_H: f32 = 11.0;
+const INSET_PAD: f32 = 6.0;
+/// The τ inset's lines of text: two saying what the arrows are (above them), one per part and
+/// the scale (below them).
+const INSET_LINES: f32 = 6.0;
+
+/// The size of the arrows' legend, the τ inset (points): its lines of text and, between them,
+/// room for the arrows at any angle, so no arrow or label lands on the text.
+pub const LEGEND_SIZE: egui::Vec2 = vec2(
+    190.0,
+    2.0 * INSET_PAD + INSET_LINES * INSET_LINE_H + 2.0 * INSET_REACH,
+);
 
 /// The arrows are drawn: asked for, and the run has made a step.
 pub fn shown(app: &App) -> bool {
@@ -179,13 +238,17 @@ pub fn paint(app: &mut App, ui: &egui::Ui, rect: Rect, legend: Rect) {
                 &alpha,
             )
         }
-        None => draw_parts(&painter, to_screen(q.x, q.y), screen_dir(q.z), &alpha),
+        None => draw_parts(&painter, to_screen(q.x, q.y), screen_dir(q.z), &alpha, true),
     };
     // The τ inset: forward up.
     let inset = legend;
     painter.rect_filled(inset, 4.0, Color32::from_black_alpha(170));
-    let centre = pos2(inset.center().x, inset.min.y + 78.0);
-    let ft = draw_parts(&painter, centre, vec2(0.0, -1.0), &tau);
+    let above = 2.0 * INSET_LINE_H;
+    let centre = pos2(
+        inset.center().x,
+        inset.min.y + INSET_PAD + above + INSET_REACH,
+    );
+    let ft = draw_parts(&painter, centre, vec2(0.0, -1.0), &tau, false);
     let mut lines = if arm.is_some() {
         vec![
             "α̂ parts at each joint: across its link, CCW +".to_string(),
@@ -210,11 +273,14 @@ pub fn paint(app: &mut App, ui: &egui::Ui, rect: Rect, legend: Rect) {
         } else {
             Color32::WHITE
         };
+        // The first two lines above the arrows, the rest below them.
+        let y = if i < 2 {
+            INSET_PAD + INSET_LINE_H * i as f32
+        } else {
+            INSET_PAD + above + 2.0 * INSET_REACH + INSET_LINE_H * (i - 2) as f32
+        };
         painter.text(
-            pos2(
-                inset.min.x + 6.0,
-                inset.min.y + 112.0 + 11.0 * i as f32 - 22.0,
-            ),
+            pos2(inset.min.x + INSET_PAD, inset.min.y + y),
             egui::Align2::LEFT_TOP,
             line,
             egui::FontId::proportional(10.0),

@@ -35,6 +35,7 @@ pub mod safety_view;
 pub mod scene_view;
 pub mod state;
 pub mod tasks;
+pub mod text_readback;
 pub mod training;
 pub mod tuning;
 pub mod value_view;
@@ -115,6 +116,9 @@ pub struct ViewState {
     pub plot_frames: Vec<egui::Rect>,
     /// Every overlay box over the scene view, by name, as last drawn (screen points).
     pub overlay_boxes: Vec<(&'static str, egui::Rect)>,
+    /// The pieces of text the last frame drew over one another (the browser page's status
+    /// reports them; empty where nothing overlaps): [`text_readback::overlapping_texts`].
+    pub text_overlaps: Vec<String>,
     /// How much of the overlay the scene view shows (`render`'s `--hud`).
     pub hud: crate::render::overlay::HudLevel,
     /// Where the parts of the scene the view last drew are (the overlay's labels read it).
@@ -166,6 +170,7 @@ impl App {
                 plot_layout: Vec::new(),
                 plot_frames: Vec::new(),
                 overlay_boxes: Vec::new(),
+                text_overlaps: Vec::new(),
                 hud: crate::render::overlay::HudLevel::Full,
                 scene_geometry: None,
                 run_scene: None,

@@ -59,7 +59,10 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
             }) + 12.0
         })
         .collect();
-    let title_h = ui.text_style_height(&egui::TextStyle::Body) + ui.spacing().item_spacing.y;
+    // A cell's title and the room under it for the panels' top tick labels.
+    let title_h = ui.text_style_height(&egui::TextStyle::Body)
+        + ui.spacing().item_spacing.y
+        + figures::draw::TOP_TICK_ROOM;
     let area = ui.available_rect_before_wrap();
     // The largest grid (at most 4 columns) in which every title fits on one line and every
     // panel's data area is at least PLOT_MIN_DATA_H high, each figure's panels stacked or side

@@ -89,3 +89,14 @@ pub fn assert_overlay_apart(boxes: &[(&'static str, egui::Rect)], scene: egui::R
         }
     }
 }
+
+/// No two pieces of text of the harness's last frame overlap
+/// ([`safe_lirl::ui::text_readback`]): tick labels, plot titles, the overlay's and the arrows'
+/// words alike.
+pub fn assert_texts_apart(output: &egui::FullOutput, what: &str) {
+    use safe_lirl::ui::text_readback::{overlapping_texts, visible_texts};
+    let texts = visible_texts(&output.shapes);
+    assert!(texts.len() > 20, "{what}: only {} texts drawn", texts.len());
+    let over = overlapping_texts(&texts);
+    assert!(over.is_empty(), "{what}: text over text: {over:?}");
+}

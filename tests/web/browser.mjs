@@ -126,9 +126,9 @@ async function canvasSize(page) {
 const meets = (a, b) => a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3];
 
 /// The layout rule in a page's status: every plot shown has a data area at least 160 points
-/// high, the scene keeps half the app's canvas (`[vw, vh]`, the page less its header), and every overlay box over the scene (the info box,
+/// high, the scene keeps half the app's canvas (`[vw, vh]`, the page less its header), every overlay box over the scene (the info box,
 /// the insets, the magnifier, the scale bar, the legends; the magnifier among them) is inside the
-/// scene, none over another.
+/// scene, none over another, and no text of the last frame is drawn over other text.
 function layoutChecks(s, [vw, vh], what) {
   const low = s.plot_frames.filter((f) => f[3] - f[1] < 160);
   check(s.plot_frames.length > 0 && low.length === 0,
@@ -144,6 +144,9 @@ function layoutChecks(s, [vw, vh], what) {
     `${what} the overlay's ${boxes.length} boxes are inside the scene and none covers another ` +
     `(${boxes.map(([n]) => n).join(", ")}; outside: ${outside.map(([n]) => n).join(", ") || "none"}; ` +
     `overlapping: ${over.join(", ") || "none"})`);
+  check(Array.isArray(s.text_overlaps) && s.text_overlaps.length === 0,
+    `${what} no text drawn over other text (tick labels, titles, the overlay's and the arrows' words): ` +
+    `${JSON.stringify(s.text_overlaps)}`);
 }
 
 /// The checks of the page a teacher sends, on one graphics API: the first frame reports `api`,
@@ -309,6 +312,8 @@ try {
   check(st.robot > 40, `robot present (${st.robot} robot-blue pixels)`);
   check(st.distinct > 200, `canvas not blank (${st.distinct} distinct colours)`);
   check(s.task === 0, `starts in task 1 (task index ${s.task})`);
+  check(Array.isArray(s.text_overlaps) && s.text_overlaps.length === 0,
+    `the default page draws no text over other text: ${JSON.stringify(s.text_overlaps)}`);
 
   // 2. A key press switches the task (focus the scene, press 2).
   const box = await page.locator("#safe-lirl").boundingBox();
