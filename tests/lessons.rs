@@ -380,7 +380,8 @@ fn at_800_px_wide_no_plot_title_is_wider_than_its_cell() {
 /// The first screen, before Play — the window on the paper scenario and every built-in lesson:
 /// the scene holds the robot (lesson 10: the arm and its allowed region) at the initial pose, the reference point and the constraint disk
 /// of radius κ1(0) about it (drawn: robot-blue pixels in the scene view, as the browser test
-/// counts them), the readouts hold the start's margin and κ1, and nothing has run.
+/// counts them), the readouts hold the start's margin and κ1, no text is drawn over other
+/// text, and nothing has run.
 #[test]
 fn every_first_screen_shows_the_robot_and_the_constraint_before_play() {
     let apps = std::iter::once((
@@ -397,6 +398,7 @@ fn every_first_screen_shows_the_robot_and_the_constraint_before_play() {
         h.run();
         assert_eq!(h.state().run.sim().step_index, 0, "{what}: nothing ran");
         assert!(!h.state().run.playing(), "{what}: paused");
+        crate::common::kittest::assert_texts_apart(h.output(), &what);
         let [w, hh] = h.state().view.scene_size_px;
         let scene = h.state_mut().scene(w as f32 / hh as f32);
         if let Some(arm) = &scene.arm {
