@@ -487,9 +487,15 @@ fn every_first_screen_shows_the_robot_and_the_constraint_before_play() {
 /// two pieces of text drawn (tick labels, titles, the overlay's and the arrows' words) overlap.
 #[test]
 fn every_plot_shown_is_at_least_160_px_high_and_the_scene_keeps_half_the_window() {
-    for (w, hgt) in [(1280.0, 720.0), (800.0, 900.0), (1920.0, 1080.0)] {
+    let sizes = [(1280.0, 720.0), (800.0, 900.0), (1920.0, 1080.0)];
+    // A few instants, since where the ticks fall moves with the run (at 1850 steps, 1920×1080, a
+    // panel's last x label met its neighbour's lowest y label, as the page showed).
+    for (steps, (w, hgt)) in [1000, 1500, 1850, 2000, 2500, 3000]
+        .into_iter()
+        .flat_map(|n| sizes.map(|s| (n, s)))
+    {
         let mut app = App::new(Scenario::paper(), ControllerKind::Proposed);
-        app.run.step_n(3000);
+        app.run.step_n(steps);
         let (mut h, rs) = harness_sized(app, egui::vec2(w, hgt));
         let mut view = SceneView::new(&rs.adapter, &rs.device);
         h.run();
@@ -520,7 +526,7 @@ fn every_plot_shown_is_at_least_160_px_high_and_the_scene_keeps_half_the_window(
             scene.width(),
             scene.height()
         );
-        let what = format!("{w}×{hgt}");
+        let what = format!("{w}×{hgt} after {steps} steps");
         crate::common::kittest::assert_overlay_apart(&h.state().view.overlay_boxes, scene, &what);
         crate::common::kittest::assert_texts_apart(h.output(), &what);
     }

@@ -277,8 +277,8 @@ pub fn show_layout(
 
 /// The gap between the panels of a compact figure (points).
 pub const COMPACT_GAP: f32 = 2.0;
-/// How close to a compact panel's left edge (points) an x label is left out, so that it does
-/// not run into the y axis's lowest label at the corner (half a short label's width).
+/// How close to a compact panel's left or right edge (points) an x label is left out, so that
+/// it does not run into a y axis's lowest label at the corner (half a short label's width).
 const CORNER_PT: f32 = 8.0;
 /// Room above the panels for their top tick labels, which egui_plot centres on the frame's top
 /// edge, half outside it (points): without it they run into the title or the legend above.
@@ -349,16 +349,16 @@ fn show_panel(ui: &mut egui::Ui, id: &str, panel: &Panel, compact: bool) -> Rect
         (panel.y_label.clone(), panel.note.as_ref())
     };
     let dark = ui.visuals().dark_mode;
-    // A compact panel's first x label, where it sits on the frame's left edge, would run into
-    // the y axis's lowest label at the corner: it is left out (its grid line stays). Near means
-    // within a few points of the edge, as a share of the panel's width.
+    // A compact panel's x label at either end of its axis would run into a y axis's lowest
+    // label at the corner (its own on the left, its neighbour's on the right): it is left out
+    // (its grid line stays). Near means within a few points of the edge, as a share of the
+    // panel's width.
     let corner = (compact && !panel.no_x_axis).then(|| CORNER_PT / ui.available_width().max(1.0));
     let x_tick = move |m: egui_plot::GridMark, range: &std::ops::RangeInclusive<f64>| {
         let span = range.end() - range.start();
+        let from_edge = (m.value - range.start()).min(range.end() - m.value) / span;
         match corner {
-            Some(near) if span > 0.0 && (m.value - range.start()) / span < f64::from(near) => {
-                String::new()
-            }
+            Some(near) if span > 0.0 && from_edge < f64::from(near) => String::new(),
             _ => tick_label(m),
         }
     };

@@ -77,17 +77,18 @@ pub fn parts(app: &App) -> ([Vector2<f64>; 3], [Vector2<f64>; 3]) {
 }
 
 /// Draw three parts from `origin` with forward along `fwd` (a unit screen vector), each named
-/// past its tip when `labelled`; their factors, for the legend.
+/// past its tip when `labelled` (away from its rectangles where it can: the overlay's boxes);
+/// their factors, for the legend.
 fn draw_parts(
     painter: &egui::Painter,
     origin: Pos2,
     fwd: egui::Vec2,
     parts: &[Vector2<f64>; 3],
-    labelled: bool,
+    labelled: Option<&[Rect]>,
 ) -> [Option<f64>; 3] {
     let left = vec2(fwd.y, -fwd.x);
     let mut factors = [None; 3];
-    let mut labels = Vec::new();
+    let mut labels = labelled.map(<[Rect]>::to_vec).unwrap_or_default();
     for (k, p) in parts.iter().enumerate() {
         let Some(f) = factor(p.norm()) else {
             continue;
@@ -96,7 +97,7 @@ fn draw_parts(
         let s = (f * f64::from(BASE_PX_PER_UNIT)) as f32;
         let d = fwd * (p.x as f32 * s) + left * (p.y as f32 * s);
         painter.arrow(origin, d, Stroke::new(2.5, COLOURS[k]));
-        if labelled {
+        if labelled.is_some() {
             label(
                 painter,
                 &mut labels,
@@ -114,15 +115,16 @@ fn draw_parts(
 /// j perpendicular to link j, counter-clockwise positive (where that joint's rate moves the
 /// link), each part with one factor for both joints (from its norm); the factors, for the
 /// legend. `joints` are the base and the elbow on screen, `links` the screen directions of
-/// links 1 and 2.
+/// links 1 and 2; the labels keep off the `avoid` rectangles (the overlay's boxes) where they can.
 fn draw_joint_parts(
     painter: &egui::Painter,
     joints: [Pos2; 2],
     links: [egui::Vec2; 2],
     parts: &[Vector2<f64>; 3],
+    avoid: &[Rect],
 ) -> [Option<f64>; 3] {
     let mut factors = [None; 3];
-    let mut labels = Vec::new();
+    let mut labels = avoid.to_vec();
     for (k, p) in parts.iter().enumerate() {
         let Some(f) = factor(p.norm()) else {
             continue;
@@ -149,11 +151,11 @@ const LABEL_OFFSET: f32 = 12.0;
 /// How much farther out along its arrow a label moves while it would cover an earlier one
 /// (points), and how many times at most; then it tries beside those places.
 const LABEL_STEP: f32 = 10.0;
-const LABEL_TRIES: usize = 4;
+const LABEL_TRIES: usize = 6;
 
-/// Write an arrow's label `text` past its `tip` along its direction `d`: the nearest place out
-/// along the arrow (then beside it) that is inside the painter's clip and covers none of the
-/// `placed` labels; failing that the nearest inside the clip. Adds it to `placed`.
+/// Write an arrow's label `text` past its `tip` along its direction `d`: of the places out
+/// along the arrow (then beside it) inside the painter's clip, the nearest that covers none of
+/// the `placed` rectangles, else the one that covers least of them. Adds it to `placed`.
 fn label(
     painter: &egui::Painter,
     placed: &mut Vec<Rect>,
@@ -167,23 +169,33 @@ fn label(
     let along = d.normalized();
     let side = along.rot90() * (size.y + 2.0);
     let nearest = Rect::from_center_size(tip + along * LABEL_OFFSET, size);
-    let candidates = [0.0, 1.0, -1.0].into_iter().flat_map(|beside| {
-        (0..LABEL_TRIES).map(move |i| {
-            Rect::from_center_size(
-                tip + along * (LABEL_OFFSET + LABEL_STEP * i as f32) + side * beside,
-                size,
-            )
+    let covered = |r: &Rect| -> f32 {
+        placed
+            .iter()
+            .map(|p| {
+                let x = p.intersect(*r);
+                if x.is_positive() { x.area() } else { 0.0 }
+            })
+            .sum()
+    };
+    let rect = [0.0, 1.0, -1.0, 2.0, -2.0, 3.0, -3.0]
+        .into_iter()
+        .flat_map(|beside| {
+            (0..LABEL_TRIES).map(move |i| {
+                Rect::from_center_size(
+                    tip + along * (LABEL_OFFSET + LABEL_STEP * i as f32) + side * beside,
+                    size,
+                )
+            })
         })
-    });
-    let inside: Vec<Rect> = candidates
         .filter(|r| painter.clip_rect().contains_rect(*r))
-        .collect();
-    let rect = inside
-        .iter()
-        .find(|r| placed.iter().all(|p| !p.intersects(**r)))
-        .or(inside.first())
-        .copied()
-        .unwrap_or(nearest);
+        .map(|r| (covered(&r), r))
+        // The first of the least covered: the nearest free place if there is one.
+        .fold(None, |best: Option<(f32, Rect)>, (c, r)| match best {
+            Some((bc, _)) if bc <= c => best,
+            _ => Some((c, r)),
+        })
+        .map_or(nearest, |(_, r)| r);
     placed.push(rect);
     painter.galley(rect.min, galley, colour);
 }
@@ -228,6 +240,8 @@ pub fn paint(app: &mut App, ui: &egui::Ui, rect: Rect, legend: Rect) {
     let (alpha, tau) = parts(app);
     let painter = ui.painter_at(rect);
     let arm = super::push::arm_kinematics(app.run.sim());
+    // The labels keep off the overlay's boxes, placed before the arrows are drawn.
+    let boxes: Vec<Rect> = app.view.overlay_boxes.iter().map(|(_, r)| *r).collect();
     let fa = match &arm {
         Some(k) => {
             let elbow = k.elbow(q.x);
@@ -236,9 +250,16 @@ pub fn paint(app: &mut App, ui: &egui::Ui, rect: Rect, legend: Rect) {
                 [to_screen(0.0, 0.0), to_screen(elbow.x, elbow.y)],
                 [screen_dir(q.x), screen_dir(q.x + q.y)],
                 &alpha,
+                &boxes,
             )
         }
-        None => draw_parts(&painter, to_screen(q.x, q.y), screen_dir(q.z), &alpha, true),
+        None => draw_parts(
+            &painter,
+            to_screen(q.x, q.y),
+            screen_dir(q.z),
+            &alpha,
+            Some(&boxes),
+        ),
     };
     // The τ inset: forward up.
     let inset = legend;
@@ -248,7 +269,7 @@ pub fn paint(app: &mut App, ui: &egui::Ui, rect: Rect, legend: Rect) {
         inset.center().x,
         inset.min.y + INSET_PAD + above + INSET_REACH,
     );
-    let ft = draw_parts(&painter, centre, vec2(0.0, -1.0), &tau, false);
+    let ft = draw_parts(&painter, centre, vec2(0.0, -1.0), &tau, None);
     let mut lines = if arm.is_some() {
         vec![
             "α̂ parts at each joint: across its link, CCW +".to_string(),
