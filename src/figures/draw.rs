@@ -277,9 +277,12 @@ pub fn show_layout(
 
 /// The gap between the panels of a compact figure (points).
 pub const COMPACT_GAP: f32 = 2.0;
-/// How close to a compact panel's left or right edge (points) an x label is left out, so that
-/// it does not run into a y axis's lowest label at the corner (half a short label's width).
-const CORNER_PT: f32 = 8.0;
+/// The margin (points) an x label's half width may not reach into at a compact panel's left or
+/// right edge, where a y axis's labels end (about 2 points from the frame) and their lowest
+/// one sits at the corner.
+const CORNER_PT: f32 = 3.0;
+/// A tick label character's width, at most (points; egui_plot's axis font: "0.00" is 25).
+const TICK_CHAR_PT: f32 = 6.5;
 /// Room above the panels for their top tick labels, which egui_plot centres on the frame's top
 /// edge, half outside it (points): without it they run into the title or the legend above.
 pub const TOP_TICK_ROOM: f32 = 6.0;
@@ -350,22 +353,32 @@ fn show_panel(ui: &mut egui::Ui, id: &str, panel: &Panel, compact: bool) -> Rect
     };
     let dark = ui.visuals().dark_mode;
     // A compact panel's x label at either end of its axis would run into a y axis's lowest
-    // label at the corner (its own on the left, its neighbour's on the right): it is left out
-    // (its grid line stays). Near means within a few points of the edge, as a share of the
-    // panel's width.
-    let corner = (compact && !panel.no_x_axis).then(|| CORNER_PT / ui.available_width().max(1.0));
+    // label at the corner (its own on the left, its neighbour's on the right): one whose half
+    // width reaches past the edge's margin is left out (its grid line stays).
+    let y_axis_w = if compact { 30.0 } else { 44.0 };
+    // The data area's width, about (the panel less its y axis).
+    let width_pt =
+        (compact && !panel.no_x_axis).then(|| (ui.available_width() - y_axis_w).max(1.0));
     let x_tick = move |m: egui_plot::GridMark, range: &std::ops::RangeInclusive<f64>| {
+        let text = tick_label(m);
         let span = range.end() - range.start();
-        let from_edge = (m.value - range.start()).min(range.end() - m.value) / span;
-        match corner {
-            Some(near) if span > 0.0 && from_edge < f64::from(near) => String::new(),
-            _ => tick_label(m),
+        match width_pt {
+            Some(w) if span > 0.0 => {
+                let from_edge = (m.value - range.start()).min(range.end() - m.value) / span;
+                let reach = CORNER_PT + TICK_CHAR_PT * 0.5 * text.chars().count() as f32;
+                if from_edge * f64::from(w) < f64::from(reach) {
+                    String::new()
+                } else {
+                    text
+                }
+            }
+            _ => text,
         }
     };
     let mut plot = Plot::new(id)
         .x_axis_label(panel.x_label.clone())
         .y_axis_label(y_label)
-        .y_axis_min_width(if compact { 30.0 } else { 44.0 })
+        .y_axis_min_width(y_axis_w)
         .x_grid_spacer(nice_grid_spacer)
         .y_grid_spacer(dense_grid_spacer)
         .x_axis_formatter(x_tick)

@@ -148,14 +148,15 @@ fn draw_joint_parts(
 
 /// How far past an arrow's tip its label is centred (points), at the nearest.
 const LABEL_OFFSET: f32 = 12.0;
-/// How much farther out along its arrow a label moves while it would cover an earlier one
-/// (points), and how many times at most; then it tries beside those places.
+/// How much farther out along its arrow a label moves while it would cover an earlier one or
+/// an overlay box (points), and how many times at most; then it tries beside those places.
 const LABEL_STEP: f32 = 10.0;
 const LABEL_TRIES: usize = 6;
 
-/// Write an arrow's label `text` past its `tip` along its direction `d`: of the places out
-/// along the arrow (then beside it) inside the painter's clip, the nearest that covers none of
-/// the `placed` rectangles, else the one that covers least of them. Adds it to `placed`.
+/// Write an arrow's label `text` past its `tip` along its direction `d`: at the nearest of the
+/// places out along the arrow (then beside it) that is inside the painter's clip and covers none
+/// of the `placed` rectangles (earlier labels, the overlay's boxes), adding it to them. Where
+/// there is none the label is left out: the part's colour still names it (the τ legend's lines).
 fn label(
     painter: &egui::Painter,
     placed: &mut Vec<Rect>,
@@ -168,17 +169,7 @@ fn label(
     let size = galley.size();
     let along = d.normalized();
     let side = along.rot90() * (size.y + 2.0);
-    let nearest = Rect::from_center_size(tip + along * LABEL_OFFSET, size);
-    let covered = |r: &Rect| -> f32 {
-        placed
-            .iter()
-            .map(|p| {
-                let x = p.intersect(*r);
-                if x.is_positive() { x.area() } else { 0.0 }
-            })
-            .sum()
-    };
-    let rect = [0.0, 1.0, -1.0, 2.0, -2.0, 3.0, -3.0]
+    let free = [0.0, 1.0, -1.0, 2.0, -2.0, 3.0, -3.0]
         .into_iter()
         .flat_map(|beside| {
             (0..LABEL_TRIES).map(move |i| {
@@ -188,16 +179,15 @@ fn label(
                 )
             })
         })
-        .filter(|r| painter.clip_rect().contains_rect(*r))
-        .map(|r| (covered(&r), r))
-        // The first of the least covered: the nearest free place if there is one.
-        .fold(None, |best: Option<(f32, Rect)>, (c, r)| match best {
-            Some((bc, _)) if bc <= c => best,
-            _ => Some((c, r)),
-        })
-        .map_or(nearest, |(_, r)| r);
-    placed.push(rect);
-    painter.galley(rect.min, galley, colour);
+        // A point's margin: the glyphs' ink may reach a little past the row's box.
+        .find(|r| {
+            painter.clip_rect().contains_rect(*r)
+                && placed.iter().all(|p| !p.intersects(r.expand(1.0)))
+        });
+    if let Some(rect) = free {
+        placed.push(rect);
+        painter.galley(rect.min, galley, colour);
+    }
 }
 /// How far the τ inset's arrows reach from their origin (points): the longest arrow and its
 /// stroke. The inset's arrows carry no labels: its lines below them name each part in its
