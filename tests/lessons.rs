@@ -480,17 +480,27 @@ fn every_first_screen_shows_the_robot_and_the_constraint_before_play() {
     }
 }
 
-/// At 1280×720 (a lab PC, a projector), 800×900 and 1920×1080, with every plot ticked: each plot
+/// At 1280×720 (a lab PC, a projector), 800×900 and 1920×1080, in the window and as the page's
+/// canvas (less the page's header), at several instants, with every plot ticked: each plot
 /// panel shown has a data area at least 160 px high (fewer plots at a time, not smaller ones),
 /// no two panels overlap, the scene keeps at least half the window's width and height, no
 /// overlay box over the scene (read back as drawn) covers another or leaves the scene, and no
 /// two pieces of text drawn (tick labels, titles, the overlay's and the arrows' words) overlap.
 #[test]
 fn every_plot_shown_is_at_least_160_px_high_and_the_scene_keeps_half_the_window() {
-    let sizes = [(1280.0, 720.0), (800.0, 900.0), (1920.0, 1080.0)];
-    // A few instants, since where the ticks fall moves with the run (at 1850 steps, 1920×1080, a
-    // panel's last x label met its neighbour's lowest y label, as the page showed).
-    for (steps, (w, hgt)) in [1000, 1500, 1850, 2000, 2500, 3000]
+    // The window's sizes, and the page's canvas at its test's sizes (the page less its header).
+    let sizes = [
+        (1280.0, 720.0),
+        (800.0, 900.0),
+        (1920.0, 1080.0),
+        (1280.0, 607.0),
+        (800.0, 768.0),
+        (1920.0, 967.0),
+    ];
+    // A few instants, since where the ticks fall and the robot is move with the run (at 1850
+    // steps, 1920×1080, a panel's last x label met its neighbour's lowest y label, as the page
+    // showed; at 650, 800×768, an arrow's label lay over an inset's words).
+    for (steps, (w, hgt)) in [250, 650, 1000, 1500, 1850, 2000, 2500, 3000]
         .into_iter()
         .flat_map(|n| sizes.map(|s| (n, s)))
     {

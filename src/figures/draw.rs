@@ -345,11 +345,16 @@ fn visible(c: Color32, dark: bool) -> Color32 {
 
 /// Draw one panel; its data area (the plot's frame) on screen.
 fn show_panel(ui: &mut egui::Ui, id: &str, panel: &Panel, compact: bool) -> Rect {
-    // A small live panel has no room for a rotated axis label: its quantity goes in the corner.
-    let (y_label, note) = if compact {
-        (String::new(), Some(&panel.y_label))
+    // A small live panel has no room for its axis labels: its quantities go in the corners (y
+    // top left, x bottom right), which keeps every panel's x axis as short as its ticks.
+    let (x_label, y_label, note) = if compact {
+        (String::new(), String::new(), Some(&panel.y_label))
     } else {
-        (panel.y_label.clone(), panel.note.as_ref())
+        (
+            panel.x_label.clone(),
+            panel.y_label.clone(),
+            panel.note.as_ref(),
+        )
     };
     let dark = ui.visuals().dark_mode;
     // A compact panel's x label at either end of its axis would run into a y axis's lowest
@@ -376,7 +381,7 @@ fn show_panel(ui: &mut egui::Ui, id: &str, panel: &Panel, compact: bool) -> Rect
         }
     };
     let mut plot = Plot::new(id)
-        .x_axis_label(panel.x_label.clone())
+        .x_axis_label(x_label)
         .y_axis_label(y_label)
         .y_axis_min_width(y_axis_w)
         .x_grid_spacer(nice_grid_spacer)
@@ -479,25 +484,48 @@ fn show_panel(ui: &mut egui::Ui, id: &str, panel: &Panel, compact: bool) -> Rect
     for m in &panel.markers {
         painter.add(marker_shape(m.shape, screen(m.at), m.size, m.fill));
     }
-    if let Some(note) = note
-        && !note.is_empty()
-    {
-        let ink = ui.visuals().text_color();
-        let galley = painter.layout_no_wrap(
-            note.clone(),
-            egui::TextStyle::Small.resolve(ui.style()),
-            ink,
+    if let Some(note) = note {
+        corner_note(ui, &painter, frame, note, egui::Align2::LEFT_TOP);
+    }
+    if compact {
+        corner_note(
+            ui,
+            &painter,
+            frame,
+            &panel.x_label,
+            egui::Align2::RIGHT_BOTTOM,
         );
-        let at = frame.left_top() + Vec2::new(6.0, 4.0);
-        // On a white box, so data under it does not garble it.
-        painter.rect_filled(
-            Rect::from_min_size(at, galley.size()).expand(2.0),
-            2.0,
-            ui.visuals().extreme_bg_color.gamma_multiply(0.85),
-        );
-        painter.galley(at, galley, ink);
     }
     frame
+}
+
+/// A small note in the `corner` of a panel's data area `frame` (a compact panel's quantities,
+/// a full figure's note), on a light box so the data under it does not garble it; nothing for
+/// an empty note.
+fn corner_note(
+    ui: &egui::Ui,
+    painter: &egui::Painter,
+    frame: Rect,
+    note: &str,
+    corner: egui::Align2,
+) {
+    if note.is_empty() {
+        return;
+    }
+    let ink = ui.visuals().text_color();
+    let galley = painter.layout_no_wrap(
+        note.to_owned(),
+        egui::TextStyle::Small.resolve(ui.style()),
+        ink,
+    );
+    let inner = frame.shrink2(Vec2::new(6.0, 4.0));
+    let at = corner.align_size_within_rect(galley.size(), inner).min;
+    painter.rect_filled(
+        Rect::from_min_size(at, galley.size()).expand(2.0),
+        2.0,
+        ui.visuals().extreme_bg_color.gamma_multiply(0.85),
+    );
+    painter.galley(at, galley, ink);
 }
 
 /// Farthest (pixels) a live plot's series may stray from its data points: a live plot of a few

@@ -122,8 +122,10 @@ pub fn show(app: &mut App, ui: &mut egui::Ui) {
                     .show(ui, |ui| super::export::panel(app, ui));
             });
         });
-    // The scene keeps at least half the window's height: the plots take at most the rest.
-    let plots_max = (0.5 * ui.available_height() - 24.0).max(120.0);
+    // The scene keeps at least half the window's height: the plots take at most the rest (the
+    // 24 points are the scene panel's margins).
+    let window_h = ui.ctx().content_rect().height();
+    let plots_max = (ui.available_height() - 0.5 * window_h - 24.0).max(120.0);
     egui::Panel::bottom("plots")
         .resizable(true)
         .default_size(300.0_f32.min(plots_max))

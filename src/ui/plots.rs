@@ -7,27 +7,6 @@ use egui::Color32;
 
 /// The plot panel.
 pub fn panel(app: &mut App, ui: &mut egui::Ui) {
-    // One line of controls: which plots, (below) which one when they cannot all fit, and the
-    // colour key as a tooltip, so the plots keep the panel's height.
-    ui.horizontal(|ui| {
-        let n = app.view.plots.shown.iter().filter(|(_, on)| *on).count();
-        ui.menu_button(
-            format!("Plots ({n} of {})", app.view.plots.shown.len()),
-            |ui| {
-                for (fig, on) in &mut app.view.plots.shown {
-                    ui.checkbox(on, fig.short_name()).on_hover_text(fig.title());
-                }
-            },
-        )
-        .response
-        .on_hover_text("Which figures the plot panel shows");
-        ui.label("colours (?)").on_hover_text(
-            "colour = controller, the same in every figure (blue proposed, vermillion lit, \
-             purple no-barrier, green no-ll, orange no-svd, sky blue irl-pi, black/white \
-             nominal); solid and dashed = the components sharing a panel (e1/e2, τr/τl). Drag, \
-             scroll and double-click to pan, zoom and fit.",
-        );
-    });
     let shown: Vec<Figure> = app
         .view
         .plots
@@ -37,6 +16,7 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
         .map(|(f, _)| *f)
         .collect();
     if shown.is_empty() {
+        header(app, ui, &shown, None);
         return;
     }
     let mut traces = vec![&app.run.shown().trace];
@@ -63,7 +43,10 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
     let title_h = ui.text_style_height(&egui::TextStyle::Body)
         + ui.spacing().item_spacing.y
         + figures::draw::TOP_TICK_ROOM;
-    let area = ui.available_rect_before_wrap();
+    // The plots' area below the one line of controls (drawn once the grid is known: it holds
+    // the chooser when not every plot fits).
+    let mut area = ui.available_rect_before_wrap();
+    area.min.y += ui.spacing().interact_size.y + ui.spacing().item_spacing.y;
     // The largest grid (at most 4 columns) in which every title fits on one line and every
     // panel's data area is at least PLOT_MIN_DATA_H high, each figure's panels stacked or side
     // by side; failing that, one figure at a time with a chooser (fewer plots, not smaller).
@@ -86,26 +69,13 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
     };
     let all: Vec<usize> = (0..shown.len()).collect();
     let (picked, cols, one_row) = match grid(area, &all) {
-        Some((cols, one_row)) => (all, cols, one_row),
+        Some((cols, one_row)) => {
+            header(app, ui, &shown, None);
+            (all, cols, one_row)
+        }
         None => {
             let mut pick = app.view.plots.single.min(shown.len() - 1);
-            if shown.len() > 1 {
-                ui.horizontal(|ui| {
-                    egui::ComboBox::from_label("plot shown")
-                        .selected_text(shown[pick].short_name())
-                        .show_ui(ui, |ui| {
-                            for (i, fig) in shown.iter().enumerate() {
-                                ui.selectable_value(&mut pick, i, fig.short_name());
-                            }
-                        });
-                    ui.label(format!("and the next that fit ({} ticked)", shown.len()))
-                        .on_hover_text(
-                            "Too little room to show every plot at a readable height: the \
-                             chosen one and as many after it as fit (enlarge the plot panel or \
-                             the window to see more)",
-                        );
-                });
-            }
+            header(app, ui, &shown, Some(&mut pick));
             app.view.plots.single = pick;
             // As many plots from the chosen one on as fit (one at the least).
             let area = ui.available_rect_before_wrap();
@@ -138,6 +108,48 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
         app.view.plot_frames.extend(frames);
     }
     ui.allocate_rect(area, egui::Sense::hover());
+}
+
+/// The plot panel's one line of controls: which plots, the colour key as a tooltip and, with
+/// `pick` (when not every ticked plot fits), which one the shown ones start from; one line, so
+/// the plots keep the panel's height.
+fn header(app: &mut App, ui: &mut egui::Ui, shown: &[Figure], pick: Option<&mut usize>) {
+    ui.horizontal(|ui| {
+        let n = app.view.plots.shown.iter().filter(|(_, on)| *on).count();
+        ui.menu_button(
+            format!("Plots ({n} of {})", app.view.plots.shown.len()),
+            |ui| {
+                for (fig, on) in &mut app.view.plots.shown {
+                    ui.checkbox(on, fig.short_name()).on_hover_text(fig.title());
+                }
+            },
+        )
+        .response
+        .on_hover_text("Which figures the plot panel shows");
+        ui.label("colours (?)").on_hover_text(
+            "colour = controller, the same in every figure (blue proposed, vermillion lit, \
+             purple no-barrier, green no-ll, orange no-svd, sky blue irl-pi, black/white \
+             nominal); solid and dashed = the components sharing a panel (e1/e2, τr/τl). Drag, \
+             scroll and double-click to pan, zoom and fit.",
+        );
+        if let Some(pick) = pick
+            && shown.len() > 1
+        {
+            egui::ComboBox::from_label("plot shown")
+                .selected_text(shown[*pick].short_name())
+                .show_ui(ui, |ui| {
+                    for (i, fig) in shown.iter().enumerate() {
+                        ui.selectable_value(pick, i, fig.short_name());
+                    }
+                });
+            ui.label(format!("and the next that fit ({} ticked)", shown.len()))
+                .on_hover_text(
+                    "Too little room to show every plot at a readable height: the chosen one \
+                     and as many after it as fit (enlarge the plot panel or the window to see \
+                     more)",
+                );
+        }
+    });
 }
 
 /// The smallest data area a live plot may get (points): below it tick labels collide.

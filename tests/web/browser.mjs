@@ -128,8 +128,9 @@ const meets = (a, b) => a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= 
 /// The layout rule in a page's status: every plot shown has a data area at least 160 points
 /// high, the scene keeps half the app's canvas (`[vw, vh]`, the page less its header), every overlay box over the scene (the info box,
 /// the insets, the magnifier, the scale bar, the legends; the magnifier among them) is inside the
-/// scene, none over another, and no text of the last frame is drawn over other text.
-function layoutChecks(s, [vw, vh], what) {
+/// scene, none over another (the magnifier among them where `magnifier`), and no text of the
+/// last frame is drawn over other text.
+function layoutChecks(s, [vw, vh], what, magnifier = true) {
   const low = s.plot_frames.filter((f) => f[3] - f[1] < 160);
   check(s.plot_frames.length > 0 && low.length === 0,
     `${what} every plot's data area is at least 160 px high (${JSON.stringify(s.plot_frames)})`);
@@ -140,7 +141,7 @@ function layoutChecks(s, [vw, vh], what) {
   const outside = boxes.filter(([, r]) => r[0] < x0 || r[1] < y0 || r[2] > x1 || r[3] > y1);
   const over = [];
   boxes.forEach(([a, ra], i) => boxes.slice(i + 1).forEach(([b, rb]) => { if (meets(ra, rb)) over.push(`${a} × ${b}`); }));
-  check(boxes.length >= 4 && boxes.some(([n]) => n === "magnifier") && outside.length === 0 && over.length === 0,
+  check(boxes.length >= 4 && (!magnifier || boxes.some(([n]) => n === "magnifier")) && outside.length === 0 && over.length === 0,
     `${what} the overlay's ${boxes.length} boxes are inside the scene and none covers another ` +
     `(${boxes.map(([n]) => n).join(", ")}; outside: ${outside.map(([n]) => n).join(", ") || "none"}; ` +
     `overlapping: ${over.join(", ") || "none"})`);
@@ -314,6 +315,8 @@ try {
   check(s.task === 0, `starts in task 1 (task index ${s.task})`);
   check(Array.isArray(s.text_overlaps) && s.text_overlaps.length === 0,
     `the default page draws no text over other text: ${JSON.stringify(s.text_overlaps)}`);
+  // (The default run's tube is wider than the robot this early: no magnifier yet.)
+  layoutChecks(s, await canvasSize(page), "at 1280×720", false);
 
   // 2. A key press switches the task (focus the scene, press 2).
   const box = await page.locator("#safe-lirl").boundingBox();
