@@ -8,7 +8,10 @@
 use egui::{Color32, Pos2, Rect, Sense, Shape, Stroke, Vec2};
 use egui_plot::{Plot, PlotPoint, PlotTransform};
 
-use super::ticks::{dense_grid_spacer, nice_grid_spacer, tick_label};
+use super::decimate::{PLOT_TOLERANCE_PX, decimate};
+use super::ticks::{
+    TOP_TICK_ROOM, corner_clear_label, dense_grid_spacer, nice_grid_spacer, tick_label,
+};
 
 /// The dash pattern of a line, in points along its arc length.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -277,15 +280,6 @@ pub fn show_layout(
 
 /// The gap between the panels of a compact figure (points).
 pub const COMPACT_GAP: f32 = 2.0;
-/// The margin (points) an x label's half width may not reach into at a compact panel's left or
-/// right edge, where a y axis's labels end (about 2 points from the frame) and their lowest
-/// one sits at the corner.
-const CORNER_PT: f32 = 3.0;
-/// A tick label character's width, at most (points; egui_plot's axis font: "0.00" is 25).
-const TICK_CHAR_PT: f32 = 6.5;
-/// Room above the panels for their top tick labels, which egui_plot centres on the frame's top
-/// edge, half outside it (points): without it they run into the title or the legend above.
-pub const TOP_TICK_ROOM: f32 = 6.0;
 
 /// The legend: a wrapped row of line samples and names.
 pub fn show_legend(ui: &mut egui::Ui, entries: &[LegendEntry]) {
@@ -364,21 +358,9 @@ fn show_panel(ui: &mut egui::Ui, id: &str, panel: &Panel, compact: bool) -> Rect
     // The data area's width, about (the panel less its y axis).
     let width_pt =
         (compact && !panel.no_x_axis).then(|| (ui.available_width() - y_axis_w).max(1.0));
-    let x_tick = move |m: egui_plot::GridMark, range: &std::ops::RangeInclusive<f64>| {
-        let text = tick_label(m);
-        let span = range.end() - range.start();
-        match width_pt {
-            Some(w) if span > 0.0 => {
-                let from_edge = (m.value - range.start()).min(range.end() - m.value) / span;
-                let reach = CORNER_PT + TICK_CHAR_PT * 0.5 * text.chars().count() as f32;
-                if from_edge * f64::from(w) < f64::from(reach) {
-                    String::new()
-                } else {
-                    text
-                }
-            }
-            _ => text,
-        }
+    let x_tick = move |m, range: &std::ops::RangeInclusive<f64>| match width_pt {
+        Some(w) => corner_clear_label(m, range, w),
+        None => tick_label(m),
     };
     let mut plot = Plot::new(id)
         .x_axis_label(x_label)
@@ -528,49 +510,6 @@ fn corner_note(
     painter.galley(at, galley, ink);
 }
 
-/// Farthest (pixels) a live plot's series may stray from its data points: a live plot of a few
-/// hundred pixels draws a few dozen to a hundred points per line instead of all 300, each
-/// point costing a software rasterizer (lavapipe) a handful of feathered triangles.
-const PLOT_TOLERANCE_PX: f32 = 0.25;
-
-/// Longest run of points one kept segment may replace (bounds the work per point).
-const DECIMATE_MAX_RUN: usize = 64;
-
-/// `points` (screen space) decimated to what the pixels show: greedily, each kept chord runs
-/// as far as every skipped point stays within `tol` (points) of it, and at most
-/// [`DECIMATE_MAX_RUN`] points. The first and the last point are kept.
-fn decimate(points: Vec<Pos2>, tol: f32) -> Vec<Pos2> {
-    let n = points.len();
-    if n < 3 {
-        return points;
-    }
-    let off_chord = |k: usize, a: usize, b: usize| {
-        let (p, a, b) = (points[k], points[a], points[b]);
-        let d = b - a;
-        let len2 = d.length_sq();
-        let t = if len2 > 0.0 {
-            ((p - a).dot(d) / len2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        p.distance_sq(a + d * t)
-    };
-    let tol2 = tol * tol;
-    let mut out = vec![points[0]];
-    let (mut a, mut j) = (0, 2);
-    while j < n {
-        if j - a <= DECIMATE_MAX_RUN && (a + 1..j).all(|k| off_chord(k, a, j) <= tol2) {
-            j += 1;
-        } else {
-            a = j - 1;
-            out.push(points[a]);
-            j = a + 2;
-        }
-    }
-    out.push(points[n - 1]);
-    out
-}
-
 /// The data points in screen space, keeping only those within (one point beyond) the visible
 /// x range, so an unseen stretch costs nothing.
 fn screen_points(t: &PlotTransform, points: &[[f64; 2]], x_lo: f64, x_hi: f64) -> Vec<Pos2> {
@@ -608,37 +547,6 @@ mod tests {
         }
         let starts: Vec<f32> = dashes.iter().map(|d| d[0].x).collect();
         assert!((starts[1] - 10.5).abs() < 1e-4 && (starts[2] - 21.0).abs() < 1e-4);
-    }
-
-    #[test]
-    fn decimation_keeps_the_ends_and_corners_within_the_tolerance() {
-        // A straight run then a corner: the straight part goes to its ends, the corner stays.
-        let mut pts: Vec<Pos2> = (0..=50).map(|i| Pos2::new(i as f32, 0.0)).collect();
-        pts.extend((1..=50).map(|i| Pos2::new(50.0, i as f32)));
-        let kept = decimate(pts.clone(), 0.25);
-        assert_eq!(
-            kept,
-            vec![Pos2::ZERO, Pos2::new(50.0, 0.0), Pos2::new(50.0, 50.0)]
-        );
-        // A sine sampled finely: far fewer points, none of the originals farther than 0.25
-        // from the kept polyline.
-        let sine: Vec<Pos2> = (0..300)
-            .map(|i| Pos2::new(i as f32 * 0.5, 20.0 * (i as f32 * 0.03).sin()))
-            .collect();
-        let kept = decimate(sine.clone(), 0.25);
-        assert!(kept.len() < sine.len() / 3, "{} points kept", kept.len());
-        for p in &sine {
-            let d = kept
-                .windows(2)
-                .map(|w| {
-                    let (a, b) = (w[0], w[1]);
-                    let t = ((*p - a).dot(b - a) / (b - a).length_sq()).clamp(0.0, 1.0);
-                    p.distance(a + (b - a) * t)
-                })
-                .fold(f32::INFINITY, f32::min);
-            assert!(d <= 0.25 + 1e-4, "{p:?} is {d} off");
-        }
-        assert_eq!(decimate(sine[..2].to_vec(), 0.25), sine[..2].to_vec());
     }
 
     #[test]

@@ -14,6 +14,7 @@ use crate::sim::run::trace::Trace;
 
 pub mod catalog;
 mod content;
+mod decimate;
 pub mod draw;
 pub mod export;
 pub mod svg;

@@ -65,3 +65,32 @@ pub fn tick_label(mark: egui_plot::GridMark) -> String {
     };
     format!("{v:.decimals$}")
 }
+
+/// Room above a figure's panels for their top tick labels, which egui_plot centres on the
+/// frame's top edge, half outside it (points): without it they run into the title or legend.
+pub const TOP_TICK_ROOM: f32 = 6.0;
+/// The margin (points) an x label's half width may not reach into at a compact panel's left or
+/// right edge, where a y axis's labels end (about 2 points from the frame) and their lowest
+/// one sits at the corner.
+const CORNER_PT: f32 = 3.0;
+/// A tick label character's width, at most (points; egui_plot's axis font: "0.00" is 25).
+const TICK_CHAR_PT: f32 = 6.5;
+
+/// [`tick_label`] of an x mark on an axis showing `range` over `width_pt` points, left out
+/// (empty) where its half width would reach the corner at either end: there it runs into a y
+/// axis's lowest label (its own panel's on the left, its neighbour's on the right).
+pub fn corner_clear_label(
+    mark: egui_plot::GridMark,
+    range: &std::ops::RangeInclusive<f64>,
+    width_pt: f32,
+) -> String {
+    let text = tick_label(mark);
+    let span = range.end() - range.start();
+    let from_edge = (mark.value - range.start()).min(range.end() - mark.value) / span;
+    let reach = CORNER_PT + TICK_CHAR_PT * 0.5 * text.chars().count() as f32;
+    if span > 0.0 && from_edge * f64::from(width_pt) < f64::from(reach) {
+        String::new()
+    } else {
+        text
+    }
+}

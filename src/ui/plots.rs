@@ -42,7 +42,7 @@ pub fn panel(app: &mut App, ui: &mut egui::Ui) {
     // A cell's title and the room under it for the panels' top tick labels.
     let title_h = ui.text_style_height(&egui::TextStyle::Body)
         + ui.spacing().item_spacing.y
-        + figures::draw::TOP_TICK_ROOM;
+        + figures::ticks::TOP_TICK_ROOM;
     // The plots' area below the one line of controls (drawn once the grid is known: it holds
     // the chooser when not every plot fits).
     let mut area = ui.available_rect_before_wrap();
