@@ -1,6 +1,7 @@
 //! The text a frame drew, read back from egui's shapes: where every piece of text shows, and
 //! which pieces overlap (tick labels, titles, the overlay's and the arrows' words). The UI tests
-//! assert there are none; the browser page reports them in its status for its test.
+//! assert there are none; the browser page reports them in its status for its test (borrowing
+//! the shapes' strings: the page does this every frame).
 
 use egui::epaint::ClippedShape;
 use egui::{Rect, Shape};
@@ -8,15 +9,15 @@ use egui::{Rect, Shape};
 /// Every piece of text in `shapes` as it shows: its string and its bounding rectangle (rotated
 /// text included), moved as its layer is shown and cut to its clip rectangle; blank text and
 /// text clipped away are left out.
-pub fn visible_texts(shapes: &[ClippedShape]) -> Vec<(String, Rect)> {
-    fn walk(shape: &Shape, c: &ClippedShape, out: &mut Vec<(String, Rect)>) {
+pub fn visible_texts(shapes: &[ClippedShape]) -> Vec<(&str, Rect)> {
+    fn walk<'a>(shape: &'a Shape, c: &ClippedShape, out: &mut Vec<(&'a str, Rect)>) {
         match shape {
             Shape::Vec(shapes) => shapes.iter().for_each(|s| walk(s, c, out)),
             Shape::Text(t) => {
                 let shown = c.transform_after_tessellation * t.visual_bounding_rect();
                 let r = shown.intersect(c.clip_rect);
                 if r.is_positive() && !t.galley.text().trim().is_empty() {
-                    out.push((t.galley.text().to_owned(), r));
+                    out.push((t.galley.text(), r));
                 }
             }
             _ => {}
@@ -31,7 +32,7 @@ pub fn visible_texts(shapes: &[ClippedShape]) -> Vec<(String, Rect)> {
 
 /// Each pair of `texts` whose rectangles overlap (share a positive area), described as
 /// `"a" [rect] × "b" [rect] (area)`.
-pub fn overlapping_texts(texts: &[(String, Rect)]) -> Vec<String> {
+pub fn overlapping_texts(texts: &[(&str, Rect)]) -> Vec<String> {
     let mut out = Vec::new();
     for (i, (a, ra)) in texts.iter().enumerate() {
         for (b, rb) in &texts[i + 1..] {
@@ -78,7 +79,7 @@ mod tests {
         .map(|shape| ClippedShape::new(clip, shape))
         .collect();
         let texts = visible_texts(&shapes);
-        let names: Vec<&str> = texts.iter().map(|(s, _)| s.as_str()).collect();
+        let names: Vec<&str> = texts.iter().map(|(s, _)| *s).collect();
         assert_eq!(names, ["0.5", "0.0", "apart"]);
         let over = overlapping_texts(&texts);
         assert_eq!(over.len(), 1, "{over:?}");
